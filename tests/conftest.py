@@ -1,0 +1,35 @@
+"""Shared fixtures: reference vectors (from ../shared when present, else the copies in tests/data)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+TESTS = Path(__file__).parent
+REPO = TESTS.parent
+SHARED_VECTORS = REPO.parent / "shared" / "vectors"
+
+
+def reference_file(name: str) -> Path:
+    shared = SHARED_VECTORS / name
+    return shared if shared.is_file() else TESTS / "data" / name
+
+
+@pytest.fixture(scope="session")
+def icat_reference() -> dict:
+    return json.loads(reference_file("icat_reference.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def kinematics_reference() -> dict:
+    return json.loads(reference_file("kinematics_reference.json").read_text())
+
+
+def relative_error(actual, expected) -> float:
+    actual = np.asarray(actual, dtype=float)
+    expected = np.asarray(expected, dtype=float)
+    scale = np.linalg.norm(expected)
+    return float(np.linalg.norm(actual - expected) / (scale if scale > 0 else 1.0))

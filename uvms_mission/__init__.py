@@ -1,0 +1,20 @@
+"""uvms-mission: declarative missions for underwater vehicle-manipulator systems (iCAT control)."""
+
+from uvms_mission.api import compile, load, run
+from uvms_mission.errors import InputError, UvmsMissionError
+from uvms_mission.robot import Robot, load_robot
+from uvms_mission.simulate import RunResult
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "InputError",
+    "Robot",
+    "RunResult",
+    "UvmsMissionError",
+    "__version__",
+    "compile",
+    "load",
+    "load_robot",
+    "run",
+]

@@ -1,0 +1,80 @@
+"""The Python API the CLI is a thin layer over (and notebooks use).
+
+>>> from uvms_mission import api
+>>> result = api.run("missions/ex3.yaml", overrides=["simulation.duration=20"])  # doctest: +SKIP
+>>> result.column("z"), result.summary["completed"]  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import yaml
+
+from uvms_mission.mission.compile import Plan, compile_mission
+from uvms_mission.mission.loader import LoadedMission, load_mission
+from uvms_mission.results import check_writable, write_run
+from uvms_mission.simulate import ProgressCallback, RunResult, simulate
+
+
+def load(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMission:
+    """Load and validate a mission file with ``dotted.path=value`` overrides.
+
+    Raises:
+        InputError: every problem of the file and overrides.
+    """
+    return load_mission(path, overrides)
+
+
+def compile(mission: LoadedMission) -> Plan:
+    """Compile a validated mission into numeric objects.
+
+    Raises:
+        InputError: names that do not resolve against the robot and site.
+    """
+    return compile_mission(mission)
+
+
+def effective_mission_text(mission: LoadedMission) -> str:
+    """The mission as validated (defaults filled in, overrides applied), as YAML."""
+    data = mission.spec.model_dump(mode="json", by_alias=True)
+    header = (
+        f"# effective mission of {mission.path}"
+        + (f" with overrides {list(mission.overrides)}" if mission.overrides else "")
+        + "\n"
+    )
+    return header + yaml.safe_dump(data, sort_keys=False)
+
+
+def run(
+    mission: str | Path | LoadedMission,
+    overrides: Sequence[str] = (),
+    output: str | Path | None = None,
+    force: bool = False,
+    progress: ProgressCallback | None = None,
+) -> RunResult:
+    """Load (if needed), compile and simulate a mission; optionally write its run directory.
+
+    Args:
+        mission: a mission file or an already loaded mission.
+        overrides: ``dotted.path=value`` overrides (only with a file).
+        output: run directory to write (``results.csv``, ``summary.json``, ``mission.yaml``).
+        force: replace an existing run directory.
+        progress: ``progress(t, phase)`` callback.
+
+    Returns:
+        The run's table and summary.
+
+    Raises:
+        InputError: invalid mission or overrides.
+        OutputExistsError: ``output`` exists and ``force`` is false (checked before simulating).
+        SimulationError: the simulation diverged.
+    """
+    loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
+    if output is not None:
+        check_writable(Path(output), force)
+    result = simulate(compile_mission(loaded), progress=progress)
+    if output is not None:
+        write_run(Path(output), result, effective_mission_text(loaded), force=force)
+    return result

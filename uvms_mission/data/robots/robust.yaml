@@ -1,0 +1,21 @@
+# ROBUST: MARIS 7-DOF arm mounted at the front of the vehicle, facing forward (course InitUVMS).
+name: robust
+description: ROBUST vehicle with the MARIS 7-DOF arm and a downward altitude sensor
+arm:
+  dh:
+    d: [0.283, 0.0, 0.4315, 0.0, 0.42, 0.0, 0.132]
+    a: [0.0, 0.0, -0.1455, 0.0, 0.0, 0.0, 0.0]
+    alpha: [-1.5707963267948966, 1.5707963267948966, -1.5707963267948966, 1.5707963267948966,
+            -1.5707963267948966, 1.5707963267948966, 0.0]
+  joint_limits:
+    min: [-2.9, -1.6, -2.9, -2.95, -2.9, -1.65, -2.8]
+    max: [2.9, 1.65, 2.9, 0.01, 2.9, 1.25, 2.8]
+  q0: [-0.0031, 0.0, 0.0128, -1.2460, 0.0137, -1.4854963267948966, 0.0137]
+mounting:            # vTb: arm base in the vehicle frame, Rz(pi)
+  rpy: [0.0, 0.0, 3.141592653589793]
+  xyz: [0.85, 0.0, -0.42]
+tool:                # eTt: tool in the end-effector frame
+  rpy: [0.0, 0.0, 0.0]
+  xyz: [0.0, 0.0, 0.0]
+altitude_sensor:
+  range: 50.0        # [m] longest ray that still reports a hit

@@ -1,0 +1,54 @@
+"""The exceptions of uvms-mission: one base class, and input errors that point into files."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+
+class UvmsMissionError(Exception):
+    """Base of every error this package raises on purpose."""
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One problem in an input file, located as precisely as the file allows."""
+
+    file: str
+    line: int  # 1-based; 0 when unknown
+    column: int  # 1-based; 0 when unknown
+    field: str  # dotted path of the field, "" for the document itself
+    message: str
+
+    def __str__(self) -> str:
+        where = f"{self.file}:{self.line}:{self.column}" if self.line else self.file
+        return f"{where}: {self.field}: {self.message}" if self.field else f"{where}: {self.message}"
+
+
+class InputError(UvmsMissionError):
+    """An input file (mission, robot, site, sweep) or override is wrong; lists every problem found."""
+
+    def __init__(self, problems: Sequence[Problem]) -> None:
+        self.problems = list(problems)
+        super().__init__("\n".join(str(problem) for problem in self.problems))
+
+
+class UnknownNameError(UvmsMissionError, KeyError):
+    """A name (robot, site, task type, integrator...) is not known; the message lists the valid ones."""
+
+    def __init__(self, kind: str, name: str, choices: Sequence[str]) -> None:
+        self.kind = kind
+        self.name = name
+        self.choices = sorted(choices)
+        super().__init__(f"unknown {kind} {name!r}; valid choices: {', '.join(self.choices)}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
+class OutputExistsError(UvmsMissionError):
+    """A run directory already holds results and overwriting was not asked for."""
+
+
+class SimulationError(UvmsMissionError):
+    """The simulation could not go on (non-finite state, singular integration...)."""

@@ -1,0 +1,353 @@
+r"""The iCAT task-priority solver: bell functions, regularized pseudo-inverse, task chain.
+
+This is the hot path of every run. The math (DESIGN.md section 3, after Simetti and Casalino's
+iCAT framework):
+
+- Bells: ``bell_increasing(x, xmin, xmax, ymin, ymax)`` is ``ymin`` below ``xmin``, ``ymax`` above
+  ``xmax`` and ``ymin + (ymax - ymin)(1 - cos(pi s))/2`` in between, ``s = (x - xmin)/(xmax - xmin)``;
+  ``bell_decreasing`` is its mirror.
+- Regularized pseudo-inverse of ``X = U S V^T``: ``X# = V diag(s_i / (s_i^2 + p_i)) U^T`` with
+  ``p_i = bell_decreasing(s_i, 0, threshold, 0, lambda_)``.
+- One priority level, with activation ``A`` (diagonal, m x m), Jacobian ``J`` (m x n), reference
+  ``xdot`` (m), and the projector ``Q`` (n x n) and solution ``rho`` (n) of the levels above::
+
+      P1 = reg_pinv(Jq^T A A Jq + Jq^T (I - A) A Jq + weight (I - Q)^T (I - Q)) Jq^T A A,  Jq = J Q
+      P2 = the same with Q = I (the last term vanishes)
+      Q_new   = Q (I - P2 Jq)
+      W       = Jq P1
+      rho_new = (I - Q P2 W J) rho + Q P2 W xdot
+
+- A chain starts from ``Q = I, rho = 0``, runs one level per priority, highest first, and closes with
+  the minimum-velocity task ``A = I, J = I, xdot = 0`` at ``(1e-4, 1e-2, 10)``. Its ``rho`` is the
+  commanded velocity ``ydot``.
+
+How it is made fast without changing results: activations are diagonal, so ``A A + (I - A) A = A``
+and ``X = Jq^T A Jq + weight (I - Q)^T (I - Q)``, symmetric positive semi-definite: a symmetric
+eigendecomposition replaces the SVD (``|eigenvalue|`` is the singular value). For ``P2``, ``X`` has
+rank at most m, and ``X# Jq^T A A = M^T U diag(e / (e^2 + p(e))) U^T A^(3/2)`` with ``M = A^(1/2) Jq``
+and ``M M^T = U diag(e) U^T``: an m x m problem instead of n x n. ``rho_new = rho + Q P2 W (xdot - J rho)``.
+A level whose activation is exactly zero leaves ``Q`` and ``rho`` unchanged and is skipped. The
+kernels are compiled with numba (cached on disk, so only the first run after install compiles).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+# The closing minimum-velocity task and the default per-level parameters (DESIGN.md section 3).
+DEFAULT_LAMBDA = 1e-4
+DEFAULT_THRESHOLD = 1e-2
+DEFAULT_WEIGHT = 10.0
+
+
+@njit(cache=True)
+def _bell_increasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
+    if x <= xmin:
+        return ymin
+    if x >= xmax:
+        return ymax
+    s = (x - xmin) / (xmax - xmin)
+    return ymin + (ymax - ymin) * 0.5 * (1.0 - math.cos(math.pi * s))
+
+
+@njit(cache=True)
+def _bell_decreasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
+    if x <= xmin:
+        return ymax
+    if x >= xmax:
+        return ymin
+    s = (x - xmin) / (xmax - xmin)
+    return ymin + (ymax - ymin) * 0.5 * (1.0 + math.cos(math.pi * s))
+
+
+@njit(cache=True)
+def _bell_array(
+    x: FloatArray, xmin: FloatArray, xmax: FloatArray, ymin: FloatArray, ymax: FloatArray, increasing: bool
+) -> FloatArray:
+    out = np.empty(x.size)
+    for i in range(x.size):
+        if increasing:
+            out[i] = _bell_increasing(x[i], xmin[i], xmax[i], ymin[i], ymax[i])
+        else:
+            out[i] = _bell_decreasing(x[i], xmin[i], xmax[i], ymin[i], ymax[i])
+    return out
+
+
+def _bell(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike, ymax: ArrayLike, increasing: bool):  # type: ignore[no-untyped-def]
+    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (x, xmin, xmax, ymin, ymax)))
+    shape = arrays[0].shape
+    flat = [np.ascontiguousarray(a).ravel() for a in arrays]
+    out = _bell_array(flat[0], flat[1], flat[2], flat[3], flat[4], increasing).reshape(shape)
+    return float(out) if out.ndim == 0 else out
+
+
+def bell_increasing(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike = 0.0, ymax: ArrayLike = 1.0):  # type: ignore[no-untyped-def]
+    """Smooth step from ``ymin`` (at and below ``xmin``) to ``ymax`` (at and above ``xmax``).
+
+    Args:
+        x: where to evaluate; a scalar or an array.
+        xmin: start of the ramp (broadcasts against ``x``).
+        xmax: end of the ramp (broadcasts against ``x``).
+        ymin: value below the ramp.
+        ymax: value above the ramp.
+
+    Returns:
+        A float for scalar inputs, else an array of the broadcast shape.
+    """
+    return _bell(x, xmin, xmax, ymin, ymax, True)
+
+
+def bell_decreasing(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike = 0.0, ymax: ArrayLike = 1.0):  # type: ignore[no-untyped-def]
+    """Smooth step from ``ymax`` (at and below ``xmin``) down to ``ymin`` (at and above ``xmax``).
+
+    Args:
+        x: where to evaluate; a scalar or an array.
+        xmin: start of the ramp (broadcasts against ``x``).
+        xmax: end of the ramp (broadcasts against ``x``).
+        ymin: value above the ramp.
+        ymax: value below the ramp.
+
+    Returns:
+        A float for scalar inputs, else an array of the broadcast shape.
+    """
+    return _bell(x, xmin, xmax, ymin, ymax, False)
+
+
+@njit(cache=True)
+def _reg_pinv(X: FloatArray, lambda_: float, threshold: float) -> tuple[FloatArray, FloatArray]:
+    U, s, Vt = np.linalg.svd(X, full_matrices=False)
+    p = np.empty(s.size)
+    for i in range(s.size):
+        p[i] = _bell_decreasing(s[i], 0.0, threshold, 0.0, lambda_)
+    gain = np.zeros(s.size)
+    for i in range(s.size):
+        if s[i] != 0.0:
+            gain[i] = s[i] / (s[i] * s[i] + p[i])
+    return (Vt.T * gain) @ U.T, p
+
+
+def reg_pinv(X: ArrayLike, lambda_: float, threshold: float) -> tuple[FloatArray, FloatArray]:
+    """Regularized pseudo-inverse by SVD: small singular values are damped by a bell.
+
+    Args:
+        X: m x n matrix.
+        lambda_: damping added to ``s_i^2`` when ``s_i`` is 0.
+        threshold: singular values at or above it are not damped.
+
+    Returns:
+        ``(X_pinv, p)``: the n x m regularized pseudo-inverse and the damping of each singular value.
+    """
+    X = np.ascontiguousarray(np.asarray(X, dtype=np.float64))
+    if X.ndim != 2:
+        raise ValueError(f"reg_pinv expects a 2-D matrix, got shape {X.shape}")
+    return _reg_pinv(X, float(lambda_), float(threshold))
+
+
+@njit(cache=True)
+def _damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray:
+    """``e_i / (e_i^2 + p(|e_i|))``: eigenvalue form of the regularized inverse of a PSD matrix."""
+    gains = np.zeros(e.size)
+    for i in range(e.size):
+        magnitude = abs(e[i])
+        if magnitude != 0.0:
+            gains[i] = e[i] / (e[i] * e[i] + _bell_decreasing(magnitude, 0.0, threshold, 0.0, lambda_))
+    return gains
+
+
+@njit(cache=True)
+def _icat_task(
+    a: FloatArray,
+    J: FloatArray,
+    Q: FloatArray,
+    rho: FloatArray,
+    xdot: FloatArray,
+    lambda_: float,
+    threshold: float,
+    weight: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    n = J.shape[1]
+    JQ = J @ Q
+    root_a = np.sqrt(a)
+    M = JQ * root_a.reshape(-1, 1)
+    a_three_halves = a * root_a
+
+    # P2: the rank-m problem through the m x m Gram matrix.
+    e_small, U_small = np.linalg.eigh(M @ M.T)
+    gains_small = _damped_gains(e_small, lambda_, threshold)
+    P2 = M.T @ ((U_small * gains_small) @ U_small.T * a_three_halves)
+
+    # P1: the full n x n problem with the control-direction regularization.
+    I_minus_Q = np.eye(n) - Q
+    X1 = M.T @ M + weight * (I_minus_Q.T @ I_minus_Q)
+    e_full, V_full = np.linalg.eigh(X1)
+    gains_full = _damped_gains(e_full, lambda_, threshold)
+    P1 = (V_full * gains_full) @ (V_full.T @ (JQ.T * (a * a)))
+
+    QP2 = Q @ P2
+    Q_new = Q - QP2 @ JQ
+    W = JQ @ P1
+    rho_new = rho + QP2 @ (W @ (xdot - J @ rho))
+    return Q_new, rho_new, W
+
+
+@njit(cache=True)
+def _solve_stacked(
+    J_all: FloatArray,
+    a_all: FloatArray,
+    xdot_all: FloatArray,
+    level_starts: NDArray[np.int64],
+    lambdas: FloatArray,
+    thresholds: FloatArray,
+    weights: FloatArray,
+) -> FloatArray:
+    n = J_all.shape[1]
+    Q = np.eye(n)
+    rho = np.zeros(n)
+    for level in range(level_starts.size - 1):
+        start = level_starts[level]
+        stop = level_starts[level + 1]
+        if not np.any(a_all[start:stop] != 0.0):
+            continue
+        Q, rho, _ = _icat_task(
+            a_all[start:stop],
+            np.ascontiguousarray(J_all[start:stop]),
+            Q,
+            rho,
+            xdot_all[start:stop],
+            lambdas[level],
+            thresholds[level],
+            weights[level],
+        )
+    _, rho, _ = _icat_task(
+        np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
+    )
+    return rho
+
+
+def _activation_diagonal(A: ArrayLike, rows: int) -> FloatArray:
+    A = np.asarray(A, dtype=np.float64)
+    if A.ndim == 2:
+        if A.shape != (rows, rows):
+            raise ValueError(f"activation matrix must be {rows}x{rows}, got {A.shape}")
+        diagonal = np.diag(A).copy()
+        if not np.array_equal(A, np.diag(diagonal)):
+            raise ValueError("iCAT activation matrices are diagonal; got off-diagonal entries")
+        return diagonal
+    if A.shape != (rows,):
+        raise ValueError(f"activation diagonal must have {rows} entries, got shape {A.shape}")
+    return np.ascontiguousarray(A)
+
+
+def icat_task(
+    A: ArrayLike,
+    J: ArrayLike,
+    Q: ArrayLike,
+    rho: ArrayLike,
+    xdot: ArrayLike,
+    lambda_: float,
+    threshold: float,
+    weight: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """One iCAT priority level (see the module docstring for the update).
+
+    Args:
+        A: activation, the 1-D diagonal (m) or the diagonal m x m matrix.
+        J: task Jacobian, m x n.
+        Q: projector of the levels above, n x n.
+        rho: solution of the levels above, n.
+        xdot: task reference, m.
+        lambda_: regularization at zero singular value.
+        threshold: singular values above it are not regularized.
+        weight: weight of the control-direction regularization.
+
+    Returns:
+        ``(Q, rho, W)``: the updated projector (n x n), solution (n), and the m x m matrix ``W``.
+
+    Raises:
+        ValueError: when the shapes disagree or ``A`` is not diagonal.
+    """
+    J = np.ascontiguousarray(np.asarray(J, dtype=np.float64))
+    if J.ndim != 2:
+        raise ValueError(f"J must be 2-D, got shape {J.shape}")
+    rows, cols = J.shape
+    a = _activation_diagonal(A, rows)
+    Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64))
+    rho = np.ascontiguousarray(np.asarray(rho, dtype=np.float64))
+    xdot = np.ascontiguousarray(np.asarray(xdot, dtype=np.float64))
+    if Q.shape != (cols, cols) or rho.shape != (cols,) or xdot.shape != (rows,):
+        raise ValueError(f"shapes disagree: J {J.shape}, Q {Q.shape}, rho {rho.shape}, xdot {xdot.shape}")
+    return _icat_task(a, J, Q, rho, xdot, float(lambda_), float(threshold), float(weight))
+
+
+class Level(NamedTuple):
+    """One priority level: the stacked rows of its tasks and its iCAT parameters."""
+
+    activation: FloatArray  # diagonal of A, (m,)
+    jacobian: FloatArray  # J, (m, n)
+    reference: FloatArray  # xdot, (m,)
+    lambda_: float = DEFAULT_LAMBDA
+    threshold: float = DEFAULT_THRESHOLD
+    weight: float = DEFAULT_WEIGHT
+
+
+def solve_stacked(
+    jacobian: FloatArray,
+    activation: FloatArray,
+    reference: FloatArray,
+    level_starts: NDArray[np.int64],
+    lambdas: FloatArray,
+    thresholds: FloatArray,
+    weights: FloatArray,
+) -> FloatArray:
+    """Run a whole chain from pre-stacked arrays (the per-step entry point of the simulator).
+
+    Level ``k`` owns rows ``level_starts[k]:level_starts[k+1]`` of the stacked arrays.
+
+    Args:
+        jacobian: all levels' Jacobians stacked, (rows, n), C-contiguous float64.
+        activation: all activation diagonals, (rows,).
+        reference: all references, (rows,).
+        level_starts: row offsets, (levels + 1,), int64, starting at 0 and ending at ``rows``.
+        lambdas: per-level ``lambda_``.
+        thresholds: per-level ``threshold``.
+        weights: per-level ``weight``.
+
+    Returns:
+        The velocity ``ydot`` (n) after the closing minimum-velocity task.
+    """
+    return _solve_stacked(jacobian, activation, reference, level_starts, lambdas, thresholds, weights)
+
+
+def solve_chain(levels: Sequence[Level], n: int = 13) -> FloatArray:
+    """Run a priority chain, highest level first, closing with the minimum-velocity task.
+
+    Args:
+        levels: the priority levels, highest first.
+        n: size of the control vector.
+
+    Returns:
+        The velocity ``ydot`` (n).
+    """
+    if not levels:
+        return np.zeros(n)
+    starts = np.zeros(len(levels) + 1, dtype=np.int64)
+    starts[1:] = np.cumsum([len(level.activation) for level in levels])
+    return _solve_stacked(
+        np.ascontiguousarray(
+            np.vstack([np.asarray(level.jacobian, dtype=np.float64).reshape(-1, n) for level in levels])
+        ),
+        np.concatenate([np.asarray(level.activation, dtype=np.float64) for level in levels]),
+        np.concatenate([np.asarray(level.reference, dtype=np.float64) for level in levels]),
+        starts,
+        np.array([level.lambda_ for level in levels], dtype=np.float64),
+        np.array([level.threshold for level in levels], dtype=np.float64),
+        np.array([level.weight for level in levels], dtype=np.float64),
+    )

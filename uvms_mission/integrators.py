@@ -1,0 +1,86 @@
+"""Vehicle pose integrators: one explicit step of ``p`` under body velocities ``nu = [v, omega]``.
+
+- ``euler_rpy`` (the default, the course's scheme): position ``+= dt wRv v``; roll-pitch-yaw rates
+  from the body rates ``(p, q, r) = omega``::
+
+      roll'  = p + tan(pitch) (sin(roll) q + cos(roll) r)
+      pitch' = cos(roll) q - sin(roll) r
+      yaw'   = (sin(roll) q + cos(roll) r) / cos(pitch)
+
+  and explicit Euler. Singular at ``pitch = +-pi/2``; angles are not wrapped.
+- ``exp``: position ``+= dt wRv v``; ``wRv <- wRv expm(dt [omega]x)``, the exact rotation for a
+  constant body rate over the step, with no gimbal lock in the update itself; the pose is stored
+  back as roll-pitch-yaw.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uvms_mission.errors import UnknownNameError
+from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation
+
+FloatArray = NDArray[np.float64]
+Integrator = Callable[[FloatArray, FloatArray, float], FloatArray]
+
+
+def integrate_euler_rpy(p: ArrayLike, nu: ArrayLike, dt: float) -> FloatArray:
+    """One explicit Euler step of the pose with roll-pitch-yaw rates.
+
+    Args:
+        p: pose ``[x, y, z, roll, pitch, yaw]`` [m, rad].
+        nu: body velocity ``[v (3), omega (3)]`` in ``<v>`` [m/s, rad/s].
+        dt: time step [s].
+
+    Returns:
+        The next pose.
+    """
+    p = np.asarray(p, dtype=np.float64)
+    nu = np.asarray(nu, dtype=np.float64)
+    roll, pitch, yaw = p[3], p[4], p[5]
+    wRv = rotation_from_rpy(roll, pitch, yaw)
+    rate_p, rate_q, rate_r = nu[3], nu[4], nu[5]
+    sr, cr = math.sin(roll), math.cos(roll)
+    lateral = sr * rate_q + cr * rate_r
+    rpy_rate = np.array([rate_p + math.tan(pitch) * lateral, cr * rate_q - sr * rate_r, lateral / math.cos(pitch)])
+    return np.concatenate([p[:3] + dt * (wRv @ nu[:3]), p[3:] + dt * rpy_rate])
+
+
+def integrate_exp(p: ArrayLike, nu: ArrayLike, dt: float) -> FloatArray:
+    """One step with the exact rotation update ``wRv expm(dt [omega]x)``.
+
+    Args:
+        p: pose ``[x, y, z, roll, pitch, yaw]`` [m, rad].
+        nu: body velocity ``[v (3), omega (3)]`` in ``<v>`` [m/s, rad/s].
+        dt: time step [s].
+
+    Returns:
+        The next pose.
+    """
+    p = np.asarray(p, dtype=np.float64)
+    nu = np.asarray(nu, dtype=np.float64)
+    wRv = rotation_from_rpy(p[3], p[4], p[5])
+    wRv_next = wRv @ rotation_from_vector(dt * nu[3:])
+    return np.concatenate([p[:3] + dt * (wRv @ nu[:3]), rpy_from_rotation(wRv_next)])
+
+
+INTEGRATORS: dict[str, Integrator] = {
+    "euler_rpy": integrate_euler_rpy,
+    "exp": integrate_exp,
+}
+
+
+def get_integrator(name: str) -> Integrator:
+    """The integrator registered under ``name``.
+
+    Raises:
+        UnknownNameError: an unknown name; the message lists the valid ones.
+    """
+    try:
+        return INTEGRATORS[name]
+    except KeyError:
+        raise UnknownNameError("integrator", name, list(INTEGRATORS)) from None

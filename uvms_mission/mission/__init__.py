@@ -1,0 +1,1 @@
+"""Mission files: schema, loader with located errors, compiler."""

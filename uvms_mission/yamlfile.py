@@ -1,0 +1,166 @@
+"""YAML reading that keeps the position of every node, and pydantic errors mapped back to it.
+
+PyYAML's composed node tree carries the line and column of each key and value; we construct plain
+Python data from it ourselves, so that duplicate keys (which PyYAML silently overwrites) are
+rejected and every dotted field path can be traced back to ``FILE:LINE:COLUMN``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pydantic
+import yaml
+
+from uvms_mission.errors import InputError, Problem
+
+FieldPath = tuple[str | int, ...]
+Positions = dict[FieldPath, tuple[int, int]]
+
+
+class _Constructor(yaml.constructor.SafeConstructor):
+    """Safe constructor; mappings are built by :func:`_build` instead, to catch duplicates."""
+
+
+def _build(node: yaml.Node, path: FieldPath, positions: Positions, problems: list[Problem], file: str) -> Any:
+    positions[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
+    if isinstance(node, yaml.MappingNode):
+        result: dict[Any, Any] = {}
+        for key_node, value_node in node.value:
+            key = _Constructor().construct_object(key_node, deep=True)
+            if not isinstance(key, str | int | float | bool):
+                problems.append(
+                    Problem(
+                        file,
+                        key_node.start_mark.line + 1,
+                        key_node.start_mark.column + 1,
+                        _dotted(path),
+                        "mapping keys must be scalars",
+                    )
+                )
+                continue
+            key_str = str(key)
+            if key_str in result:
+                first_line = positions[(*path, key_str)][0]
+                problems.append(
+                    Problem(
+                        file,
+                        key_node.start_mark.line + 1,
+                        key_node.start_mark.column + 1,
+                        _dotted((*path, key_str)),
+                        f"duplicate key (first given on line {first_line})",
+                    )
+                )
+                continue
+            result[key_str] = _build(value_node, (*path, key_str), positions, problems, file)
+            # Point a field at its key, where a reader looks first.
+            positions[(*path, key_str)] = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+        return result
+    if isinstance(node, yaml.SequenceNode):
+        return [_build(item, (*path, index), positions, problems, file) for index, item in enumerate(node.value)]
+    return _Constructor().construct_object(node, deep=True)
+
+
+def _dotted(path: FieldPath) -> str:
+    text = ""
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text
+
+
+def dotted(path: FieldPath) -> str:
+    """Dotted field path for messages: ``tasks.goto.gain``, ``hierarchy[2]``."""
+    return _dotted(path)
+
+
+def load_yaml(text: str, file: str) -> tuple[Any, Positions]:
+    """Parse YAML text into plain data plus the position of every node.
+
+    Args:
+        text: the YAML document.
+        file: the name to report in errors.
+
+    Returns:
+        ``(data, positions)``; ``positions`` maps a field path to ``(line, column)``, 1-based.
+
+    Raises:
+        InputError: on a syntax error, a duplicate key, or more than one document.
+    """
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark or error.context_mark
+        line, column = (mark.line + 1, mark.column + 1) if mark else (0, 0)
+        message = f"YAML syntax error: {error.problem or error.context}"
+        raise InputError([Problem(file, line, column, "", message)]) from None
+    except yaml.YAMLError as error:
+        raise InputError([Problem(file, 0, 0, "", f"YAML error: {error}")]) from None
+    if node is None:
+        raise InputError([Problem(file, 1, 1, "", "the file is empty")])
+    positions: Positions = {}
+    problems: list[Problem] = []
+    try:
+        data = _build(node, (), positions, problems, file)
+    except yaml.constructor.ConstructorError as error:
+        mark = error.problem_mark
+        raise InputError(
+            [Problem(file, mark.line + 1 if mark else 0, mark.column + 1 if mark else 0, "", str(error.problem))]
+        ) from None
+    if problems:
+        raise InputError(problems)
+    return data, positions
+
+
+def read_yaml(path: Path) -> tuple[Any, Positions]:
+    """Read a YAML file; see :func:`load_yaml`.
+
+    Raises:
+        InputError: when the file cannot be read or parsed.
+    """
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise InputError([Problem(str(path), 0, 0, "", f"cannot read file: {error.strerror or error}")]) from None
+    return load_yaml(text, str(path))
+
+
+def locate(positions: Positions, path: FieldPath) -> tuple[int, int]:
+    """Position of the deepest existing node along ``path`` (a missing field points at its parent)."""
+    for length in range(len(path), -1, -1):
+        prefix = path[:length]
+        if prefix in positions:
+            return positions[prefix]
+    return (0, 0)
+
+
+def _clean_location(loc: tuple[str | int, ...]) -> FieldPath:
+    # Drop pydantic's discriminated-union tags (e.g. 'vehicle_position') and function-validator names.
+    return tuple(part for part in loc if not (isinstance(part, str) and ("[" in part or part.startswith("function-"))))
+
+
+def problems_from_validation(
+    error: pydantic.ValidationError, file: str, positions: Positions, prefix: FieldPath = ()
+) -> list[Problem]:
+    """One :class:`Problem` per pydantic error, located through the YAML positions.
+
+    Args:
+        error: the validation error.
+        file: file name for the messages.
+        positions: node positions from :func:`load_yaml`.
+        prefix: path of the validated data inside the document.
+
+    Returns:
+        The problems, in pydantic's order.
+    """
+    problems = []
+    for item in error.errors(include_url=False):
+        path = (*prefix, *_clean_location(tuple(item["loc"])))
+        line, column = locate(positions, path)
+        message = item["msg"]
+        if message.startswith("Value error, "):
+            message = message[len("Value error, ") :]
+        if item["type"] == "extra_forbidden":
+            message = "unknown field"
+        problems.append(Problem(file, line, column, dotted(path), message))
+    return problems

@@ -44,7 +44,7 @@ def _states(count=8, seed=0):
     rng = np.random.default_rng(seed)
     for _ in range(count):
         q = rng.uniform(-1.5, 1.0, size=7)
-        pose = np.concatenate([[3.0, -2.0, -35.0, *rng.normal(size=3)], rng.uniform(-0.4, 0.4, size=3)])
+        pose = np.concatenate([np.array([3.0, -2.0, -35.0]) + rng.normal(size=3), rng.uniform(-0.4, 0.4, size=3)])
         yield q, pose, rng.normal(size=13)
 
 

@@ -145,5 +145,5 @@ def read_robot_file(name_or_path: str | Path) -> Robot:
     try:
         spec = RobotFile.model_validate(data)
     except pydantic.ValidationError as error:
-        raise InputError(problems_from_validation(error, str(path), positions)) from None
+        raise InputError(problems_from_validation(error, str(path), positions, data)) from None
     return robot_from_file(spec)

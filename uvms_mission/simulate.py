@@ -187,12 +187,14 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
 
         phase = schedule.current
         finished = step == steps_max
+        switched = False
         if phase.until is not None and phase.until.holds(values, altitude, schedule.time_in_phase(t)):
             if schedule.is_last:
                 completed = True
                 finished = True
             else:
                 schedule.advance(t)
+                switched = True
         phase_activation = schedule.activations(t)
         np.multiply(internal, phase_activation[row_task], out=activation_all)
 
@@ -213,7 +215,7 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
                 limited_steps += 1
             disturbance = total_disturbance(plan.disturbances, t, kinematics.vRw)
 
-        if step % plan.log_every == 0 or finished:
+        if step % plan.log_every == 0 or finished or switched:
             row = [t, float(schedule.index), *state.pose, *state.q, *command]
             row.append(math.nan if altitude is None else altitude)
             row += [*kinematics.wTt[:3, 3], *rpy_from_rotation(kinematics.wTt[:3, :3]), scale]

@@ -214,5 +214,5 @@ def load_site(name_or_path: str | Path) -> Environment:
     try:
         spec = SiteFile.model_validate(data)
     except pydantic.ValidationError as error:
-        raise InputError(problems_from_validation(error, str(path), positions)) from None
+        raise InputError(problems_from_validation(error, str(path), positions, data)) from None
     return environment_from_spec(spec, path.parent, str(path), positions)

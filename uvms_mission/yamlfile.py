@@ -134,13 +134,30 @@ def locate(positions: Positions, path: FieldPath) -> tuple[int, int]:
     return (0, 0)
 
 
-def _clean_location(loc: tuple[str | int, ...]) -> FieldPath:
-    # Drop pydantic's discriminated-union tags (e.g. 'vehicle_position') and function-validator names.
-    return tuple(part for part in loc if not (isinstance(part, str) and ("[" in part or part.startswith("function-"))))
+def _clean_location(loc: tuple[str | int, ...], data: Any, names_field: bool) -> FieldPath:
+    """Drop the union tags pydantic puts in error locations, keeping only real data keys."""
+    path: list[str | int] = []
+    node = data
+    for index, part in enumerate(loc):
+        last = index == len(loc) - 1
+        if isinstance(node, dict) and isinstance(part, str):
+            if part in node:
+                node = node[part]
+                path.append(part)
+            elif last and names_field:
+                path.append(part)  # a missing or unknown field: name it
+        elif isinstance(node, list) and isinstance(part, int) and part < len(node):
+            node = node[part]
+            path.append(part)
+        elif isinstance(part, int):
+            path.append(part)
+            node = None
+        # Any other string on a scalar node is a union member's tag ('str', 'LevelSpec').
+    return tuple(path)
 
 
 def problems_from_validation(
-    error: pydantic.ValidationError, file: str, positions: Positions, prefix: FieldPath = ()
+    error: pydantic.ValidationError, file: str, positions: Positions, data: Any, prefix: FieldPath = ()
 ) -> list[Problem]:
     """One :class:`Problem` per pydantic error, located through the YAML positions.
 
@@ -148,19 +165,36 @@ def problems_from_validation(
         error: the validation error.
         file: file name for the messages.
         positions: node positions from :func:`load_yaml`.
+        data: the validated data (to tell data keys from union tags in locations).
         prefix: path of the validated data inside the document.
 
     Returns:
-        The problems, in pydantic's order.
+        The problems, in pydantic's order, without repeats.
     """
-    problems = []
+    collected: list[tuple[FieldPath, str, str]] = []
     for item in error.errors(include_url=False):
-        path = (*prefix, *_clean_location(tuple(item["loc"])))
-        line, column = locate(positions, path)
+        names_field = item["type"] in ("missing", "extra_forbidden")
+        path = (*prefix, *_clean_location(tuple(item["loc"]), data, names_field))
         message = item["msg"]
         if message.startswith("Value error, "):
             message = message[len("Value error, ") :]
         if item["type"] == "extra_forbidden":
             message = "unknown field"
-        problems.append(Problem(file, line, column, dotted(path), message))
+        collected.append((path, item["type"], message))
+    # A union reports every member; when one member got further into the data, the others'
+    # "wrong type" complaints at the shallower path are noise.
+    paths = {path for path, _, _ in collected}
+    deeper = {path for path in paths if any(len(other) > len(path) and other[: len(path)] == path for other in paths)}
+    kept = [(p, t, m) for p, t, m in collected if not (p in deeper and t.endswith("_type"))]
+    problems: list[Problem] = []
+    for path in dict.fromkeys(p for p, _, _ in kept):
+        messages = list(dict.fromkeys(m for p, _, m in kept if p == path))
+        type_messages = [m for p, t, m in kept if p == path and t.endswith("_type")]
+        if len(type_messages) > 1:
+            alternatives = [m.removeprefix("Input should be ") for m in dict.fromkeys(type_messages)]
+            messages = [m for m in messages if m not in type_messages] + [
+                "Input should be " + " or ".join(alternatives)
+            ]
+        line, column = locate(positions, path)
+        problems.extend(Problem(file, line, column, dotted(path), message) for message in messages)
     return problems

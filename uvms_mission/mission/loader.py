@@ -163,7 +163,7 @@ def validate_data(data: Any, file: str, positions: Positions) -> MissionSpec:
     try:
         spec = MissionSpec.model_validate(data)
     except pydantic.ValidationError as error:
-        raise InputError(problems_from_validation(error, file, positions)) from None
+        raise InputError(problems_from_validation(error, file, positions, data)) from None
     problems = reference_problems(spec)
     if problems:
         raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])

@@ -1,0 +1,12 @@
+# expect: 10:5: tasks.position.gian: unknown field
+name: unknown_field
+robot: robust
+environment: robust_site
+simulation: {duration: 1}
+initial_state: {pose: [0, 0, -35, 0, 0, 0]}
+tasks:
+  position:
+    type: vehicle_position
+    gian: 0.3
+    target: [0, 0, -36]
+hierarchy: [position]

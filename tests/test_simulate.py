@@ -1,0 +1,90 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uvms_mission import api
+from uvms_mission.errors import OutputExistsError
+from uvms_mission.results import read_run, results_csv_text
+
+ASSETS = Path(__file__).parent / "assets"
+REPO = Path(__file__).parent.parent
+
+
+@pytest.fixture(scope="module")
+def small():
+    return api.run(ASSETS / "small.yaml")
+
+
+def test_waypoint_reached_and_phase_change(small):
+    summary = small.summary
+    assert summary["completed"] and summary["end_reason"] == "condition"
+    go, stop = summary["phases"]
+    assert go["entered_at"] == 0.0 and stop["entered_at"] > 0
+    # The switch happens at the first logged step whose errors are below the thresholds.
+    position, phases, t = small.column("x.position"), small.phases(), small.column("t")
+    first_stop = phases.index("stop")
+    assert position[first_stop] < 0.02
+    assert phases[first_stop - 1] == "go"
+    assert t[first_stop] == pytest.approx(stop["entered_at"], abs=1e-9)
+    assert summary["end_time"] == pytest.approx(stop["entered_at"] + 2.0, abs=0.011)
+
+
+def test_activation_ramp_is_continuous_and_reaches_one(small):
+    t, hold = small.column("t"), small.column("A.hold")
+    switch = small.summary["phases"][1]["entered_at"]
+    before = t < switch - 1e-9
+    assert np.all(hold[before] == 0.0)
+    ramp = (t >= switch) & (t <= switch + 1.0 + 1e-9)
+    assert np.max(np.abs(np.diff(hold[ramp]))) < 0.1
+    assert np.all(np.diff(hold[ramp]) >= -1e-12)
+    assert np.all(hold[t >= switch + 1.0 - 1e-9] == pytest.approx(1.0))
+    position = small.column("A.position")
+    assert np.all(position[t >= switch + 1.0 - 1e-9] == pytest.approx(0.0))
+
+
+def test_vehicle_holds_still_after_the_ramp(small):
+    t, speed = (
+        small.column("t"),
+        np.abs(small.data[:, [small.columns.index(c) for c in ("vx", "vy", "vz")]]).max(axis=1),
+    )
+    switch = small.summary["phases"][1]["entered_at"]
+    assert np.all(speed[(t > switch + 1.0) & (t < t[-1])] < 1e-6)
+
+
+def test_results_are_deterministic(small):
+    again = api.run(ASSETS / "small.yaml")
+    assert results_csv_text(again) == results_csv_text(small)
+
+
+def test_run_directory_round_trip_and_no_overwrite(tmp_path):
+    run_dir = tmp_path / "run"
+    result = api.run(ASSETS / "small.yaml", overrides=["simulation.duration=1"], output=run_dir)
+    columns, phases, summary = read_run(run_dir)
+    assert set(phases) == {"go"}
+    np.testing.assert_allclose(columns["x"], result.column("x"), rtol=1e-9)
+    assert summary["completed"] is False and summary["end_reason"] == "duration"
+    assert (run_dir / "mission.yaml").read_text().count("duration: 1") == 1
+    with pytest.raises(OutputExistsError):
+        api.run(ASSETS / "small.yaml", output=run_dir)
+    api.run(ASSETS / "small.yaml", overrides=["simulation.duration=0.5"], output=run_dir, force=True)
+    assert read_run(run_dir)[2]["end_time"] == pytest.approx(0.5)
+    assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_ex1_reaches_the_target_with_horizontal_attitude_inactive():
+    result = api.run(REPO / "missions" / "ex1.yaml")
+    assert result.summary["completed"]
+    assert result.summary["final"]["position"] < 0.01
+    assert np.all(result.column("A.horizontal") == 0.0)
+    assert result.column("z")[-1] == pytest.approx(-38.0, abs=0.01)
+
+
+def test_ex3_lands_aligned_and_small_gain_lands_first():
+    aligned = api.run(REPO / "missions" / "ex3.yaml")
+    assert aligned.summary["completed"]
+    assert aligned.summary["final"]["landing"] < 0.15
+    assert aligned.summary["final"]["alignment"] < 0.05
+    slow = api.run(REPO / "missions" / "ex3.yaml", overrides=["tasks.alignment.gain=0.05"])
+    assert slow.summary["completed"]
+    assert slow.summary["final"]["alignment"] > 0.2

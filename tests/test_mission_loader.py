@@ -57,6 +57,7 @@ def test_overrides_are_typed_and_validated():
 def test_unknown_robot_and_site_list_choices(tmp_path):
     problems = _problems(ASSETS / "small.yaml", ["robot=nautilus", "environment=moon"])
     assert any("robot" in p and "dexrov, robust" in p for p in problems)
+    assert any("environment" in p and "dexrov_site, robust_site" in p for p in problems)
 
 
 def test_shipped_missions_are_valid():

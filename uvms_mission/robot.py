@@ -231,11 +231,6 @@ def tool_jacobian_from(vRb: FloatArray, vTe: FloatArray, vTt: FloatArray, bJe: F
     return Jt
 
 
-def builtin_robot_names() -> list[str]:
-    """Names of the robots shipped with the package."""
-    return sorted(path.stem for path in BUILTIN_ROBOTS_DIR.glob("*.yaml"))
-
-
 def load_robot(name_or_path: str | Path) -> Robot:
     """Load a built-in robot by name (``robust``, ``dexrov``) or a robot description file.
 

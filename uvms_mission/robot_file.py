@@ -9,9 +9,8 @@ import numpy as np
 import pydantic
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.errors import InputError, UnknownNameError
-from uvms_mission.robot import BUILTIN_ROBOTS_DIR, Robot, VelocityLimits, builtin_robot_names, mounting_transform
-from uvms_mission.yamlfile import problems_from_validation, read_yaml
+from uvms_mission.robot import BUILTIN_ROBOTS_DIR, Robot, VelocityLimits, mounting_transform
+from uvms_mission.yamlfile import read_validated, resolve_named_file
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
@@ -123,27 +122,7 @@ def robot_from_file(spec: RobotFile) -> Robot:
     )
 
 
-def resolve_robot_path(name_or_path: str | Path) -> Path:
-    """Path of a built-in robot name or of a user file.
-
-    Raises:
-        UnknownNameError: neither a built-in name nor an existing file.
-    """
-    builtin = BUILTIN_ROBOTS_DIR / f"{name_or_path}.yaml"
-    if isinstance(name_or_path, str) and builtin.is_file():
-        return builtin
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    raise UnknownNameError("robot", str(name_or_path), [*builtin_robot_names(), "<path to a robot .yaml file>"])
-
-
 def read_robot_file(name_or_path: str | Path) -> Robot:
     """Load and validate a robot description; see :func:`uvms_mission.robot.load_robot`."""
-    path = resolve_robot_path(name_or_path)
-    data, positions = read_yaml(path)
-    try:
-        spec = RobotFile.model_validate(data)
-    except pydantic.ValidationError as error:
-        raise InputError(problems_from_validation(error, str(path), positions, data)) from None
+    spec, _ = read_validated(resolve_named_file(name_or_path, BUILTIN_ROBOTS_DIR, "robot"), RobotFile)
     return robot_from_file(spec)

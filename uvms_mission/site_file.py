@@ -19,10 +19,10 @@ from uvms_mission.environment import (
     Seafloor,
     Slope,
 )
-from uvms_mission.errors import InputError, Problem, UnknownNameError
+from uvms_mission.errors import InputError, Problem
 from uvms_mission.expressions import Number
 from uvms_mission.geometry import rotation_from_rpy, transform
-from uvms_mission.yamlfile import FieldPath, Positions, locate, problems_from_validation, read_yaml
+from uvms_mission.yamlfile import FieldPath, Positions, dotted, locate, read_validated, resolve_named_file
 
 BUILTIN_SITES_DIR = Path(__file__).parent / "data" / "sites"
 
@@ -121,11 +121,6 @@ class SiteFile(_Strict):
     objects: list[ObjectSpec] = Field(default_factory=list)
 
 
-def builtin_site_names() -> list[str]:
-    """Names of the sites shipped with the package."""
-    return sorted(path.stem for path in BUILTIN_SITES_DIR.glob("*.yaml"))
-
-
 def _point(
     ref: list[float] | str, points: dict[str, np.ndarray], where: FieldPath, problems: list[tuple[FieldPath, str]]
 ) -> np.ndarray:
@@ -179,27 +174,10 @@ def environment_from_spec(
         axis = None if obj.axis is None else np.array(obj.axis) / max(np.linalg.norm(obj.axis), 1e-12)
         objects.append(SceneObject(obj.name, obj.shape, centre, obj.radius, axis, obj.length))
     if problems:
-        from uvms_mission.yamlfile import dotted
-
         raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])
     return Environment(
         spec.name, _seafloor(spec.seafloor, base, file, positions), points, frames, objects, spec.description
     )
-
-
-def resolve_site_path(name_or_path: str | Path) -> Path:
-    """Path of a built-in site or of a user file.
-
-    Raises:
-        UnknownNameError: neither a built-in name nor an existing file.
-    """
-    builtin = BUILTIN_SITES_DIR / f"{name_or_path}.yaml"
-    if isinstance(name_or_path, str) and builtin.is_file():
-        return builtin
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    raise UnknownNameError("site", str(name_or_path), [*builtin_site_names(), "<path to a site .yaml file>"])
 
 
 def load_site(name_or_path: str | Path) -> Environment:
@@ -209,10 +187,6 @@ def load_site(name_or_path: str | Path) -> Environment:
         UnknownNameError: unknown name.
         InputError: invalid file.
     """
-    path = resolve_site_path(name_or_path)
-    data, positions = read_yaml(path)
-    try:
-        spec = SiteFile.model_validate(data)
-    except pydantic.ValidationError as error:
-        raise InputError(problems_from_validation(error, str(path), positions, data)) from None
+    path = resolve_named_file(name_or_path, BUILTIN_SITES_DIR, "site")
+    spec, positions = read_validated(path, SiteFile)
     return environment_from_spec(spec, path.parent, str(path), positions)

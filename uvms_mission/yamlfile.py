@@ -8,13 +8,14 @@ rejected and every dotted field path can be traced back to ``FILE:LINE:COLUMN``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import pydantic
 import yaml
 
-from uvms_mission.errors import InputError, Problem
+from uvms_mission.errors import InputError, Problem, UnknownNameError
 
+Model = TypeVar("Model", bound=pydantic.BaseModel)
 FieldPath = tuple[str | int, ...]
 Positions = dict[FieldPath, tuple[int, int]]
 
@@ -198,3 +199,32 @@ def problems_from_validation(
         line, column = locate(positions, path)
         problems.extend(Problem(file, line, column, dotted(path), message) for message in messages)
     return problems
+
+
+def resolve_named_file(name_or_path: str | Path, builtin_dir: Path, kind: str) -> Path:
+    """Path of a built-in file (``builtin_dir/NAME.yaml``) or of a user file.
+
+    Raises:
+        UnknownNameError: neither a built-in name nor an existing file; lists the built-in names.
+    """
+    builtin = builtin_dir / f"{name_or_path}.yaml"
+    if isinstance(name_or_path, str) and builtin.is_file():
+        return builtin
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    names = sorted(candidate.stem for candidate in builtin_dir.glob("*.yaml"))
+    raise UnknownNameError(kind, str(name_or_path), [*names, f"<path to a {kind} .yaml file>"])
+
+
+def read_validated(path: Path, model: type[Model]) -> tuple[Model, Positions]:
+    """Read a YAML file and validate it against a pydantic model.
+
+    Raises:
+        InputError: unreadable, unparsable or invalid; every problem located.
+    """
+    data, positions = read_yaml(path)
+    try:
+        return model.model_validate(data), positions
+    except pydantic.ValidationError as error:
+        raise InputError(problems_from_validation(error, str(path), positions, data)) from None

@@ -6,8 +6,10 @@ hierarchy order, the priority levels, the phases and the simulation settings, an
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -25,6 +27,8 @@ from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.registry import task_class
 from uvms_mission.tasks.task import Activation, Task
 from uvms_mission.yamlfile import FieldPath, dotted, locate
+
+Loaded = TypeVar("Loaded")
 
 # The manipulability gradient is small: its level defaults to finer regularization.
 MANIPULABILITY_LAMBDA = 1e-6
@@ -167,32 +171,19 @@ def _condition(spec: Any, task_index: dict[str, int]) -> Condition | None:
     return AnyOf(tuple(c for c in (_condition(item, task_index) for item in spec.any) if c is not None))
 
 
-def _load_robot(loaded: LoadedMission) -> Robot:
-    name = loaded.spec.robot
+def _load_named(
+    loaded: LoadedMission, field: str, load: Callable[[str | Path], Loaded], problems: list[Problem]
+) -> Loaded | None:
+    """Load the robot or site a mission names: relative to the mission file first, then built in."""
+    name = getattr(loaded.spec, field)
     relative = loaded.path.parent / name
     try:
-        return read_robot_file(relative if relative.suffix in (".yaml", ".yml") and relative.is_file() else name)
+        return load(relative if relative.suffix in (".yaml", ".yml") and relative.is_file() else name)
+    except InputError as error:
+        problems.extend(error.problems)
     except UvmsMissionError as error:
-        if isinstance(error, InputError):
-            raise
-        raise InputError(
-            [Problem(str(loaded.path), *locate(loaded.positions, ("robot",)), "robot", str(error))]
-        ) from None
-
-
-def _load_environment(loaded: LoadedMission) -> Environment:
-    env = loaded.spec.environment
-    if isinstance(env, schema.SiteFile):
-        return environment_from_spec(env, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",))
-    relative = loaded.path.parent / env
-    try:
-        return load_site(relative if relative.suffix in (".yaml", ".yml") and relative.is_file() else env)
-    except UvmsMissionError as error:
-        if isinstance(error, InputError):
-            raise
-        raise InputError(
-            [Problem(str(loaded.path), *locate(loaded.positions, ("environment",)), "environment", str(error))]
-        ) from None
+        problems.append(Problem(str(loaded.path), *locate(loaded.positions, (field,)), field, str(error)))
+    return None
 
 
 def compile_mission(loaded: LoadedMission) -> Plan:
@@ -209,8 +200,16 @@ def compile_mission(loaded: LoadedMission) -> Plan:
             fit the robot; every problem at once, located in the file.
     """
     spec = loaded.spec
-    robot = _load_robot(loaded)
-    environment = _load_environment(loaded)
+    problems: list[Problem] = []
+    robot = _load_named(loaded, "robot", read_robot_file, problems)
+    if isinstance(spec.environment, schema.SiteFile):
+        environment: Environment | None = environment_from_spec(
+            spec.environment, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",)
+        )
+    else:
+        environment = _load_named(loaded, "environment", load_site, problems)
+    if robot is None or environment is None:
+        raise InputError(problems)
     ctx = _Context(loaded, robot, environment)
 
     task_ids: list[str] = []

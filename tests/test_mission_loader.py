@@ -63,7 +63,9 @@ def test_unknown_robot_and_site_list_choices(tmp_path):
 def test_shipped_missions_are_valid():
     for path in sorted((REPO / "missions").rglob("*.yaml")):
         text = path.read_text()
-        assert text.startswith("# yaml-language-server: $schema="), path
+        header = text.splitlines()[0]
+        assert header.startswith("# yaml-language-server: $schema="), path
+        assert (path.parent / header.split("=", 1)[1]).resolve() == REPO / "schemas" / "mission.schema.json", path
         compile_mission(load_mission(path))
 
 

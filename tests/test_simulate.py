@@ -8,7 +8,6 @@ from uvms_mission.errors import OutputExistsError
 from uvms_mission.results import read_run, results_csv_text
 
 ASSETS = Path(__file__).parent / "assets"
-REPO = Path(__file__).parent.parent
 
 
 @pytest.fixture(scope="module")
@@ -70,21 +69,3 @@ def test_run_directory_round_trip_and_no_overwrite(tmp_path):
     api.run(ASSETS / "small.yaml", overrides=["simulation.duration=0.5"], output=run_dir, force=True)
     assert read_run(run_dir)[2]["end_time"] == pytest.approx(0.5)
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
-
-
-def test_ex1_reaches_the_target_with_horizontal_attitude_inactive():
-    result = api.run(REPO / "missions" / "ex1.yaml")
-    assert result.summary["completed"]
-    assert result.summary["final"]["position"] < 0.01
-    assert np.all(result.column("A.horizontal") == 0.0)
-    assert result.column("z")[-1] == pytest.approx(-38.0, abs=0.01)
-
-
-def test_ex3_lands_aligned_and_small_gain_lands_first():
-    aligned = api.run(REPO / "missions" / "ex3.yaml")
-    assert aligned.summary["completed"]
-    assert aligned.summary["final"]["landing"] < 0.15
-    assert aligned.summary["final"]["alignment"] < 0.05
-    slow = api.run(REPO / "missions" / "ex3.yaml", overrides=["tasks.alignment.gain=0.05"])
-    assert slow.summary["completed"]
-    assert slow.summary["final"]["alignment"] > 0.2

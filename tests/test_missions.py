@@ -1,0 +1,208 @@
+"""Behaviour tests of the shipped ROBUST missions: each asserts what the report shows."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uvms_mission import api
+from uvms_mission.simulate import RunResult
+
+MISSIONS = Path(__file__).parent.parent / "missions"
+VARIANTS = MISSIONS / "variants"
+POSE = ("x", "y", "z", "roll", "pitch", "yaw")
+VELOCITY = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+
+def columns(result: RunResult, names) -> np.ndarray:
+    return np.column_stack([result.column(name) for name in names])
+
+
+def entered(result: RunResult, phase: str) -> float:
+    return next(p["entered_at"] for p in result.summary["phases"] if p["name"] == phase)
+
+
+def tilt(result: RunResult) -> np.ndarray:
+    roll, pitch = result.column("roll"), result.column("pitch")
+    return np.arccos(np.clip(np.cos(roll) * np.cos(pitch), -1.0, 1.0))
+
+
+# ------------------------------------------------------------------------------- exercise 1.1
+
+
+def test_ex1_reaches_the_target_with_horizontal_attitude_inactive():
+    result = api.run(MISSIONS / "ex1.yaml")
+    assert result.summary["completed"]
+    assert result.summary["final"]["position"] < 0.01
+    assert result.summary["final"]["orientation"] < 0.01
+    assert np.all(result.column("A.horizontal") == 0.0)
+    np.testing.assert_allclose(columns(result, POSE)[-1], [10.5, 37.5, -38, 0, 0, 0], atol=0.01)
+
+
+@pytest.fixture(scope="module")
+def roll_variants():
+    names = ("ex1_roll_horizontal_on_top", "ex1_roll_horizontal_disabled", "ex1_roll_priorities_swapped")
+    return {name: api.run(VARIANTS / f"{name}.yaml", overrides=["simulation.duration=20"]) for name in names}
+
+
+def test_horizontal_attitude_on_top_keeps_the_roll_near_zero(roll_variants):
+    result = roll_variants["ex1_roll_horizontal_on_top"]
+    assert not result.summary["completed"]
+    assert np.max(np.abs(result.column("roll"))) < 0.1 + 0.01
+    assert result.summary["final"]["orientation"] > 1.0
+    # The conflict keeps the inequality in its buffer, partly active, to the end.
+    assert result.column("A.horizontal")[-1] > 0.1
+    # The position (no conflict) is still reached.
+    assert result.summary["final"]["position"] < 0.01
+
+
+@pytest.mark.parametrize("name", ["ex1_roll_horizontal_disabled", "ex1_roll_priorities_swapped"])
+def test_roll_reaches_pi_half_without_the_constraint_above(roll_variants, name):
+    result = roll_variants[name]
+    assert result.summary["completed"]
+    assert result.column("roll")[-1] == pytest.approx(np.pi / 2, abs=0.02)
+
+
+def test_horizontal_activation_is_zero_when_disabled_and_one_when_swapped(roll_variants):
+    assert np.all(roll_variants["ex1_roll_horizontal_disabled"].column("A.horizontal") == 0.0)
+    assert roll_variants["ex1_roll_priorities_swapped"].column("A.horizontal")[-1] == pytest.approx(1.0)
+
+
+# ------------------------------------------------------------------------------- exercise 1.2
+
+
+def test_minimum_altitude_one_metre_reaches_the_target_above_one_metre():
+    result = api.run(MISSIONS / "ex1_2.yaml")
+    assert result.summary["completed"]
+    assert result.summary["final"]["position"] < 0.05
+    assert result.summary["min_altitude"] > 1.0 - 0.05
+    assert result.summary["altitude_lost_steps"] == 0
+    # The route crosses the bump: the task had to act.
+    assert np.max(result.column("A.min_altitude")) > 0.5
+
+
+@pytest.mark.parametrize("minimum", [5.0, 10.0])
+def test_minimum_altitude_above_the_target_holds_the_altitude(minimum):
+    result = api.run(
+        MISSIONS / "ex1_2.yaml", overrides=[f"tasks.min_altitude.minimum={minimum}", "simulation.duration=40"]
+    )
+    assert not result.summary["completed"]
+    t, altitude = result.column("t"), result.column("altitude")
+    settled = t > 30
+    assert np.all(altitude[settled] > minimum - 0.05)
+    assert np.all(altitude[settled] < minimum + 0.5)
+    assert np.all(result.column("A.min_altitude")[settled] > 0.0)
+    # The target depth is never reached: the vehicle stays above it by about minimum - 1.8 m.
+    assert result.summary["final"]["position"] > minimum - 2.5
+
+
+# --------------------------------------------------------------------------------- exercise 2
+
+
+def test_ex2_1_lands_with_the_altitude_equality_always_active():
+    result = api.run(MISSIONS / "ex2_1.yaml")
+    assert result.summary["completed"]
+    assert result.column("altitude")[-1] == pytest.approx(0.1, abs=0.025)
+    assert np.all(result.column("A.landing") == 1.0)
+    assert np.max(tilt(result)) < 0.1
+
+
+def test_ex2_switches_at_the_waypoint_and_activations_are_continuous():
+    result = api.run(MISSIONS / "ex2.yaml")
+    assert result.summary["completed"]
+    switch = entered(result, "land")
+    t = result.column("t")
+    at_switch = np.flatnonzero(t >= switch)[0]
+    assert result.column("x.position")[at_switch] < 0.05
+    assert result.column("x.orientation")[at_switch] < 0.05
+    assert result.column("x.position")[at_switch - 1] >= 0.05 or result.column("x.orientation")[at_switch - 1] >= 0.05
+    # Logged every 0.05 s; a 2 s transition moves an activation by 0.025 per row at most.
+    for name in result.columns:
+        if name.startswith("A."):
+            assert np.max(np.abs(np.diff(result.column(name)))) < 0.05, name
+    assert result.column("altitude")[-1] == pytest.approx(0.1, abs=0.025)
+
+
+# --------------------------------------------------------------------------------- exercise 3
+
+
+def test_ex3_lands_facing_the_rock():
+    result = api.run(MISSIONS / "ex3.yaml")
+    assert result.summary["completed"]
+    assert result.summary["final"]["landing"] < 0.15
+    x, y, yaw = (result.column(name)[-1] for name in ("x", "y", "yaw"))
+    rock_x, rock_y = 12.2025, 37.3748
+    bearing = np.arctan2(rock_y - y, rock_x - x)
+    assert abs(np.angle(np.exp(1j * (yaw - bearing)))) < 0.05
+
+
+def test_ex3_small_alignment_gain_touches_down_before_aligning():
+    result = api.run(MISSIONS / "ex3.yaml", overrides=["tasks.alignment.gain=0.05"])
+    assert result.summary["completed"]
+    assert result.summary["final"]["alignment"] > 0.2
+
+
+@pytest.fixture(scope="module")
+def tool_variants():
+    return {name: api.run(VARIANTS / f"{name}.yaml") for name in ("ex3_tool_only", "ex3_tool_with_landing")}
+
+
+def manipulation_rows(result: RunResult) -> np.ndarray:
+    return result.column("t") >= entered(result, "manipulate")
+
+
+def test_tool_only_third_phase_tilts_the_vehicle(tool_variants):
+    result = tool_variants["ex3_tool_only"]
+    assert result.summary["completed"]
+    rows = manipulation_rows(result)
+    assert np.max(tilt(result)[rows]) > 0.15
+    assert np.max(tilt(result)[~rows]) < 0.1 + 0.01
+
+
+def test_keeping_the_landing_tasks_slides_the_vehicle_on_the_floor(tool_variants):
+    result = tool_variants["ex3_tool_with_landing"]
+    assert result.summary["completed"]
+    rows = manipulation_rows(result)
+    horizontal = columns(result, ("x", "y"))[rows]
+    assert np.linalg.norm(horizontal[-1] - horizontal[0]) > 0.3
+    assert np.all(result.column("altitude")[rows] < 0.2)
+    assert np.max(tilt(result)[rows]) < 0.1 + 0.01
+
+
+# --------------------------------------------------------------------------------- exercise 4
+
+
+def assert_fixed_base_manipulation(result: RunResult) -> None:
+    assert result.summary["completed"]
+    assert result.summary["final"]["tool_position"] < 0.01
+    t = result.column("t")
+    held = (t >= entered(result, "manipulate") + 2.0) & (t < t[-1])  # the hold task fully faded in
+    assert np.count_nonzero(held) > 50
+    assert np.max(np.abs(columns(result, VELOCITY)[held])) < 1e-6
+    pose = columns(result, POSE)[held]
+    assert np.max(np.abs(pose - pose[0])) < 1e-5
+    assert np.max(np.abs(columns(result, [f"qdot{i}" for i in range(1, 8)])[held])) > 0.01
+
+
+def test_ex4_1_tool_reaches_the_rock_from_a_still_vehicle():
+    assert_fixed_base_manipulation(api.run(MISSIONS / "ex4_1.yaml"))
+
+
+def test_ex4_keeps_every_joint_inside_its_limits():
+    result = api.run(MISSIONS / "ex4.yaml")
+    assert_fixed_base_manipulation(result)
+    plan = api.compile(api.load(MISSIONS / "ex4.yaml"))
+    q = columns(result, [f"q{i}" for i in range(1, 8)])
+    assert np.all(q >= plan.robot.joint_min) and np.all(q <= plan.robot.joint_max)
+    assert result.summary["joint_limit_margin"] > 0
+
+
+def test_floating_vehicle_drifts_in_a_current_despite_null_velocity():
+    result = api.run(VARIANTS / "ex4_1_floating_current.yaml", overrides=["simulation.duration=35"])
+    t = result.column("t")
+    held = (t >= entered(result, "manipulate") + 2.0) & (t < t[-1])
+    assert np.max(np.abs(columns(result, VELOCITY)[held])) < 1e-6
+    measured = columns(result, [f"measured_{name}" for name in VELOCITY])[held]
+    assert np.max(np.abs(measured[:, :2])) > 0.05
+    horizontal = columns(result, ("x", "y"))[held]
+    assert np.max(np.linalg.norm(horizontal - horizontal[0], axis=1)) > 0.1

@@ -206,3 +206,82 @@ def test_floating_vehicle_drifts_in_a_current_despite_null_velocity():
     assert np.max(np.abs(measured[:, :2])) > 0.05
     horizontal = columns(result, ("x", "y"))[held]
     assert np.max(np.linalg.norm(horizontal - horizontal[0], axis=1)) > 0.1
+
+
+# --------------------------------------------------------------------------------- exercise 5
+
+PREFERRED_SHAPE = np.array([-0.0031, 1.2586, 0.0128, -1.2460])
+
+
+def first_joints(result: RunResult) -> np.ndarray:
+    return columns(result, [f"q{i}" for i in range(1, 5)])
+
+
+def test_ex5_1_preferred_shape_keeps_the_first_joints_while_the_tool_reaches_the_goal():
+    with_shape = api.run(MISSIONS / "ex5_1.yaml")
+    without = api.run(VARIANTS / "ex5_1_no_preferred_shape.yaml")
+    for result in (with_shape, without):
+        assert result.summary["completed"]
+        assert result.summary["final"]["tool_position"] < 0.005
+        assert result.summary["final"]["tool_orientation"] < 0.01
+        assert result.summary["joint_limit_margin"] > 0
+    kept = np.max(np.abs(first_joints(with_shape)[-1] - PREFERRED_SHAPE))
+    moved = np.max(np.abs(first_joints(without)[-1] - PREFERRED_SHAPE))
+    assert kept < 0.05
+    assert moved > 0.3
+    # With the task the UVMS had to bring the tool over 6 m: the vehicle did the travelling.
+    assert np.linalg.norm(columns(with_shape, ("x", "y"))[-1] - [-1.9379, 4.3813]) > 5.0
+
+
+def test_ex5_navigates_with_the_arm_still_then_manipulates():
+    result = api.run(MISSIONS / "ex5.yaml")
+    assert result.summary["completed"]
+    t = result.column("t")
+    switch = entered(result, "manipulate")
+    joint_speeds = np.abs(columns(result, [f"qdot{i}" for i in range(1, 8)]))
+    navigating = t < switch
+    assert np.max(joint_speeds[navigating]) < 1e-9
+    at_switch = np.flatnonzero(t >= switch)[0]
+    np.testing.assert_allclose(columns(result, ("x", "y", "z"))[at_switch], [-1.94, 10.66, -29.37], atol=0.05)
+    assert np.max(joint_speeds[~navigating]) > 0.01
+    assert result.summary["final"]["tool_position"] < 0.005
+    # The null-velocity task sits below the preferred shape: the vehicle moves only where joints 5-7
+    # alone cannot place the tool, a fraction of the 6 m travel.
+    vehicle = columns(result, ("x", "y", "z"))[~navigating]
+    assert np.max(np.linalg.norm(vehicle - vehicle[0], axis=1)) < 0.3
+
+
+# --------------------------------------------------------------------------------- exercise 6
+
+
+def held_tool_error(result: RunResult, settle: float = 10.0) -> np.ndarray:
+    """The tool error once the manipulation phase has settled."""
+    return result.column("x.tool_position")[result.column("t") > entered(result, "manipulate") + settle]
+
+
+@pytest.fixture(scope="module")
+def currents():
+    short = ["simulation.duration=40"]
+    runs = {"parallel": MISSIONS / "ex6.yaml", "single": VARIANTS / "ex6_single_tpik.yaml"}
+    runs |= {f"amplitude {a}": VARIANTS / f"ex6_amplitude_{a.replace('.', '_')}.yaml" for a in ("1.5", "2.5")}
+    return {name: api.run(path, overrides=short) for name, path in runs.items()}
+
+
+def test_ex6_parallel_coordination_holds_the_tool_while_the_vehicle_swings(currents):
+    result = currents["parallel"]
+    error = held_tool_error(result)
+    assert np.mean(error) < 0.01
+    assert np.max(error) < 0.05
+    held = result.column("t") > entered(result, "manipulate") + 10.0
+    swing = np.ptp(columns(result, ("x", "y"))[held], axis=0)
+    assert np.all(swing > 0.2)
+
+
+def test_ex6_single_tpik_keeps_a_clearly_larger_tool_error(currents):
+    assert np.mean(held_tool_error(currents["single"])) > 5 * np.mean(held_tool_error(currents["parallel"]))
+
+
+def test_ex6_large_current_cannot_be_compensated(currents):
+    errors = {name: np.mean(held_tool_error(result)) for name, result in currents.items()}
+    assert errors["parallel"] < errors["amplitude 1.5"] < errors["amplitude 2.5"]
+    assert errors["amplitude 2.5"] > 0.2

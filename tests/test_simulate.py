@@ -8,6 +8,7 @@ from uvms_mission.errors import OutputExistsError
 from uvms_mission.results import read_run, results_csv_text
 
 ASSETS = Path(__file__).parent / "assets"
+REPO = Path(__file__).parent.parent
 
 
 @pytest.fixture(scope="module")
@@ -69,3 +70,30 @@ def test_run_directory_round_trip_and_no_overwrite(tmp_path):
     api.run(ASSETS / "small.yaml", overrides=["simulation.duration=0.5"], output=run_dir, force=True)
     assert read_run(run_dir)[2]["end_time"] == pytest.approx(0.5)
     assert [p.name for p in tmp_path.iterdir()] == ["run"]
+
+
+def test_measured_velocity_is_the_previous_command_plus_the_current():
+    result = api.run(
+        REPO / "missions" / "ex6.yaml",
+        overrides=["simulation.duration=1", "simulation.log_every=1", "coordination=single"],
+    )
+    names = ("vx", "vy", "vz", "wx", "wy", "wz")
+    command = np.column_stack([result.column(n) for n in names])
+    current = np.column_stack([result.column(f"disturbance_{n}") for n in names])
+    measured = np.column_stack([result.column(f"measured_{n}") for n in names])
+    np.testing.assert_allclose(measured[1:], command[:-1] + current[:-1], atol=1e-12)
+    np.testing.assert_array_equal(measured[0], np.zeros(6))
+    assert np.max(np.abs(current[:, :2])) > 0.1
+
+
+def test_parallel_coordination_logs_the_second_tpik():
+    result = api.run(REPO / "missions" / "ex6.yaml", overrides=["simulation.duration=1", "simulation.log_every=1"])
+    assert np.all(result.column("A.tpik2.measured_velocity") == 1.0)
+    single = api.run(
+        REPO / "missions" / "ex6.yaml",
+        overrides=["simulation.duration=1", "simulation.log_every=1", "coordination=single"],
+    )
+    assert "A.tpik2.measured_velocity" not in single.columns
+    # TPIK 1 is the single TPIK: the same vehicle command at the first step.
+    vehicle = ("vx", "vy", "vz", "wx", "wy", "wz")
+    np.testing.assert_allclose([result.column(n)[0] for n in vehicle], [single.column(n)[0] for n in vehicle])

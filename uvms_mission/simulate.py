@@ -39,6 +39,7 @@ FloatArray = NDArray[np.float64]
 ProgressCallback = Callable[[float, str], None]
 
 VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
+PARALLEL_TOP_TASK = "tpik2.measured_velocity"
 
 
 def result_columns(plan: Plan) -> list[str]:
@@ -53,6 +54,9 @@ def result_columns(plan: Plan) -> list[str]:
         columns += [f"disturbance_{name}" for name in VELOCITY_NAMES]
         columns += [f"measured_{name}" for name in VELOCITY_NAMES]
     columns += [f"A.{task_id}" for task_id in plan.task_ids]
+    if plan.coordination == "parallel":
+        # TPIK 2's extra top task; the other activations are shared by both TPIKs (same state).
+        columns.append(f"A.{PARALLEL_TOP_TASK}")
     columns += [f"x.{task_id}" for task_id in plan.task_ids]
     return columns
 
@@ -221,7 +225,10 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
             row += [*kinematics.wTt[:3, 3], *rpy_from_rotation(kinematics.wTt[:3, :3]), scale]
             if with_disturbance_columns:
                 row += [*disturbance, *state.measured_velocity]
-            row += [*np.maximum.reduceat(activation_all, row_offsets[:-1]), *values]
+            row += [*np.maximum.reduceat(activation_all, row_offsets[:-1])]
+            if parallel:
+                row.append(float(np.max(activation_stack[:6])))
+            row += [*values]
             logged.append(np.array(row, dtype=np.float64))
         if progress is not None and step % progress_every == 0:
             progress(t, schedule.current.name)

@@ -82,6 +82,11 @@ def skew(w: ArrayLike) -> FloatArray:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
+def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
+    """Cross product of two 3-vectors (``np.cross`` costs ~40 us per call in its axis handling)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def rotation_from_vector(rho: ArrayLike) -> FloatArray:
     """Rotation matrix ``exp([rho]x)`` of a rotation vector (Rodrigues' formula).
 
@@ -134,7 +139,7 @@ def _any_perpendicular(a: FloatArray) -> FloatArray:
     """Unit vector perpendicular to ``a``, built from the world axis least aligned with it."""
     axis = np.zeros(3)
     axis[int(np.argmin(np.abs(a)))] = 1.0
-    n = np.cross(a, axis)
+    n = cross3(a, axis)
     return n / np.linalg.norm(n)
 
 
@@ -157,7 +162,7 @@ def reduced_versor_lemma(a: ArrayLike, b: ArrayLike) -> FloatArray:
     """
     a = np.asarray(a, dtype=float).reshape(3)
     b = np.asarray(b, dtype=float).reshape(3)
-    v = np.cross(a, b)
+    v = cross3(a, b)
     sin_theta = float(np.linalg.norm(v))
     cos_theta = float(a @ b)
     if sin_theta > _REDUCED_VERSOR_SIN_EPS:
@@ -179,7 +184,9 @@ def versor_lemma(R1: ArrayLike, R2: ArrayLike) -> FloatArray:
     """
     R1 = np.asarray(R1, dtype=float)
     R2 = np.asarray(R2, dtype=float)
-    half_sigma = 0.5 * (np.cross(R1[:, 0], R2[:, 0]) + np.cross(R1[:, 1], R2[:, 1]) + np.cross(R1[:, 2], R2[:, 2]))
+    # sum_i R1[:, i] x R2[:, i] = vee(R2 R1^T - R1 R2^T)
+    M = R2 @ R1.T
+    half_sigma = 0.5 * np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
     sin_theta = float(np.linalg.norm(half_sigma))
     cos_theta = 0.5 * (float(np.sum(R1 * R2)) - 1.0)
     if sin_theta > _VERSOR_SIN_EPS:

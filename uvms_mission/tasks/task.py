@@ -60,11 +60,28 @@ class Activation:
     upper: float | FloatArray | None = None
     buffer: float | FloatArray = 0.0
 
+    def __post_init__(self) -> None:
+        scalar = all(np.ndim(v) == 0 for v in (self.buffer, self.lower, self.upper))  # type: ignore[arg-type]
+        object.__setattr__(self, "_scalar_bounds", scalar)
+        object.__setattr__(self, "_row_bounds", {})
+
+    def _bounds(self, rows: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Per-row ``(upper - buffer, upper, lower, lower + buffer)``, built once per row count."""
+        cached = self._row_bounds.get(rows)  # type: ignore[attr-defined]
+        if cached is None:
+            buffer = np.broadcast_to(np.asarray(self.buffer, dtype=np.float64), (rows,))
+            nan = np.full(rows, np.nan)
+            upper = nan if self.upper is None else np.broadcast_to(np.asarray(self.upper, dtype=np.float64), (rows,))
+            lower = nan if self.lower is None else np.broadcast_to(np.asarray(self.lower, dtype=np.float64), (rows,))
+            cached = tuple(np.ascontiguousarray(a) for a in (upper - buffer, upper, lower, lower + buffer))
+            self._row_bounds[rows] = cached  # type: ignore[attr-defined]
+        return cached
+
     def diagonal(self, x: float | FloatArray, rows: int) -> FloatArray:
         """Activation diagonal for the bounded quantity ``x`` (scalar: the same for every row)."""
         if self.kind == "equality":
             return np.ones(rows)
-        if all(np.ndim(v) == 0 for v in (x, self.buffer, self.lower, self.upper)):  # type: ignore[arg-type]
+        if self._scalar_bounds and isinstance(x, float | int):  # type: ignore[attr-defined]
             value = 0.0
             buffer = float(self.buffer)  # type: ignore[arg-type]
             if self.kind in ("upper", "two_sided"):
@@ -74,30 +91,14 @@ class Activation:
                 lower = float(self.lower)  # type: ignore[arg-type]
                 value += _bell_decreasing(float(x), lower, lower + buffer, 0.0, 1.0)
             return np.full(rows, value)
-        x_rows = np.broadcast_to(np.asarray(x, dtype=np.float64), (rows,))
-        buffer_rows = np.broadcast_to(np.asarray(self.buffer, dtype=np.float64), (rows,))
+        x_rows = np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (rows,)))
+        upper_start, upper, lower, lower_end = self._bounds(rows)
         zeros, ones = np.zeros(rows), np.ones(rows)
         result = np.zeros(rows)
         if self.kind in ("upper", "two_sided"):
-            upper_rows = np.broadcast_to(np.asarray(self.upper, dtype=np.float64), (rows,))
-            result += _bell_array(
-                np.ascontiguousarray(x_rows),
-                upper_rows - buffer_rows,
-                np.ascontiguousarray(upper_rows),
-                zeros,
-                ones,
-                True,
-            )
+            result += _bell_array(x_rows, upper_start, upper, zeros, ones, True)
         if self.kind in ("lower", "two_sided"):
-            lower_rows = np.broadcast_to(np.asarray(self.lower, dtype=np.float64), (rows,))
-            result += _bell_array(
-                np.ascontiguousarray(x_rows),
-                np.ascontiguousarray(lower_rows),
-                lower_rows + buffer_rows,
-                zeros,
-                ones,
-                False,
-            )
+            result += _bell_array(x_rows, lower, lower_end, zeros, ones, False)
         return result
 
 

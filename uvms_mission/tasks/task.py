@@ -92,13 +92,13 @@ class Activation:
                 value += _bell_decreasing(float(x), lower, lower + buffer, 0.0, 1.0)
             return np.full(rows, value)
         x_rows = np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (rows,)))
-        upper_start, upper, lower, lower_end = self._bounds(rows)
+        upper_start, upper_rows, lower_rows, lower_end = self._bounds(rows)
         zeros, ones = np.zeros(rows), np.ones(rows)
         result = np.zeros(rows)
         if self.kind in ("upper", "two_sided"):
-            result += _bell_array(x_rows, upper_start, upper, zeros, ones, True)
+            result += _bell_array(x_rows, upper_start, upper_rows, zeros, ones, True)
         if self.kind in ("lower", "two_sided"):
-            result += _bell_array(x_rows, lower, lower_end, zeros, ones, False)
+            result += _bell_array(x_rows, lower_rows, lower_end, zeros, ones, False)
         return result
 
 

@@ -48,6 +48,12 @@ def test_overrides_are_typed_and_validated():
     assert loaded.spec.initial_state.pose[5] == pytest.approx(1.5707963267948966)
     problems = _problems(ASSETS / "small.yaml", ["simulation.dt=fast"])
     assert any("simulation.dt" in p and "number" in p for p in problems)
+    # A bad overridden value is blamed on --set, not on the file line it replaced.
+    problems = _problems(ASSETS / "small.yaml", ["simulation.dt=-1", "tasks.position.gainx=1"])
+    assert problems == [
+        "--set: simulation.dt: Input should be greater than 0",
+        "--set: tasks.position.gainx: unknown field",
+    ]
     with pytest.raises(InputError, match=r"dotted\.path=value"):
         load_mission(ASSETS / "small.yaml", ["simulation.duration"])
     with pytest.raises(InputError, match="out of range"):
@@ -62,6 +68,8 @@ def test_unknown_robot_and_site_list_choices(tmp_path):
 
 def test_shipped_missions_are_valid():
     for path in sorted((REPO / "missions").rglob("*.yaml")):
+        if "sweeps" in path.parts:
+            continue
         text = path.read_text()
         header = text.splitlines()[0]
         assert header.startswith("# yaml-language-server: $schema="), path

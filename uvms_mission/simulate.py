@@ -125,6 +125,13 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
     Raises:
         SimulationError: the state stopped being finite.
     """
+    # A diverging run is detected and reported (SimulationError); numpy's overflow warnings on the
+    # way there would only be noise.
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _simulate(plan, progress, progress_every)
+
+
+def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int) -> RunResult:
     started = time.perf_counter()
     robot, environment = plan.robot, plan.environment
     joints, n = robot.joint_count, robot.control_size
@@ -213,6 +220,10 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
                     J_stack, activation_stack, reference_stack, level_starts_2, lambdas_2, thresholds_2, weights_2
                 )
                 command[:joints] = arm_command[:joints]
+            if not np.all(np.isfinite(command)):
+                raise SimulationError(
+                    f"the commanded velocity is no longer finite at t = {t:.4f} s (phase {schedule.current.name})"
+                )
             scale = _velocity_scale(robot, command)
             if scale < 1.0:
                 command *= scale
@@ -257,7 +268,7 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
             for phase, entered in zip(plan.phases, schedule.entered_at, strict=True)
         ],
         "final": {
-            task_id: (None if math.isnan(value) else float(value))
+            task_id: (float(value) if math.isfinite(value) else None)
             for task_id, value in zip(plan.task_ids, values, strict=True)
         },
         "min_altitude": None if math.isinf(min_altitude) else min_altitude,

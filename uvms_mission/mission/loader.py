@@ -188,4 +188,18 @@ def load_mission(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMissi
     if not isinstance(data, dict):
         raise InputError([Problem(str(path), 1, 1, "", "a mission file is a mapping of fields")])
     data = apply_overrides(data, overrides)
-    return LoadedMission(validate_data(data, str(path), positions), path, positions, tuple(overrides))
+    try:
+        spec = validate_data(data, str(path), positions)
+    except InputError as error:
+        raise InputError(_blame_overrides(error.problems, overrides)) from None
+    return LoadedMission(spec, path, positions, tuple(overrides))
+
+
+def _blame_overrides(problems: Sequence[Problem], overrides: Sequence[str]) -> list[Problem]:
+    """Report a problem inside an overridden value against ``--set``, not the file line it replaced."""
+    paths = [dotted(parse_override(text)[0]) for text in overrides]
+
+    def overridden(field: str) -> bool:
+        return any(field == path or field.startswith(path + ".") for path in paths)
+
+    return [Problem("--set", 0, 0, p.field, p.message) if overridden(p.field) else p for p in problems]

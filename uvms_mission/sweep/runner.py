@@ -1,0 +1,273 @@
+"""Running a sweep: validate it, expand its points, run them on an executor, write the table.
+
+Output directory layout::
+
+    DIR/sweep.yaml          copy of the sweep file
+    DIR/sweep.csv           one row per finished run: index, status, parameters, metrics, error
+    DIR/runs/NNNN/          the run directory of point NNNN (as ``uvms run`` writes it) plus
+                            point.json: its parameters and the content hash of its mission
+
+``sweep.csv`` is rewritten atomically after every finished run, so an interrupted sweep leaves a
+valid table of what finished. ``resume`` reuses a run directory whose hash matches the point's
+effective mission (defaults filled in, overrides applied) and the package version.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import json
+import os
+import shutil
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from uvms_mission import __version__
+from uvms_mission.api import effective_mission_text
+from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
+from uvms_mission.mission.compile import Plan, compile_mission
+from uvms_mission.mission.loader import LoadedMission, load_mission
+from uvms_mission.results import read_run, write_run
+from uvms_mission.simulate import RunResult
+from uvms_mission.sweep.executors import Executor
+from uvms_mission.sweep.metrics import Columns, Metric, default_metric_names, metric_text, resolve_metric
+from uvms_mission.sweep.points import Point, expand
+from uvms_mission.sweep.schema import SweepSpec
+from uvms_mission.yamlfile import Positions, locate, read_validated
+
+TABLE_FILE = "sweep.csv"
+SWEEP_COPY = "sweep.yaml"
+POINT_FILE = "point.json"
+RUNS_DIR = "runs"
+
+
+@dataclass(frozen=True)
+class LoadedSweep:
+    """A validated sweep: its spec, base mission, points and resolved metrics."""
+
+    spec: SweepSpec
+    path: Path
+    mission_path: Path
+    points: list[Point]
+    metrics: list[Metric]
+    text: str
+
+
+@dataclass
+class SweepRow:
+    """One finished run of a sweep."""
+
+    index: int
+    parameters: Point
+    status: str  # ok | failed
+    metrics: dict[str, Any] = field(default_factory=dict)
+    error: str = ""
+    run_dir: str = ""
+    reused: bool = False
+
+
+@dataclass
+class SweepReport:
+    """What a sweep did."""
+
+    rows: list[SweepRow]
+    table: Path
+    executor: str
+
+    @property
+    def failed(self) -> int:
+        """Number of failed runs."""
+        return sum(row.status == "failed" for row in self.rows)
+
+    @property
+    def reused(self) -> int:
+        """Number of runs taken from an earlier sweep (``resume``)."""
+        return sum(row.reused for row in self.rows)
+
+
+def point_overrides(sweep: LoadedSweep, point: Point) -> list[str]:
+    """The ``--set`` overrides of one point: the fixed ones, then the point's parameters."""
+    merged = {**sweep.spec.overrides, **point}
+    return [f"{path}={json.dumps(value)}" for path, value in merged.items()]
+
+
+def _problem(path: Path, positions: Positions, where: tuple[str | int, ...], message: str) -> Problem:
+    return Problem(str(path), *locate(positions, where), ".".join(str(p) for p in where), message)
+
+
+def load_sweep(path: str | Path) -> LoadedSweep:
+    """Read and validate a sweep file, its base mission (with the fixed overrides) and its metrics.
+
+    Raises:
+        InputError: every problem, located in the sweep file (or the mission file).
+    """
+    path = Path(path)
+    spec, positions = read_validated(path, SweepSpec)
+    mission_path = path.parent / spec.mission
+    if not mission_path.is_file():
+        raise InputError([_problem(path, positions, ("mission",), f"no mission file {mission_path}")])
+    fixed = [f"{key}={json.dumps(value)}" for key, value in spec.overrides.items()]
+    try:
+        plan = compile_mission(load_mission(mission_path, fixed))
+    except InputError as error:
+        raise InputError(
+            [
+                Problem(str(path), *locate(positions, ("overrides",)), f"overrides.{p.field}", p.message)
+                if p.file == "--set"
+                else p
+                for p in error.problems
+            ]
+        ) from None
+    names = spec.metrics if spec.metrics is not None else default_metric_names(plan)
+    metrics, problems = [], []
+    for index, name in enumerate(names):
+        try:
+            metrics.append(resolve_metric(name, plan))
+        except ValueError as error:
+            problems.append(_problem(path, positions, ("metrics", index), str(error)))
+    if len(set(names)) != len(names):
+        problems.append(_problem(path, positions, ("metrics",), "a metric is listed twice"))
+    if problems:
+        raise InputError(problems)
+    return LoadedSweep(spec, path, mission_path, expand(spec), metrics, path.read_text(encoding="utf-8"))
+
+
+def mission_hash(mission: LoadedMission) -> str:
+    """Content hash of a point: its effective mission and the package version."""
+    content = json.dumps(
+        {"mission": mission.spec.model_dump(mode="json", by_alias=True), "version": __version__}, sort_keys=True
+    )
+    return hashlib.sha256(content.encode()).hexdigest()
+
+
+def _columns(result: RunResult) -> Columns:
+    return {name: result.column(name) for name in result.columns if name != "phase"}
+
+
+def _cell(value: Any) -> str:
+    return json.dumps(value) if isinstance(value, list | dict) else metric_text(value)
+
+
+def table_text(sweep: LoadedSweep, rows: list[SweepRow]) -> str:
+    """The ``sweep.csv`` text of the finished rows, in point order."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    metric_names = [metric.name for metric in sweep.metrics]
+    writer.writerow(["index", "status", *sweep.spec.parameters, *metric_names, "error", "run_dir", "reused"])
+    for row in sorted(rows, key=lambda r: r.index):
+        writer.writerow(
+            [
+                row.index,
+                row.status,
+                *(_cell(row.parameters[path]) for path in sweep.spec.parameters),
+                *(_cell(row.metrics.get(name)) for name in metric_names),
+                row.error,
+                row.run_dir,
+                _cell(row.reused),
+            ]
+        )
+    return buffer.getvalue()
+
+
+def _write_atomic(path: Path, text: str) -> None:
+    staging = path.with_name(f".{path.name}.partial")
+    staging.write_text(text, encoding="utf-8")
+    os.replace(staging, path)
+
+
+def _reusable(run_dir: Path, digest: str) -> tuple[Columns, list[str], dict[str, Any]] | None:
+    try:
+        recorded = json.loads((run_dir / POINT_FILE).read_text(encoding="utf-8"))
+        if recorded.get("hash") != digest:
+            return None
+        columns, phases, summary = read_run(run_dir)
+    except (OSError, ValueError, InputError):
+        return None
+    return columns, phases, summary
+
+
+def run_sweep(
+    sweep: LoadedSweep,
+    output: str | Path,
+    executor: Executor,
+    resume: bool = False,
+    force: bool = False,
+    on_row: Callable[[SweepRow], None] | None = None,
+) -> SweepReport:
+    """Run every point of a sweep and write its table.
+
+    Args:
+        sweep: the validated sweep.
+        output: the sweep directory.
+        executor: where the simulations run.
+        resume: reuse runs whose content hash matches.
+        force: start over in an existing sweep directory.
+        on_row: called with every finished row (progress).
+
+    Returns:
+        The rows and where the table is.
+
+    Raises:
+        OutputExistsError: the directory holds a sweep and neither ``resume`` nor ``force`` is set.
+    """
+    output = Path(output)
+    table = output / TABLE_FILE
+    if output.exists() and any(output.iterdir()) and not (resume or force):
+        raise OutputExistsError(f"{output} already holds a sweep; pass --resume to continue it or --force to redo it")
+    if force and not resume and (output / RUNS_DIR).is_dir():
+        shutil.rmtree(output / RUNS_DIR)
+    (output / RUNS_DIR).mkdir(parents=True, exist_ok=True)
+    _write_atomic(output / SWEEP_COPY, sweep.text)
+    width = max(4, len(str(len(sweep.points) - 1)))
+    rows: list[SweepRow] = []
+
+    def finish(row: SweepRow) -> None:
+        rows.append(row)
+        _write_atomic(table, table_text(sweep, rows))
+        if on_row is not None:
+            on_row(row)
+
+    jobs: list[tuple[int, Plan]] = []
+    pending: dict[int, tuple[LoadedMission, str, Path]] = {}
+    for index, point in enumerate(sweep.points):
+        run_dir = output / RUNS_DIR / f"{index:0{width}d}"
+        relative = str(run_dir.relative_to(output))
+        try:
+            mission = load_mission(sweep.mission_path, point_overrides(sweep, point))
+            digest = mission_hash(mission)
+            reusable = _reusable(run_dir, digest) if resume else None
+            if reusable is not None:
+                columns, phases, summary = reusable
+                metrics = {m.name: m.compute(columns, phases, summary) for m in sweep.metrics}
+                finish(SweepRow(index, point, "ok", metrics, run_dir=relative, reused=True))
+                continue
+            jobs.append((index, compile_mission(mission)))
+            pending[index] = (mission, digest, run_dir)
+        except UvmsMissionError as error:
+            shutil.rmtree(run_dir, ignore_errors=True)
+            finish(SweepRow(index, point, "failed", error=_one_line(error)))
+
+    for index, outcome in executor.map(jobs):
+        mission, digest, run_dir = pending.pop(index)
+        point = sweep.points[index]
+        if outcome.result is None:
+            shutil.rmtree(run_dir, ignore_errors=True)
+            finish(SweepRow(index, point, "failed", error=outcome.error or "failed"))
+            continue
+        record = json.dumps({"index": index, "parameters": point, "hash": digest}, indent=2) + "\n"
+        write_run(run_dir, outcome.result, effective_mission_text(mission), force=True, extra={POINT_FILE: record})
+        result = outcome.result
+        metrics = {m.name: m.compute(_columns(result), result.phases(), result.summary) for m in sweep.metrics}
+        finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))
+    if not rows:
+        _write_atomic(table, table_text(sweep, rows))
+    return SweepReport(sorted(rows, key=lambda r: r.index), table, executor.description)
+
+
+def _one_line(error: UvmsMissionError) -> str:
+    if isinstance(error, InputError):
+        return "; ".join(str(problem) for problem in error.problems)
+    return str(error).replace("\n", " ")

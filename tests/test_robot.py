@@ -119,3 +119,17 @@ def test_tool_jacobian_against_finite_difference_tool_velocity(robots):
 def test_unknown_robot_lists_choices():
     with pytest.raises(UnknownNameError, match="dexrov, robust"):
         load_robot("nautilus")
+
+
+def test_arm_link_origins_end_at_the_forward_kinematics():
+    from uvms_mission.robot import load_robot
+
+    robot = load_robot("robust")
+    q = np.random.default_rng(3).uniform(robot.joint_min, robot.joint_max)
+    origins = robot.arm_link_origins(q)
+    assert origins.shape == (robot.joint_count + 2, 3)
+    np.testing.assert_allclose(origins[0], 0.0)
+    np.testing.assert_allclose(origins[-2], robot.arm_kinematics(q)[0][:3, 3], atol=1e-12)
+    np.testing.assert_allclose(origins[-1], (robot.arm_kinematics(q)[0] @ robot.eTt)[:3, 3], atol=1e-12)
+    # Consecutive origins are a link length apart: the DH offsets.
+    np.testing.assert_allclose(np.linalg.norm(origins[1] - origins[0]), robot.dh_d[0], atol=1e-12)

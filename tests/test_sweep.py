@@ -55,7 +55,13 @@ def test_grid_sweep_writes_one_row_and_one_run_directory_per_point(pool_table):
     assert all(row["status"] == "ok" and row["error"] == "" for row in rows)
     for row in rows:
         run_dir = pool_table / row["run_dir"]
-        assert {p.name for p in run_dir.iterdir()} == {"results.csv", "summary.json", "mission.yaml", "point.json"}
+        assert {p.name for p in run_dir.iterdir()} == {
+            "results.csv",
+            "summary.json",
+            "mission.yaml",
+            "scene.json",
+            "point.json",
+        }
     # The higher gain reaches the waypoint sooner.
     assert float(rows[2]["entered.stop"]) < float(rows[0]["entered.stop"])
     assert (pool_table / "sweep.yaml").read_text() == SMALL_SWEEP.read_text()

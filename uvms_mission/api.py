@@ -7,14 +7,17 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import yaml
 
 from uvms_mission.mission.compile import Plan, compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
-from uvms_mission.results import check_writable, write_run
+from uvms_mission.results import SCENE_FILE, check_writable, write_run
+from uvms_mission.scene import scene_description
 from uvms_mission.simulate import ProgressCallback, RunResult, simulate
 
 
@@ -47,6 +50,25 @@ def effective_mission_text(mission: LoadedMission) -> str:
     return header + yaml.safe_dump(data, sort_keys=False)
 
 
+def write_run_directory(
+    run_dir: str | Path,
+    plan: Plan,
+    mission: LoadedMission,
+    result: RunResult,
+    force: bool = False,
+    extra: dict[str, Any] | None = None,
+) -> Path:
+    """Write a run directory: results, summary, effective mission and scene, atomically.
+
+    Raises:
+        OutputExistsError: ``run_dir`` exists and ``force`` is false.
+    """
+    scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
+    return write_run(
+        Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}
+    )
+
+
 def run(
     mission: str | Path | LoadedMission,
     overrides: Sequence[str] = (),
@@ -74,7 +96,8 @@ def run(
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
     if output is not None:
         check_writable(Path(output), force)
-    result = simulate(compile_mission(loaded), progress=progress)
+    plan = compile_mission(loaded)
+    result = simulate(plan, progress=progress)
     if output is not None:
-        write_run(Path(output), result, effective_mission_text(loaded), force=force)
+        write_run_directory(output, plan, loaded, result, force=force)
     return result

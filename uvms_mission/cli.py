@@ -18,7 +18,10 @@ from uvms_mission.mission.loader import load_mission
 from uvms_mission.mission.schema import TASK_SPECS, MissionSpec
 from uvms_mission.sweep import SweepReport, SweepSpec, load_sweep, make_executor, run_sweep
 from uvms_mission.sweep.metrics import metric_text
+from uvms_mission.sweep.runner import TABLE_FILE
 from uvms_mission.tasks.registry import TASK_TYPES
+from uvms_mission.viz import read_run_data, run_figures, save_figures, sweep_figures, write_replay, write_report
+from uvms_mission.viz.run_figures import FORMATS
 
 app = typer.Typer(
     add_completion=False, no_args_is_help=True, help="Run UVMS missions under iCAT task-priority control."
@@ -261,6 +264,68 @@ def sweep(
         )
     if report.failed:
         raise typer.Exit(min(report.failed, MAX_FAILED_EXIT))
+
+
+def _fail(error: UvmsMissionError) -> typer.Exit:
+    if isinstance(error, InputError):
+        _report_input_error(error)
+        return typer.Exit(EXIT_INPUT)
+    errors.print(f"error: {error}", markup=False, highlight=False)
+    return typer.Exit(EXIT_FAILURE)
+
+
+@app.command()
+def plot(
+    directory: Annotated[Path, typer.Argument(help="run directory (uvms run) or sweep directory (uvms sweep)")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="where the figures go (default DIRECTORY/figures)")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="png, svg or pdf")] = "png",
+) -> None:
+    """Draw the figures of a run (activations, pose, altitude, joints, tool, current) or of a sweep."""
+    if fmt not in FORMATS:
+        errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
+        raise typer.Exit(EXIT_INPUT)
+    try:
+        if (directory / TABLE_FILE).is_file():
+            figures = sweep_figures(directory)
+        else:
+            figures = run_figures(read_run_data(directory))
+        paths = save_figures(figures, output or directory / "figures", fmt)
+    except UvmsMissionError as error:
+        raise _fail(error) from None
+    for path in paths:
+        console.print(f"wrote {path}", highlight=False)
+
+
+@app.command()
+def replay(
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/replay.html)")
+    ] = None,
+) -> None:
+    """Write a self-contained 3D replay (HTML, works offline) of a run."""
+    try:
+        path = write_replay(read_run_data(run_dir), output or run_dir / "replay.html")
+    except UvmsMissionError as error:
+        raise _fail(error) from None
+    console.print(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)", highlight=False)
+
+
+@app.command()
+def report(
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/report.html)")
+    ] = None,
+) -> None:
+    """Write one HTML page with the run's summary tables and every figure, for sharing."""
+    try:
+        path = write_report(read_run_data(run_dir), output or run_dir / "report.html")
+    except UvmsMissionError as error:
+        raise _fail(error) from None
+    console.print(f"wrote {path}", highlight=False)
 
 
 @app.command()

@@ -25,6 +25,7 @@ from uvms_mission.simulate import RunResult
 RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"
 MISSION_FILE = "mission.yaml"
+SCENE_FILE = "scene.json"
 
 
 def _format(value: float) -> str:

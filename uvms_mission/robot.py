@@ -40,6 +40,21 @@ def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
 
 
 @njit(cache=True)
+def _dh_link(theta: float, d: float, a: float, alpha: float) -> FloatArray:
+    """One standard-DH link: ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``."""
+    ct, st = math.cos(theta), math.sin(theta)
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+@njit(cache=True)
 def _dh_arm_kinematics(
     q: FloatArray, d: FloatArray, a: FloatArray, alpha: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -50,17 +65,7 @@ def _dh_arm_kinematics(
     for i in range(n):
         axes[i] = T[:3, 2]
         origins[i] = T[:3, 3]
-        ct, st = math.cos(q[i]), math.sin(q[i])
-        ca, sa = math.cos(alpha[i]), math.sin(alpha[i])
-        link = np.array(
-            [
-                [ct, -st * ca, st * sa, a[i] * ct],
-                [st, ct * ca, -ct * sa, a[i] * st],
-                [0.0, sa, ca, d[i]],
-                [0.0, 0.0, 0.0, 1.0],
-            ]
-        )
-        T = T @ link
+        T = T @ _dh_link(q[i], d[i], a[i], alpha[i])
     tip = T[:3, 3].copy()
     J = np.zeros((6, n))
     for i in range(n):
@@ -157,6 +162,17 @@ class Robot:
             ``[omega; v]`` in ``<b>``) and ``dJdq`` (n x 6 x n), ``dJdq[k] = d bJe / d q_k``.
         """
         return _dh_arm_kinematics(np.asarray(q, dtype=np.float64), self.dh_d, self.dh_a, self.dh_alpha)
+
+    def arm_link_origins(self, q: ArrayLike) -> FloatArray:
+        """Origins of the base, every DH frame and the tool, in ``<b>`` ((n + 2) x 3) [m], for drawing."""
+        q = np.asarray(q, dtype=np.float64)
+        T = np.eye(4)
+        origins = [T[:3, 3].copy()]
+        for i in range(q.size):
+            T = T @ _dh_link(q[i], self.dh_d[i], self.dh_a[i], self.dh_alpha[i])
+            origins.append(T[:3, 3].copy())
+        origins.append((T @ self.eTt)[:3, 3])
+        return np.array(origins)
 
     def manipulability(self, q: ArrayLike) -> tuple[float, FloatArray]:
         """Manipulability ``mu = sqrt(det(bJe bJe^T))`` and its gradient.

@@ -26,11 +26,11 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission import __version__
-from uvms_mission.api import effective_mission_text
+from uvms_mission.api import write_run_directory
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
 from uvms_mission.mission.compile import Plan, compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
-from uvms_mission.results import read_run, write_run
+from uvms_mission.results import read_run
 from uvms_mission.simulate import RunResult
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.metrics import Columns, Metric, default_metric_names, metric_text, resolve_metric
@@ -231,7 +231,7 @@ def run_sweep(
             on_row(row)
 
     jobs: list[tuple[int, Plan]] = []
-    pending: dict[int, tuple[LoadedMission, str, Path]] = {}
+    pending: dict[int, tuple[LoadedMission, Plan, str, Path]] = {}
     for index, point in enumerate(sweep.points):
         run_dir = output / RUNS_DIR / f"{index:0{width}d}"
         relative = str(run_dir.relative_to(output))
@@ -244,21 +244,22 @@ def run_sweep(
                 metrics = {m.name: m.compute(columns, phases, summary) for m in sweep.metrics}
                 finish(SweepRow(index, point, "ok", metrics, run_dir=relative, reused=True))
                 continue
-            jobs.append((index, compile_mission(mission)))
-            pending[index] = (mission, digest, run_dir)
+            plan = compile_mission(mission)
+            jobs.append((index, plan))
+            pending[index] = (mission, plan, digest, run_dir)
         except UvmsMissionError as error:
             shutil.rmtree(run_dir, ignore_errors=True)
             finish(SweepRow(index, point, "failed", error=_one_line(error)))
 
     for index, outcome in executor.map(jobs):
-        mission, digest, run_dir = pending.pop(index)
+        mission, plan, digest, run_dir = pending.pop(index)
         point = sweep.points[index]
         if outcome.result is None:
             shutil.rmtree(run_dir, ignore_errors=True)
             finish(SweepRow(index, point, "failed", error=outcome.error or "failed"))
             continue
         record = json.dumps({"index": index, "parameters": point, "hash": digest}, indent=2) + "\n"
-        write_run(run_dir, outcome.result, effective_mission_text(mission), force=True, extra={POINT_FILE: record})
+        write_run_directory(run_dir, plan, mission, outcome.result, force=True, extra={POINT_FILE: record})
         result = outcome.result
         metrics = {m.name: m.compute(_columns(result), result.phases(), result.summary) for m in sweep.metrics}
         finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))

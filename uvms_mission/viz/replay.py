@@ -1,0 +1,106 @@
+"""A 3D replay of a run as one self-contained HTML file (no network at view time).
+
+The page draws with the browser's 2D canvas and a small perspective projection written for it
+(``assets/replay.js``): the seafloor surface, the rock or pipe, the vehicle as a box with its
+frame, the arm as its chain of links, the targets and the trajectory so far, with play/pause, a
+time slider, the speed, and the phase name and time. Why not plotly's offline bundle or WebGL:
+the page stays small (about 100 KB for a minute of mission instead of 4 MB of library), needs no
+GPU or WebGL (remote desktops, headless browsers) and has no third-party code to keep in step.
+
+Everything the page shows comes from the run directory: ``results.csv`` for the motion and
+``scene.json`` for the robot model (forward kinematics of the arm), the seafloor and the targets.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from uvms_mission.errors import InputError, Problem
+from uvms_mission.scene import robot_from_description
+from uvms_mission.viz.run_data import RunData
+
+ASSETS = Path(__file__).parent / "assets"
+MAX_FRAMES = 600
+VEHICLE_BOX = (1.6, 1.0, 0.7)  # [m] length, width, height drawn for the vehicle
+
+
+def _frame_rows(count: int) -> np.ndarray:
+    if count <= MAX_FRAMES:
+        return np.arange(count)
+    return np.unique(np.linspace(0, count - 1, MAX_FRAMES).round().astype(int))
+
+
+def replay_data(run: RunData) -> dict[str, Any]:
+    """The data the replay page animates, computed from the run (arm forward kinematics included).
+
+    Raises:
+        InputError: the run has no ``scene.json`` (written by ``uvms run`` and ``uvms sweep``).
+    """
+    if not run.scene:
+        raise InputError([Problem(str(run.path), 0, 0, "", "no scene.json: re-run the mission with this version")])
+    robot = robot_from_description(run.scene["robot"])
+    rows = _frame_rows(run.t.size)
+    pose_names = ("x", "y", "z", "roll", "pitch", "yaw")
+    poses = np.column_stack([run.columns[name] for name in pose_names])[rows]
+    joint_count = len(run.scene["robot"]["dh_d"])
+    joints = np.column_stack([run.columns[f"q{i + 1}"] for i in range(joint_count)])[rows]
+    arms = []
+    for pose, q in zip(poses, joints, strict=True):
+        wTb = robot.wTv(pose) @ robot.vTb
+        origins = robot.arm_link_origins(q)
+        arms.append((origins @ wTb[:3, :3].T + wTb[:3, 3]).round(4).tolist())
+    phase_names = [span["name"] for span in run.scene.get("phases", [])] or sorted(set(run.phases))
+    targets = [
+        {"label": task["id"], "position": task["target"]}
+        for task in run.scene.get("tasks", [])
+        if task["type"] == "vehicle_position" and isinstance(task.get("target"), list)
+    ]
+    goals = [
+        {"label": task["id"], "position": task["goal_position"]}
+        for task in run.scene.get("tasks", [])
+        if task["type"] == "tool_position"
+    ]
+    environment = run.scene["environment"]
+    return {
+        "title": run.summary.get("mission", run.path.name),
+        "phases": phase_names,
+        "t": run.t[rows].round(4).tolist(),
+        "phase": [phase_names.index(run.phases[i]) if run.phases[i] in phase_names else 0 for i in rows],
+        "pose": poses.round(5).tolist(),
+        "arm": arms,
+        "seafloor": environment["seafloor"],
+        "objects": environment["objects"],
+        "targets": targets,
+        "goals": goals,
+        "box": list(VEHICLE_BOX),
+        "end_time": run.summary.get("end_time", float(run.t[-1])),
+        "completed": bool(run.summary.get("completed", False)),
+    }
+
+
+def replay_html(run: RunData) -> str:
+    """The whole replay page: template, script and data in one string."""
+    data = json.dumps(replay_data(run), separators=(",", ":"), allow_nan=False)
+    template = (ASSETS / "replay.html").read_text(encoding="utf-8")
+    script = (ASSETS / "replay.js").read_text(encoding="utf-8")
+    return (
+        template.replace("{{TITLE}}", html.escape(f"uvms replay: {run.summary.get('mission', run.path.name)}"))
+        .replace("{{SCRIPT}}", script)
+        # The data sits in a JSON script element; only "</" could end it early.
+        .replace("{{DATA}}", data.replace("</", "<\\/"))
+    )
+
+
+def write_replay(run: RunData, output: Path) -> Path:
+    """Write the replay page atomically; returns its path."""
+    output.parent.mkdir(parents=True, exist_ok=True)
+    staging = output.with_name(f".{output.name}.partial")
+    staging.write_text(replay_html(run), encoding="utf-8")
+    os.replace(staging, output)
+    return output

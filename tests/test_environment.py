@@ -45,3 +45,17 @@ def test_robust_site_matches_the_course_altitudes():
     np.testing.assert_allclose(site.points["rock"], [12.2025, 37.3748, -39.8860])
     np.testing.assert_allclose(site.frames["rock_goal"][:3, :3], [[0, -1, 0], [-1, 0, 0], [0, 0, -1]], atol=1e-12)
     assert math.isclose(load_site("dexrov_site").frames["pipe_goal"][2, 3], -30.87)
+
+
+def test_points_resolve_by_coordinates_name_or_frame_origin():
+    from uvms_mission.environment import resolve_point
+
+    points = {"rock": np.array([1.0, 2.0, 3.0])}
+    frames = {"goal": np.array([[1, 0, 0, 4.0], [0, 1, 0, 5.0], [0, 0, 1, 6.0], [0, 0, 0, 1.0]])}
+    np.testing.assert_array_equal(resolve_point([7, 8, 9], points), [7, 8, 9])
+    np.testing.assert_array_equal(resolve_point("rock", points, frames), [1, 2, 3])
+    np.testing.assert_array_equal(resolve_point("goal", points, frames), [4, 5, 6])
+    with pytest.raises(ValueError, match="unknown point 'moon' in site s; valid choices: goal, rock"):
+        resolve_point("moon", points, frames, "s")
+    with pytest.raises(ValueError, match="valid choices: rock"):
+        resolve_point("goal", points)

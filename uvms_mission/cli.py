@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
@@ -20,7 +21,15 @@ from uvms_mission.sweep import SweepReport, SweepSpec, load_sweep, make_executor
 from uvms_mission.sweep.metrics import metric_text
 from uvms_mission.sweep.runner import TABLE_FILE
 from uvms_mission.tasks.registry import TASK_TYPES
-from uvms_mission.viz import read_run_data, run_figures, save_figures, sweep_figures, write_replay, write_report
+from uvms_mission.viz import (
+    RunData,
+    read_run_data,
+    run_figures,
+    save_figures,
+    sweep_figures,
+    write_replay,
+    write_report,
+)
 from uvms_mission.viz.run_figures import FORMATS
 
 app = typer.Typer(
@@ -38,6 +47,14 @@ MAX_FAILED_EXIT = 100
 def _report_input_error(error: InputError) -> None:
     for problem in error.problems:
         errors.print(str(problem), markup=False, highlight=False, soft_wrap=True)
+
+
+def _fail(error: UvmsMissionError) -> typer.Exit:
+    if isinstance(error, InputError):
+        _report_input_error(error)
+        return typer.Exit(EXIT_INPUT)
+    errors.print(f"error: {error}", markup=False, highlight=False)
+    return typer.Exit(EXIT_FAILURE)
 
 
 @app.command()
@@ -121,12 +138,8 @@ def run(
                     force=force,
                     progress=lambda t, phase: bar.update(job, completed=t, phase=phase),
                 )
-    except InputError as error:
-        _report_input_error(error)
-        raise typer.Exit(EXIT_INPUT) from None
     except UvmsMissionError as error:
-        errors.print(f"error: {error}", markup=False, highlight=False)
-        raise typer.Exit(EXIT_FAILURE) from None
+        raise _fail(error) from None
     summary = result.summary
     if not quiet:
         console.print(_phase_table(summary))
@@ -247,12 +260,8 @@ def sweep(
                         bar.update(job, advance=1, failed=failed)
 
                     report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance)
-    except InputError as error:
-        _report_input_error(error)
-        raise typer.Exit(EXIT_INPUT) from None
     except UvmsMissionError as error:
-        errors.print(f"error: {error}", markup=False, highlight=False)
-        raise typer.Exit(EXIT_FAILURE) from None
+        raise _fail(error) from None
     except KeyboardInterrupt:
         errors.print("interrupted: sweep.csv holds the finished runs; --resume continues", markup=False)
         raise typer.Exit(EXIT_INTERRUPTED) from None
@@ -264,14 +273,6 @@ def sweep(
         )
     if report.failed:
         raise typer.Exit(min(report.failed, MAX_FAILED_EXIT))
-
-
-def _fail(error: UvmsMissionError) -> typer.Exit:
-    if isinstance(error, InputError):
-        _report_input_error(error)
-        return typer.Exit(EXIT_INPUT)
-    errors.print(f"error: {error}", markup=False, highlight=False)
-    return typer.Exit(EXIT_FAILURE)
 
 
 @app.command()
@@ -298,6 +299,13 @@ def plot(
         console.print(f"wrote {path}", highlight=False)
 
 
+def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[RunData, Path], Path]) -> Path:
+    try:
+        return write(read_run_data(run_dir), output or run_dir / name)
+    except UvmsMissionError as error:
+        raise _fail(error) from None
+
+
 @app.command()
 def replay(
     run_dir: Annotated[Path, typer.Argument(help="run directory")],
@@ -306,10 +314,7 @@ def replay(
     ] = None,
 ) -> None:
     """Write a self-contained 3D replay (HTML, works offline) of a run."""
-    try:
-        path = write_replay(read_run_data(run_dir), output or run_dir / "replay.html")
-    except UvmsMissionError as error:
-        raise _fail(error) from None
+    path = _write_page(run_dir, output, "replay.html", write_replay)
     console.print(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)", highlight=False)
 
 
@@ -321,10 +326,7 @@ def report(
     ] = None,
 ) -> None:
     """Write one HTML page with the run's summary tables and every figure, for sharing."""
-    try:
-        path = write_report(read_run_data(run_dir), output or run_dir / "report.html")
-    except UvmsMissionError as error:
-        raise _fail(error) from None
+    path = _write_page(run_dir, output, "report.html", write_report)
     console.print(f"wrote {path}", highlight=False)
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import abc
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -190,3 +190,31 @@ def ray_altitude(seafloor: Seafloor, origin: FloatArray, direction: FloatArray, 
             return hit * down if hit <= max_range else None
         previous, current = current, current + _RAY_MARCH_STEP
     return None
+
+
+def resolve_point(
+    ref: Sequence[float] | str,
+    points: Mapping[str, FloatArray],
+    frames: Mapping[str, FloatArray] | None = None,
+    site: str | None = None,
+) -> FloatArray:
+    """A world point given as coordinates or by name: a named point, or the origin of a named frame.
+
+    Args:
+        ref: ``[x, y, z]`` [m] or a name.
+        points: named points of the site.
+        frames: named frames (4x4 poses) of the site, whose origins may be named too.
+        site: the site's name, for the message.
+
+    Raises:
+        ValueError: an unknown name; the message lists the valid choices.
+    """
+    if not isinstance(ref, str):
+        return np.array(ref, dtype=np.float64)
+    if ref in points:
+        return np.asarray(points[ref], dtype=np.float64)
+    if frames is not None and ref in frames:
+        return np.asarray(frames[ref], dtype=np.float64)[:3, 3].copy()
+    names = sorted({*points, *(frames or {})})
+    where = f" in site {site}" if site else ""
+    raise ValueError(f"unknown point {ref!r}{where}; valid choices: {', '.join(names) or '(none)'}")

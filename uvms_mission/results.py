@@ -48,6 +48,15 @@ def results_csv_text(result: RunResult) -> str:
     return buffer.getvalue()
 
 
+def write_text_atomic(path: Path, text: str) -> Path:
+    """Write a text file under a temporary name and rename it: never a half-written file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    staging = path.with_name(f".{path.name}.partial")
+    staging.write_text(text, encoding="utf-8")
+    os.replace(staging, path)
+    return path
+
+
 def check_writable(run_dir: Path, force: bool) -> None:
     """Refuse early to overwrite an existing, non-empty run directory.
 

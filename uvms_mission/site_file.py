@@ -18,6 +18,7 @@ from uvms_mission.environment import (
     SceneObject,
     Seafloor,
     Slope,
+    resolve_point,
 )
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.expressions import Number
@@ -124,12 +125,11 @@ class SiteFile(_Strict):
 def _point(
     ref: list[float] | str, points: dict[str, np.ndarray], where: FieldPath, problems: list[tuple[FieldPath, str]]
 ) -> np.ndarray:
-    if isinstance(ref, str):
-        if ref not in points:
-            problems.append((where, f"unknown point {ref!r}; valid choices: {', '.join(sorted(points)) or '(none)'}"))
-            return np.zeros(3)
-        return points[ref]
-    return np.array(ref, dtype=np.float64)
+    try:
+        return resolve_point(ref, points)
+    except ValueError as error:
+        problems.append((where, str(error)))
+        return np.zeros(3)
 
 
 def _seafloor(spec: PlaneSpec | HeightmapSpec | CompositeSpec, base: Path, file: str, positions: Positions) -> Seafloor:

@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from uvms_mission.disturbances import Disturbance
-from uvms_mission.environment import Environment
+from uvms_mission.environment import Environment, resolve_point
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.geometry import rotation_from_rpy, transform
 from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
@@ -83,18 +83,12 @@ class _Context:
         )
 
     def point(self, ref: list[float] | str, path: FieldPath) -> np.ndarray:
-        if isinstance(ref, str):
-            if ref in self.environment.points:
-                return self.environment.points[ref]
-            if ref in self.environment.frames:
-                return self.environment.frames[ref][:3, 3].copy()
-            names = sorted({*self.environment.points, *self.environment.frames})
-            self.problem(
-                path,
-                f"unknown point {ref!r} in site {self.environment.name}; valid choices: {', '.join(names) or '(none)'}",
-            )
+        environment = self.environment
+        try:
+            return resolve_point(ref, environment.points, environment.frames, environment.name)
+        except ValueError as error:
+            self.problem(path, str(error))
             return np.zeros(3)
-        return np.array(ref, dtype=np.float64)
 
     def frame(self, goal: str | schema.GoalFrame, path: FieldPath) -> np.ndarray:
         if isinstance(goal, str):

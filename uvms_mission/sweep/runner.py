@@ -18,7 +18,6 @@ import csv
 import hashlib
 import io
 import json
-import os
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -30,7 +29,7 @@ from uvms_mission.api import write_run_directory
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
 from uvms_mission.mission.compile import Plan, compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
-from uvms_mission.results import read_run
+from uvms_mission.results import read_run, write_text_atomic
 from uvms_mission.simulate import RunResult
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.metrics import Columns, Metric, default_metric_names, metric_text, resolve_metric
@@ -172,12 +171,6 @@ def table_text(sweep: LoadedSweep, rows: list[SweepRow]) -> str:
     return buffer.getvalue()
 
 
-def _write_atomic(path: Path, text: str) -> None:
-    staging = path.with_name(f".{path.name}.partial")
-    staging.write_text(text, encoding="utf-8")
-    os.replace(staging, path)
-
-
 def _reusable(run_dir: Path, digest: str) -> tuple[Columns, list[str], dict[str, Any]] | None:
     try:
         recorded = json.loads((run_dir / POINT_FILE).read_text(encoding="utf-8"))
@@ -220,13 +213,13 @@ def run_sweep(
     if force and not resume and (output / RUNS_DIR).is_dir():
         shutil.rmtree(output / RUNS_DIR)
     (output / RUNS_DIR).mkdir(parents=True, exist_ok=True)
-    _write_atomic(output / SWEEP_COPY, sweep.text)
+    write_text_atomic(output / SWEEP_COPY, sweep.text)
     width = max(4, len(str(len(sweep.points) - 1)))
     rows: list[SweepRow] = []
 
     def finish(row: SweepRow) -> None:
         rows.append(row)
-        _write_atomic(table, table_text(sweep, rows))
+        write_text_atomic(table, table_text(sweep, rows))
         if on_row is not None:
             on_row(row)
 
@@ -264,7 +257,7 @@ def run_sweep(
         metrics = {m.name: m.compute(_columns(result), result.phases(), result.summary) for m in sweep.metrics}
         finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))
     if not rows:
-        _write_atomic(table, table_text(sweep, rows))
+        write_text_atomic(table, table_text(sweep, rows))
     return SweepReport(sorted(rows, key=lambda r: r.index), table, executor.description)
 
 

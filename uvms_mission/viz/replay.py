@@ -15,13 +15,13 @@ from __future__ import annotations
 
 import html
 import json
-import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from uvms_mission.errors import InputError, Problem
+from uvms_mission.results import write_text_atomic
 from uvms_mission.scene import robot_from_description
 from uvms_mission.viz.run_data import RunData
 
@@ -99,8 +99,4 @@ def replay_html(run: RunData) -> str:
 
 def write_replay(run: RunData, output: Path) -> Path:
     """Write the replay page atomically; returns its path."""
-    output.parent.mkdir(parents=True, exist_ok=True)
-    staging = output.with_name(f".{output.name}.partial")
-    staging.write_text(replay_html(run), encoding="utf-8")
-    os.replace(staging, output)
-    return output
+    return write_text_atomic(output, replay_html(run))

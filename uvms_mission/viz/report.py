@@ -5,9 +5,9 @@ from __future__ import annotations
 import base64
 import html
 import io
-import os
 from pathlib import Path
 
+from uvms_mission.results import write_text_atomic
 from uvms_mission.viz.matplotlib_backend import pyplot
 from uvms_mission.viz.run_data import RunData
 from uvms_mission.viz.run_figures import run_figures
@@ -72,8 +72,4 @@ def report_html(run: RunData) -> str:
 
 def write_report(run: RunData, output: Path) -> Path:
     """Write the report page atomically; returns its path."""
-    output.parent.mkdir(parents=True, exist_ok=True)
-    staging = output.with_name(f".{output.name}.partial")
-    staging.write_text(report_html(run), encoding="utf-8")
-    os.replace(staging, output)
-    return output
+    return write_text_atomic(output, report_html(run))

@@ -115,6 +115,9 @@ def test_sweep_figures_plot_each_metric_against_the_parameters(tmp_path):
     assert heat.axes[0].get_ylabel() == "tasks.position.target"
     assert len(heat.axes[0].images) == 1
     assert len(heat.axes[0].texts) == 4  # one value per grid cell
+    assert heat.axes[1].get_ylabel() == "end_time [s]"  # the colour bar carries the metric and its unit
+    assert figures["final.position"].axes[1].get_ylabel() == "final.position [m]"
+    assert figures["min.z"].axes[1].get_ylabel() == "min.z [m]"
 
 
 def test_replay_data_follows_the_run(ex3_run):
@@ -183,3 +186,21 @@ def test_replay_opens_in_headless_chromium_and_draws(fixture, request, tmp_path)
     assert len(np.unique((pixels[:600, :, :3] * 255).astype(int).reshape(-1, 3), axis=0)) > 200
     end = read_run_data(run_dir).summary["end_time"]
     assert f"t = {end:.2f} / {end:.2f} s" in dom  # opened at "#end", the clock shows the last frame
+
+
+def test_units_of_columns_and_metrics():
+    from uvms_mission.viz.units import column_unit, metric_unit
+
+    types = {"landing": "altitude", "align": "alignment", "mu": "manipulability"}
+    assert [column_unit(c, types) for c in ("q3", "qdot3", "x.landing", "A.align", "measured_wx", "nope")] == [
+        "rad",
+        "rad/s",
+        "m",
+        "-",
+        "rad/s",
+        "",
+    ]
+    assert metric_unit("final.align", types) == "rad"
+    assert metric_unit("entered.land", types) == "s"
+    assert metric_unit("mean.x.mu@manipulate+10", types) == "-"
+    assert metric_unit("max.altitude", types) == "m"

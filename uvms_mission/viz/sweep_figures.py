@@ -15,6 +15,7 @@ from uvms_mission.errors import InputError, Problem
 from uvms_mission.sweep.metrics import MACHINE_METRICS
 from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
 from uvms_mission.viz.matplotlib_backend import pyplot
+from uvms_mission.viz.units import labelled, metric_unit
 
 Figure = Any
 TRAILING_COLUMNS = ("error", "run_dir", "reused")
@@ -67,6 +68,14 @@ def _short(text: str) -> str:
     return ", ".join(f"{v:g}" for v in value) if isinstance(value, list) else text
 
 
+def _task_types(sweep_dir: Path, rows: list[dict[str, str]]) -> dict[str, str]:
+    """Task id -> type, from the scene of the first finished run (for units)."""
+    scene = sweep_dir / rows[0]["run_dir"] / "scene.json" if rows and rows[0]["run_dir"] else None
+    if scene is None or not scene.is_file():
+        return {}
+    return {task["id"]: task["type"] for task in json.loads(scene.read_text(encoding="utf-8")).get("tasks", [])}
+
+
 def sweep_figures(sweep_dir: Path) -> dict[str, Figure]:
     """One figure per numeric metric (the machine-dependent wall time included), by metric name."""
     plt = pyplot()
@@ -74,8 +83,10 @@ def sweep_figures(sweep_dir: Path) -> dict[str, Figure]:
     figures: dict[str, Figure] = {}
     if not rows:
         return figures
+    task_types = _task_types(sweep_dir, rows)
     grid = len(parameters) == 2
     for metric in metrics:
+        label = labelled(metric, metric_unit(metric, task_types))
         values = np.array([_number(row[metric]) for row in rows])
         if np.all(np.isnan(values)):
             continue
@@ -95,7 +106,7 @@ def sweep_figures(sweep_dir: Path) -> dict[str, Figure]:
             axis.set_yticks(range(ys.size), [_short(y_labels[int(v)]) if y_labels else f"{v:g}" for v in ys])
             axis.set_xlabel(parameters[0])
             axis.set_ylabel(parameters[1])
-            figure.colorbar(image, ax=axis, label=metric)
+            figure.colorbar(image, ax=axis, label=label)
         else:
             figure, axes = plt.subplots(len(parameters), 1, figsize=(7, 1.5 + 2.8 * len(parameters)), squeeze=False)
             for axis, parameter in zip(axes[:, 0], parameters, strict=True):
@@ -105,7 +116,7 @@ def sweep_figures(sweep_dir: Path) -> dict[str, Figure]:
                 if labels:
                     axis.set_xticks(range(len(labels)), [_short(label) for label in labels])
                 axis.set_xlabel(parameter)
-                axis.set_ylabel(metric)
+                axis.set_ylabel(label)
                 axis.grid(True, alpha=0.3)
                 axis.legend(fontsize=8)
         name = sweep_dir.resolve().name

@@ -81,9 +81,9 @@ def metric_unit(metric: str, task_types: Mapping[str, str]) -> str:
     prefix, _, rest = metric.partition(".")
     if prefix == "entered":
         return "s"
-    if prefix == "final":
-        return TASK_VALUE_UNITS.get(task_types.get(rest, ""), "")
-    return column_unit(rest.partition("@")[0], task_types)
+    # final.<task> is the last x.<task>; an aggregate has the unit of its column.
+    column = f"x.{rest}" if prefix == "final" else rest.partition("@")[0]
+    return column_unit(column, task_types)
 
 
 def labelled(name: str, unit: str) -> str:

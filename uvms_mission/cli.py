@@ -175,8 +175,6 @@ def tasks() -> None:
 
 def _cell(value: object) -> str:
     """A parameter or metric for the terminal (sweep.csv keeps every digit)."""
-    if isinstance(value, list):
-        return json.dumps(value)
     if isinstance(value, float):
         return f"{value:.4g}"
     return metric_text(value)

@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
@@ -82,8 +83,12 @@ def skew(w: ArrayLike) -> FloatArray:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
+@njit(cache=True)
 def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Cross product of two 3-vectors (``np.cross`` costs ~40 us per call in its axis handling)."""
+    """Cross product of two 3-vectors, compiled: callable from the numba kernels and from Python.
+
+    ``np.cross`` costs ~40 us per call in its axis handling; this is the per-step hot path.
+    """
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 

@@ -22,7 +22,7 @@ import numpy as np
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.geometry import rotation_from_rpy, skew, transform
+from uvms_mission.geometry import cross3, rotation_from_rpy, skew, transform
 from uvms_mission.icat import _reg_pinv
 
 FloatArray = NDArray[np.float64]
@@ -32,11 +32,6 @@ _MANIPULABILITY_PINV_LAMBDA = 1e-4
 _MANIPULABILITY_PINV_THRESHOLD = 1e-4
 
 BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
-
-
-@njit(cache=True)
-def _cross(u: FloatArray, v: FloatArray) -> FloatArray:
-    return np.array([u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]])
 
 
 @njit(cache=True)
@@ -70,18 +65,18 @@ def _dh_arm_kinematics(
     J = np.zeros((6, n))
     for i in range(n):
         J[0:3, i] = axes[i]
-        J[3:6, i] = _cross(axes[i], tip - origins[i])
+        J[3:6, i] = cross3(axes[i], tip - origins[i])
     dJdq = np.zeros((n, 6, n))
     for k in range(n):
         for i in range(n):
             if k < i:
-                d_axis = _cross(axes[k], axes[i])
-                d_lever = _cross(axes[k], tip - origins[i])
+                d_axis = cross3(axes[k], axes[i])
+                d_lever = cross3(axes[k], tip - origins[i])
             else:
                 d_axis = np.zeros(3)
-                d_lever = _cross(axes[k], tip - origins[k])
+                d_lever = cross3(axes[k], tip - origins[k])
             dJdq[k, 0:3, i] = d_axis
-            dJdq[k, 3:6, i] = _cross(d_axis, tip - origins[i]) + _cross(axes[i], d_lever)
+            dJdq[k, 3:6, i] = cross3(d_axis, tip - origins[i]) + cross3(axes[i], d_lever)
     return T, J, dJdq
 
 

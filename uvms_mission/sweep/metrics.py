@@ -13,6 +13,7 @@ and for one read back from its directory.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -60,11 +61,12 @@ def _summary_metric(name: str, key: str) -> Metric:
     return Metric(name, lambda columns, phases, summary: summary.get(key))
 
 
-def _entered(name: str, phase: str) -> Metric:
-    def compute(columns: Columns, phases: Phases, summary: Summary) -> Any:
-        return next((p["entered_at"] for p in summary["phases"] if p["name"] == phase), None)
+def _entered_at(summary: Summary, phase: str) -> float | None:
+    return next((p["entered_at"] for p in summary["phases"] if p["name"] == phase), None)
 
-    return Metric(name, compute)
+
+def _entered(name: str, phase: str) -> Metric:
+    return Metric(name, lambda columns, phases, summary: _entered_at(summary, phase))
 
 
 def _final(name: str, task_id: str) -> Metric:
@@ -77,7 +79,7 @@ def _aggregate(
     def compute(columns: Columns, phases: Phases, summary: Summary) -> Any:
         values = columns[column]
         if phase is not None:
-            entered = next((p["entered_at"] for p in summary["phases"] if p["name"] == phase), None)
+            entered = _entered_at(summary, phase)
             if entered is None:
                 return None
             rows = (np.asarray(phases) == phase) & (columns["t"] >= entered + settle - 1e-9)
@@ -150,7 +152,9 @@ def resolve_metric(name: str, plan: Plan) -> Metric:
 
 
 def metric_text(value: Any) -> str:
-    """A metric value as a sweep.csv cell (empty for none, 10 significant digits)."""
+    """A parameter or metric value as a sweep.csv cell (empty for none, 10 significant digits, JSON lists)."""
+    if isinstance(value, list | dict):
+        return json.dumps(value)
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return ""
     if isinstance(value, bool):

@@ -87,10 +87,14 @@ class SweepReport:
         return sum(row.reused for row in self.rows)
 
 
+def _as_overrides(values: dict[str, Any]) -> list[str]:
+    """``path=value`` overrides; JSON is YAML, so every value reads back as written."""
+    return [f"{path}={json.dumps(value)}" for path, value in values.items()]
+
+
 def point_overrides(sweep: LoadedSweep, point: Point) -> list[str]:
     """The ``--set`` overrides of one point: the fixed ones, then the point's parameters."""
-    merged = {**sweep.spec.overrides, **point}
-    return [f"{path}={json.dumps(value)}" for path, value in merged.items()]
+    return _as_overrides({**sweep.spec.overrides, **point})
 
 
 def _problem(path: Path, positions: Positions, where: tuple[str | int, ...], message: str) -> Problem:
@@ -108,9 +112,8 @@ def load_sweep(path: str | Path) -> LoadedSweep:
     mission_path = path.parent / spec.mission
     if not mission_path.is_file():
         raise InputError([_problem(path, positions, ("mission",), f"no mission file {mission_path}")])
-    fixed = [f"{key}={json.dumps(value)}" for key, value in spec.overrides.items()]
     try:
-        plan = compile_mission(load_mission(mission_path, fixed))
+        plan = compile_mission(load_mission(mission_path, _as_overrides(spec.overrides)))
     except InputError as error:
         raise InputError(
             [
@@ -146,8 +149,8 @@ def _columns(result: RunResult) -> Columns:
     return {name: result.column(name) for name in result.columns if name != "phase"}
 
 
-def _cell(value: Any) -> str:
-    return json.dumps(value) if isinstance(value, list | dict) else metric_text(value)
+def _metrics(sweep: LoadedSweep, columns: Columns, phases: list[str], summary: dict[str, Any]) -> dict[str, Any]:
+    return {metric.name: metric.compute(columns, phases, summary) for metric in sweep.metrics}
 
 
 def table_text(sweep: LoadedSweep, rows: list[SweepRow]) -> str:
@@ -161,11 +164,11 @@ def table_text(sweep: LoadedSweep, rows: list[SweepRow]) -> str:
             [
                 row.index,
                 row.status,
-                *(_cell(row.parameters[path]) for path in sweep.spec.parameters),
-                *(_cell(row.metrics.get(name)) for name in metric_names),
+                *(metric_text(row.parameters[path]) for path in sweep.spec.parameters),
+                *(metric_text(row.metrics.get(name)) for name in metric_names),
                 row.error,
                 row.run_dir,
-                _cell(row.reused),
+                metric_text(row.reused),
             ]
         )
     return buffer.getvalue()
@@ -234,7 +237,7 @@ def run_sweep(
             reusable = _reusable(run_dir, digest) if resume else None
             if reusable is not None:
                 columns, phases, summary = reusable
-                metrics = {m.name: m.compute(columns, phases, summary) for m in sweep.metrics}
+                metrics = _metrics(sweep, columns, phases, summary)
                 finish(SweepRow(index, point, "ok", metrics, run_dir=relative, reused=True))
                 continue
             plan = compile_mission(mission)
@@ -254,7 +257,7 @@ def run_sweep(
         record = json.dumps({"index": index, "parameters": point, "hash": digest}, indent=2) + "\n"
         write_run_directory(run_dir, plan, mission, outcome.result, force=True, extra={POINT_FILE: record})
         result = outcome.result
-        metrics = {m.name: m.compute(_columns(result), result.phases(), result.summary) for m in sweep.metrics}
+        metrics = _metrics(sweep, _columns(result), result.phases(), result.summary)
         finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))
     if not rows:
         write_text_atomic(table, table_text(sweep, rows))

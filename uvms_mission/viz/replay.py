@@ -58,17 +58,13 @@ def replay_data(run: RunData) -> dict[str, Any]:
     phase_names = [span["name"] for span in run.scene.get("phases", [])] or sorted(set(run.phases))
     targets = [
         {"label": task["id"], "position": task["target"]}
-        for task in run.scene.get("tasks", [])
-        if task["type"] == "vehicle_position" and isinstance(task.get("target"), list)
+        for task in run.tasks_of_type("vehicle_position")
+        if isinstance(task.get("target"), list)
     ]
-    goals = [
-        {"label": task["id"], "position": task["goal_position"]}
-        for task in run.scene.get("tasks", [])
-        if task["type"] == "tool_position"
-    ]
+    goals = [{"label": task["id"], "position": task["goal_position"]} for task in run.tasks_of_type("tool_position")]
     environment = run.scene["environment"]
     return {
-        "title": run.summary.get("mission", run.path.name),
+        "title": run.mission,
         "phases": phase_names,
         "t": run.t[rows].round(4).tolist(),
         "phase": [phase_names.index(run.phases[i]) if run.phases[i] in phase_names else 0 for i in rows],
@@ -90,7 +86,7 @@ def replay_html(run: RunData) -> str:
     template = (ASSETS / "replay.html").read_text(encoding="utf-8")
     script = (ASSETS / "replay.js").read_text(encoding="utf-8")
     return (
-        template.replace("{{TITLE}}", html.escape(f"uvms replay: {run.summary.get('mission', run.path.name)}"))
+        template.replace("{{TITLE}}", html.escape(f"uvms replay: {run.mission}"))
         .replace("{{SCRIPT}}", script)
         # The data sits in a JSON script element; only "</" could end it early.
         .replace("{{DATA}}", data.replace("</", "<\\/"))

@@ -25,7 +25,7 @@ def report_html(run: RunData) -> str:
     """The report page of a run: summary, phases, final task values, figures as inline PNG."""
     summary = run.summary
     rows = [
-        ("mission", summary.get("mission")),
+        ("mission", run.mission),
         ("result", ("completed" if summary.get("completed") else "timed out") + f" ({summary.get('end_reason')})"),
         ("end time [s]", summary.get("end_time")),
         ("steps", summary.get("steps")),
@@ -37,12 +37,12 @@ def report_html(run: RunData) -> str:
     ]
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
-        f"<title>uvms report: {html.escape(str(summary.get('mission')))}</title>",
+        f"<title>uvms report: {html.escape(run.mission)}</title>",
         "<style>body{font:14px system-ui,sans-serif;max-width:1000px;margin:24px auto;color:#1b2733}"
         "table{border-collapse:collapse;margin:8px 0 20px}td,th{border:1px solid #c8d2dc;padding:4px 10px;"
         "text-align:left}th{background:#eef3f8}img{max-width:100%;margin:10px 0;border:1px solid #e3e8ee}</style>",
         "</head><body>",
-        f"<h1>Mission {html.escape(str(summary.get('mission')))}</h1>",
+        f"<h1>Mission {html.escape(run.mission)}</h1>",
         f"<p>Run directory <code>{html.escape(str(run.path))}</code></p>",
         "<h2>Summary</h2><table>",
         *(f"<tr><th>{name}</th><td>{_value(value)}</td></tr>" for name, value in rows),

@@ -41,6 +41,11 @@ class RunData:
     scene: dict[str, Any]
 
     @property
+    def mission(self) -> str:
+        """The mission's name (the directory's name for a summary without one)."""
+        return str(self.summary.get("mission", self.path.name))
+
+    @property
     def t(self) -> np.ndarray:
         """Simulated time of every row [s]."""
         return self.columns["t"]

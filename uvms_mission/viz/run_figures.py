@@ -24,7 +24,7 @@ PHASE_COLOURS = ("#f2f2f2", "#e0ecf8")
 def _figure(rows: int, title: str, run: RunData, height: float = 2.2) -> tuple[Figure, list[Any]]:
     plt = pyplot()
     figure, axes = plt.subplots(rows, 1, sharex=True, figsize=(9, 1.2 + height * rows), squeeze=False)
-    figure.suptitle(f"{run.summary.get('mission', run.path.name)}: {title}")
+    figure.suptitle(f"{run.mission}: {title}")
     axes_list = list(axes[:, 0])
     axes_list[-1].set_xlabel("time [s]")
     for axis in axes_list:

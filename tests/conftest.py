@@ -33,3 +33,16 @@ def relative_error(actual, expected) -> float:
     expected = np.asarray(expected, dtype=float)
     scale = np.linalg.norm(expected)
     return float(np.linalg.norm(actual - expected) / (scale if scale > 0 else 1.0))
+
+
+_MISSION_RUNS: dict = {}
+
+
+def run_mission(path, overrides=()):
+    """``api.run`` once per (mission, overrides) for the whole session: runs are deterministic."""
+    from uvms_mission import api
+
+    key = (str(path), tuple(overrides))
+    if key not in _MISSION_RUNS:
+        _MISSION_RUNS[key] = api.run(path, overrides=list(overrides))
+    return _MISSION_RUNS[key]

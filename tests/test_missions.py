@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.conftest import run_mission
 from uvms_mission import api
 from uvms_mission.simulate import RunResult
 
@@ -31,7 +32,7 @@ def tilt(result: RunResult) -> np.ndarray:
 
 
 def test_ex1_reaches_the_target_with_horizontal_attitude_inactive():
-    result = api.run(MISSIONS / "ex1.yaml")
+    result = run_mission(MISSIONS / "ex1.yaml")
     assert result.summary["completed"]
     assert result.summary["final"]["position"] < 0.01
     assert result.summary["final"]["orientation"] < 0.01
@@ -42,7 +43,7 @@ def test_ex1_reaches_the_target_with_horizontal_attitude_inactive():
 @pytest.fixture(scope="module")
 def roll_variants():
     names = ("ex1_roll_horizontal_on_top", "ex1_roll_horizontal_disabled", "ex1_roll_priorities_swapped")
-    return {name: api.run(VARIANTS / f"{name}.yaml", overrides=["simulation.duration=20"]) for name in names}
+    return {name: run_mission(VARIANTS / f"{name}.yaml", overrides=["simulation.duration=20"]) for name in names}
 
 
 def test_horizontal_attitude_on_top_keeps_the_roll_near_zero(roll_variants):
@@ -72,7 +73,7 @@ def test_horizontal_activation_is_zero_when_disabled_and_one_when_swapped(roll_v
 
 
 def test_minimum_altitude_one_metre_reaches_the_target_above_one_metre():
-    result = api.run(MISSIONS / "ex1_2.yaml")
+    result = run_mission(MISSIONS / "ex1_2.yaml")
     assert result.summary["completed"]
     assert result.summary["final"]["position"] < 0.05
     assert result.summary["min_altitude"] > 1.0 - 0.05
@@ -83,7 +84,7 @@ def test_minimum_altitude_one_metre_reaches_the_target_above_one_metre():
 
 @pytest.mark.parametrize("minimum", [5.0, 10.0])
 def test_minimum_altitude_above_the_target_holds_the_altitude(minimum):
-    result = api.run(
+    result = run_mission(
         MISSIONS / "ex1_2.yaml", overrides=[f"tasks.min_altitude.minimum={minimum}", "simulation.duration=40"]
     )
     assert not result.summary["completed"]
@@ -100,7 +101,7 @@ def test_minimum_altitude_above_the_target_holds_the_altitude(minimum):
 
 
 def test_ex2_1_lands_with_the_altitude_equality_always_active():
-    result = api.run(MISSIONS / "ex2_1.yaml")
+    result = run_mission(MISSIONS / "ex2_1.yaml")
     assert result.summary["completed"]
     assert result.column("altitude")[-1] == pytest.approx(0.1, abs=0.025)
     assert np.all(result.column("A.landing") == 1.0)
@@ -108,7 +109,7 @@ def test_ex2_1_lands_with_the_altitude_equality_always_active():
 
 
 def test_ex2_switches_at_the_waypoint_and_activations_are_continuous():
-    result = api.run(MISSIONS / "ex2.yaml")
+    result = run_mission(MISSIONS / "ex2.yaml")
     assert result.summary["completed"]
     switch = entered(result, "land")
     t = result.column("t")
@@ -127,7 +128,7 @@ def test_ex2_switches_at_the_waypoint_and_activations_are_continuous():
 
 
 def test_ex3_lands_facing_the_rock():
-    result = api.run(MISSIONS / "ex3.yaml")
+    result = run_mission(MISSIONS / "ex3.yaml")
     assert result.summary["completed"]
     assert result.summary["final"]["landing"] < 0.15
     x, y, yaw = (result.column(name)[-1] for name in ("x", "y", "yaw"))
@@ -137,14 +138,14 @@ def test_ex3_lands_facing_the_rock():
 
 
 def test_ex3_small_alignment_gain_touches_down_before_aligning():
-    result = api.run(MISSIONS / "ex3.yaml", overrides=["tasks.alignment.gain=0.05"])
+    result = run_mission(MISSIONS / "ex3.yaml", overrides=["tasks.alignment.gain=0.05"])
     assert result.summary["completed"]
     assert result.summary["final"]["alignment"] > 0.2
 
 
 @pytest.fixture(scope="module")
 def tool_variants():
-    return {name: api.run(VARIANTS / f"{name}.yaml") for name in ("ex3_tool_only", "ex3_tool_with_landing")}
+    return {name: run_mission(VARIANTS / f"{name}.yaml") for name in ("ex3_tool_only", "ex3_tool_with_landing")}
 
 
 def manipulation_rows(result: RunResult) -> np.ndarray:
@@ -185,11 +186,11 @@ def assert_fixed_base_manipulation(result: RunResult) -> None:
 
 
 def test_ex4_1_tool_reaches_the_rock_from_a_still_vehicle():
-    assert_fixed_base_manipulation(api.run(MISSIONS / "ex4_1.yaml"))
+    assert_fixed_base_manipulation(run_mission(MISSIONS / "ex4_1.yaml"))
 
 
 def test_ex4_keeps_every_joint_inside_its_limits():
-    result = api.run(MISSIONS / "ex4.yaml")
+    result = run_mission(MISSIONS / "ex4.yaml")
     assert_fixed_base_manipulation(result)
     plan = api.compile(api.load(MISSIONS / "ex4.yaml"))
     q = columns(result, [f"q{i}" for i in range(1, 8)])
@@ -198,7 +199,7 @@ def test_ex4_keeps_every_joint_inside_its_limits():
 
 
 def test_floating_vehicle_drifts_in_a_current_despite_null_velocity():
-    result = api.run(VARIANTS / "ex4_1_floating_current.yaml", overrides=["simulation.duration=35"])
+    result = run_mission(VARIANTS / "ex4_1_floating_current.yaml", overrides=["simulation.duration=35"])
     t = result.column("t")
     held = (t >= entered(result, "manipulate") + 2.0) & (t < t[-1])
     assert np.max(np.abs(columns(result, VELOCITY)[held])) < 1e-6
@@ -218,8 +219,8 @@ def first_joints(result: RunResult) -> np.ndarray:
 
 
 def test_ex5_1_preferred_shape_keeps_the_first_joints_while_the_tool_reaches_the_goal():
-    with_shape = api.run(MISSIONS / "ex5_1.yaml")
-    without = api.run(VARIANTS / "ex5_1_no_preferred_shape.yaml")
+    with_shape = run_mission(MISSIONS / "ex5_1.yaml")
+    without = run_mission(VARIANTS / "ex5_1_no_preferred_shape.yaml")
     for result in (with_shape, without):
         assert result.summary["completed"]
         assert result.summary["final"]["tool_position"] < 0.005
@@ -234,7 +235,7 @@ def test_ex5_1_preferred_shape_keeps_the_first_joints_while_the_tool_reaches_the
 
 
 def test_ex5_navigates_with_the_arm_still_then_manipulates():
-    result = api.run(MISSIONS / "ex5.yaml")
+    result = run_mission(MISSIONS / "ex5.yaml")
     assert result.summary["completed"]
     t = result.column("t")
     switch = entered(result, "manipulate")
@@ -264,7 +265,7 @@ def currents():
     short = ["simulation.duration=40"]
     runs = {"parallel": MISSIONS / "ex6.yaml", "single": VARIANTS / "ex6_single_tpik.yaml"}
     runs |= {f"amplitude {a}": VARIANTS / f"ex6_amplitude_{a.replace('.', '_')}.yaml" for a in ("1.5", "2.5")}
-    return {name: api.run(path, overrides=short) for name, path in runs.items()}
+    return {name: run_mission(path, overrides=short) for name, path in runs.items()}
 
 
 def test_ex6_parallel_coordination_holds_the_tool_while_the_vehicle_swings(currents):

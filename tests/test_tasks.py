@@ -8,7 +8,7 @@ from uvms_mission.geometry import rotation_from_rpy, transform
 from uvms_mission.integrators import integrate_exp
 from uvms_mission.kinematics import Kinematics, State
 from uvms_mission.mission.schema import TASK_SPECS
-from uvms_mission.robot import load_robot
+from uvms_mission.robot_file import load_robot
 from uvms_mission.tasks import (
     TASK_TYPES,
     Activation,

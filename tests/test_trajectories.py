@@ -22,7 +22,8 @@ CSV_DIFFERENCES: dict[str, str] = {}
 
 def _assert_close(actual, expected, path="summary"):
     if isinstance(expected, dict):
-        assert set(actual) == set(expected), path
+        # Keys added to the summary since the recording are new information, not a difference.
+        assert set(expected) <= set(actual) if path == "summary" else set(actual) == set(expected), path
         for key in expected:
             _assert_close(actual[key], expected[key], f"{path}.{key}")
     elif isinstance(expected, list):

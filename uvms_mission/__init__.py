@@ -2,8 +2,9 @@
 
 from uvms_mission.api import compile, load, run
 from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.robot import Robot, load_robot
-from uvms_mission.simulate import RunResult
+from uvms_mission.robot import Robot
+from uvms_mission.robot_file import load_robot
+from uvms_mission.run_result import RunResult
 
 __version__ = "0.1.0"
 

@@ -14,11 +14,14 @@ from typing import Any
 
 import yaml
 
-from uvms_mission.mission.compile import Plan, compile_mission
+from uvms_mission.live import LiveLink
+from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
+from uvms_mission.plan import Plan
 from uvms_mission.results import SCENE_FILE, check_writable, write_run
+from uvms_mission.run_result import RunResult
 from uvms_mission.scene import scene_description
-from uvms_mission.simulate import ProgressCallback, RunResult, simulate
+from uvms_mission.simulate import ProgressCallback, simulate
 
 
 def load(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMission:
@@ -75,6 +78,7 @@ def run(
     output: str | Path | None = None,
     force: bool = False,
     progress: ProgressCallback | None = None,
+    link: LiveLink | None = None,
 ) -> RunResult:
     """Load (if needed), compile and simulate a mission; optionally write its run directory.
 
@@ -84,6 +88,7 @@ def run(
         output: run directory to write (``results.csv``, ``summary.json``, ``mission.yaml``).
         force: replace an existing run directory.
         progress: ``progress(t, phase)`` callback.
+        link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
 
     Returns:
         The run's table and summary.
@@ -97,7 +102,7 @@ def run(
     if output is not None:
         check_writable(Path(output), force)
     plan = compile_mission(loaded)
-    result = simulate(plan, progress=progress)
+    result = simulate(plan, progress=progress, link=link)
     if output is not None:
         write_run_directory(output, plan, loaded, result, force=force)
     return result

@@ -7,6 +7,7 @@ altitude) are computed on first use and then kept.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -48,7 +49,14 @@ class Kinematics:
         vTe: end-effector in the vehicle frame; ``vTt``: the tool; ``wTt``: the tool in the world.
     """
 
-    def __init__(self, robot: Robot, environment: Environment, state: State) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        environment: Environment,
+        state: State,
+        altitude_reading: Callable[[], float | None] | None = None,
+    ) -> None:
+        self._altitude_reading = altitude_reading
         self.robot = robot
         self.environment = environment
         self.state = state
@@ -81,7 +89,10 @@ class Kinematics:
         """Altitude [m]: vertical component of the ray along ``-z_v`` to the seafloor.
 
         ``None`` when the robot has no altitude sensor or the ray hits nothing within its range.
+        With an ``altitude_reading`` (a live link that measures it), the reading replaces the ray.
         """
         if self.robot.altitude_range is None:
             return None
+        if self._altitude_reading is not None:
+            return self._altitude_reading()
         return self.environment.altitude(self.position_vehicle_in_world, -self.wRv[:, 2], self.robot.altitude_range)

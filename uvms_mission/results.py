@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from uvms_mission.errors import InputError, OutputExistsError, Problem
-from uvms_mission.simulate import RunResult
+from uvms_mission.run_result import RunResult
 
 RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"

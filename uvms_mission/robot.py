@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 from numba import njit
@@ -30,8 +29,6 @@ FloatArray = NDArray[np.float64]
 # Manipulability gradient uses the course's regularized pseudo-inverse of bJe at these values.
 _MANIPULABILITY_PINV_LAMBDA = 1e-4
 _MANIPULABILITY_PINV_THRESHOLD = 1e-4
-
-BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
 
 
 @njit(cache=True)
@@ -240,24 +237,6 @@ def tool_jacobian_from(vRb: FloatArray, vTe: FloatArray, vTt: FloatArray, bJe: F
     Jt[3:, n : n + 3] = np.eye(3)
     Jt[3:, n + 3 :] = -skew(vTt[:3, 3])
     return Jt
-
-
-def load_robot(name_or_path: str | Path) -> Robot:
-    """Load a built-in robot by name (``robust``, ``dexrov``) or a robot description file.
-
-    Args:
-        name_or_path: a built-in name, or the path of a robot YAML file.
-
-    Returns:
-        The robot.
-
-    Raises:
-        UnknownNameError: a name that is neither built in nor an existing file.
-        InputError: the file is not a valid robot description.
-    """
-    from uvms_mission.robot_file import read_robot_file
-
-    return read_robot_file(name_or_path)
 
 
 def mounting_transform(rpy: ArrayLike, xyz: ArrayLike) -> FloatArray:

@@ -9,8 +9,10 @@ import numpy as np
 import pydantic
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.robot import BUILTIN_ROBOTS_DIR, Robot, VelocityLimits, mounting_transform
+from uvms_mission.robot import Robot, VelocityLimits, mounting_transform
 from uvms_mission.yamlfile import read_validated, resolve_named_file
+
+BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 
@@ -122,7 +124,18 @@ def robot_from_file(spec: RobotFile) -> Robot:
     )
 
 
-def read_robot_file(name_or_path: str | Path) -> Robot:
-    """Load and validate a robot description; see :func:`uvms_mission.robot.load_robot`."""
+def load_robot(name_or_path: str | Path) -> Robot:
+    """Load a built-in robot by name (``robust``, ``dexrov``) or a robot description file.
+
+    Args:
+        name_or_path: a built-in name, or the path of a robot YAML file.
+
+    Returns:
+        The robot.
+
+    Raises:
+        UnknownNameError: a name that is neither built in nor an existing file.
+        InputError: the file is not a valid robot description.
+    """
     spec, _ = read_validated(resolve_named_file(name_or_path, BUILTIN_ROBOTS_DIR, "robot"), RobotFile)
     return robot_from_file(spec)

@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from uvms_mission.geometry import rpy_from_rotation
-from uvms_mission.mission.compile import Plan
+from uvms_mission.plan import Plan
 from uvms_mission.robot import Robot
-from uvms_mission.simulate import RunResult
+from uvms_mission.run_result import RunResult
 
 SCENE_FORMAT = 1
 SEAFLOOR_MARGIN = 4.0  # [m] sampled around the trajectory

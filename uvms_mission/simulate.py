@@ -16,10 +16,10 @@ One step at time ``t = k dt``:
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -31,66 +31,14 @@ from uvms_mission.geometry import rpy_from_rotation
 from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT, solve_stacked
 from uvms_mission.integrators import get_integrator
 from uvms_mission.kinematics import Kinematics, State
-from uvms_mission.mission.compile import Plan
+from uvms_mission.live import LiveLink
 from uvms_mission.phases import PhaseSchedule
+from uvms_mission.plan import Plan
 from uvms_mission.robot import Robot
+from uvms_mission.run_result import RunResult, result_columns
 
 FloatArray = NDArray[np.float64]
 ProgressCallback = Callable[[float, str], None]
-
-VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
-PARALLEL_TOP_TASK = "tpik2.measured_velocity"
-
-
-def result_columns(plan: Plan) -> list[str]:
-    """Column names of ``results.csv`` for a plan (a public interface; see the README)."""
-    joints = plan.robot.joint_count
-    columns = ["t", "phase", "x", "y", "z", "roll", "pitch", "yaw"]
-    columns += [f"q{i + 1}" for i in range(joints)]
-    columns += [f"qdot{i + 1}" for i in range(joints)]
-    columns += list(VELOCITY_NAMES)
-    columns += ["altitude", "tool_x", "tool_y", "tool_z", "tool_roll", "tool_pitch", "tool_yaw", "velocity_scale"]
-    if plan.disturbances or plan.coordination == "parallel":
-        columns += [f"disturbance_{name}" for name in VELOCITY_NAMES]
-        columns += [f"measured_{name}" for name in VELOCITY_NAMES]
-    columns += [f"A.{task_id}" for task_id in plan.task_ids]
-    if plan.coordination == "parallel":
-        # TPIK 2's extra top task; the other activations are shared by both TPIKs (same state).
-        columns.append(f"A.{PARALLEL_TOP_TASK}")
-    columns += [f"x.{task_id}" for task_id in plan.task_ids]
-    return columns
-
-
-@dataclass
-class RunResult:
-    """A finished run: the logged table and the summary.
-
-    Attributes:
-        columns: column names (see :func:`result_columns`).
-        data: logged rows, float; the ``phase`` column holds the phase index.
-        phase_names: names of the phases, indexed by the ``phase`` column.
-        summary: the summary (``summary.json``).
-    """
-
-    columns: list[str]
-    data: FloatArray
-    phase_names: list[str]
-    summary: dict[str, Any] = field(default_factory=dict)
-
-    def column(self, name: str) -> FloatArray:
-        """One column as an array.
-
-        Raises:
-            KeyError: an unknown column; the message lists them.
-        """
-        try:
-            return self.data[:, self.columns.index(name)]
-        except ValueError:
-            raise KeyError(f"unknown column {name!r}; columns: {', '.join(self.columns)}") from None
-
-    def phases(self) -> list[str]:
-        """The phase name of every logged row."""
-        return [self.phase_names[int(index)] for index in self.column("phase")]
 
 
 def _velocity_scale(robot: Robot, command: FloatArray) -> float:
@@ -111,13 +59,17 @@ def _velocity_scale(robot: Robot, command: FloatArray) -> float:
     return scale
 
 
-def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_every: int = 200) -> RunResult:
+def simulate(
+    plan: Plan, progress: ProgressCallback | None = None, progress_every: int = 200, link: LiveLink | None = None
+) -> RunResult:
     """Run a compiled mission.
 
     Args:
         plan: the compiled mission.
         progress: called as ``progress(t, phase_name)`` every ``progress_every`` steps.
         progress_every: steps between progress calls.
+        link: a live companion that sees every step and may supply the altitude (see
+            :class:`~uvms_mission.live.LiveLink`).
 
     Returns:
         The logged table and the summary.
@@ -128,10 +80,10 @@ def simulate(plan: Plan, progress: ProgressCallback | None = None, progress_ever
     # A diverging run is detected and reported (SimulationError); numpy's overflow warnings on the
     # way there would only be noise.
     with np.errstate(over="ignore", invalid="ignore"):
-        return _simulate(plan, progress, progress_every)
+        return _simulate(plan, progress, progress_every, link)
 
 
-def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int) -> RunResult:
+def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int, link: LiveLink | None) -> RunResult:
     started = time.perf_counter()
     robot, environment = plan.robot, plan.environment
     joints, n = robot.joint_count, robot.control_size
@@ -180,7 +132,10 @@ def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int
     t = 0.0
     for step in range(steps_max + 1):
         t = step * plan.dt
-        kinematics = Kinematics(robot, environment, state)
+        reading = None
+        if link is not None and link.altitude_source is not None:
+            reading = functools.partial(link.altitude, t)
+        kinematics = Kinematics(robot, environment, state, reading)
         for index, task in enumerate(plan.tasks):
             task_state = task.evaluate(kinematics)
             start, stop = row_offsets[index], row_offsets[index + 1]
@@ -230,6 +185,8 @@ def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int
                 limited_steps += 1
             disturbance = total_disturbance(plan.disturbances, t, kinematics.vRw)
 
+        if link is not None:
+            link.publish(t, state.q, state.pose, schedule.current.name)
         if step % plan.log_every == 0 or finished or switched:
             row = [t, float(schedule.index), *state.pose, *state.q, *command]
             row.append(math.nan if altitude is None else altitude)
@@ -272,6 +229,9 @@ def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int
             for task_id, value in zip(plan.task_ids, values, strict=True)
         },
         "min_altitude": None if math.isinf(min_altitude) else min_altitude,
+        "altitude_source": None
+        if not robot.has_altitude_sensor
+        else (link.altitude_source if link is not None and link.altitude_source is not None else "site"),
         "altitude_lost_steps": altitude_lost,
         "joint_limit_margin": min_margin,
         "velocity_limited_steps": limited_steps,

@@ -7,7 +7,6 @@ hierarchy order, the priority levels, the phases and the simulation settings, an
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -21,8 +20,9 @@ from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.mission import schema
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
+from uvms_mission.plan import LevelPlan, Plan
 from uvms_mission.robot import Robot
-from uvms_mission.robot_file import read_robot_file
+from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.registry import task_class
 from uvms_mission.tasks.task import Activation, Task
@@ -33,39 +33,6 @@ Loaded = TypeVar("Loaded")
 # The manipulability gradient is small: its level defaults to finer regularization.
 MANIPULABILITY_LAMBDA = 1e-6
 MANIPULABILITY_THRESHOLD = 1e-4
-
-
-@dataclass(frozen=True)
-class LevelPlan:
-    """One priority level: indices into the plan's task list and its iCAT parameters."""
-
-    task_indices: tuple[int, ...]
-    lambda_: float
-    threshold: float
-    weight: float
-
-
-@dataclass(frozen=True)
-class Plan:
-    """A compiled mission, ready to simulate."""
-
-    name: str
-    robot: Robot
-    environment: Environment
-    task_ids: tuple[str, ...]  # hierarchy order
-    tasks: tuple[Task, ...]
-    levels: tuple[LevelPlan, ...]
-    phases: tuple[Phase, ...]
-    transition_time: float
-    dt: float
-    duration: float
-    log_every: int
-    integrator: str
-    initial_pose: np.ndarray
-    initial_joints: np.ndarray
-    coordination: str
-    disturbances: tuple[Disturbance, ...]
-    task_types: tuple[str, ...] = ()
 
 
 class _Context:
@@ -195,7 +162,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     """
     spec = loaded.spec
     problems: list[Problem] = []
-    robot = _load_named(loaded, "robot", read_robot_file, problems)
+    robot = _load_named(loaded, "robot", load_robot, problems)
     if isinstance(spec.environment, schema.SiteFile):
         environment: Environment | None = environment_from_spec(
             spec.environment, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",)

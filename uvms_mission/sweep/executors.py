@@ -16,8 +16,9 @@ from types import TracebackType
 from typing import Any
 
 from uvms_mission.errors import SimulationError, UvmsMissionError
-from uvms_mission.mission.compile import Plan
-from uvms_mission.simulate import RunResult, simulate
+from uvms_mission.plan import Plan
+from uvms_mission.run_result import RunResult
+from uvms_mission.simulate import simulate
 
 DASK_MISSING = "Dask is not installed; install the extra: pip install 'uvms-mission[dask]'"
 

@@ -1,0 +1,78 @@
+"""``uvms plot``, ``uvms replay`` and ``uvms report``: see what a run or a sweep did."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.errors import UvmsMissionError
+from uvms_mission.sweep.runner import TABLE_FILE
+from uvms_mission.viz import (
+    RunData,
+    read_run_data,
+    run_figures,
+    save_figures,
+    sweep_figures,
+    write_replay,
+    write_report,
+)
+from uvms_mission.viz.run_figures import FORMATS
+
+
+@app.command()
+def plot(
+    directory: Annotated[Path, typer.Argument(help="run directory (uvms run) or sweep directory (uvms sweep)")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="where the figures go (default DIRECTORY/figures)")
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", "-f", help="png, svg or pdf")] = "png",
+) -> None:
+    """Draw the figures of a run (activations, pose, altitude, joints, tool, current) or of a sweep."""
+    if fmt not in FORMATS:
+        errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
+        raise typer.Exit(EXIT_INPUT)
+    try:
+        if (directory / TABLE_FILE).is_file():
+            figures = sweep_figures(directory)
+        else:
+            figures = run_figures(read_run_data(directory))
+        paths = save_figures(figures, output or directory / "figures", fmt)
+    except UvmsMissionError as error:
+        raise fail(error) from None
+    for path in paths:
+        console.print(f"wrote {path}", highlight=False)
+
+
+def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[RunData, Path], Path]) -> Path:
+    try:
+        return write(read_run_data(run_dir), output or run_dir / name)
+    except UvmsMissionError as error:
+        raise fail(error) from None
+
+
+@app.command()
+def replay(
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/replay.html)")
+    ] = None,
+) -> None:
+    """Write a self-contained 3D replay (HTML, works offline) of a run."""
+    path = _write_page(run_dir, output, "replay.html", write_replay)
+    console.print(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)", highlight=False)
+
+
+@app.command()
+def report(
+    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/report.html)")
+    ] = None,
+) -> None:
+    """Write one HTML page with the run's summary tables and every figure, for sharing."""
+    path = _write_page(run_dir, output, "report.html", write_report)
+    console.print(f"wrote {path}", highlight=False)

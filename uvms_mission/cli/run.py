@@ -1,0 +1,92 @@
+"""``uvms run``: run one mission, write its run directory, print its phases and final values."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from uvms_mission import api
+from uvms_mission.cli.app import app, console, fail
+from uvms_mission.errors import UvmsMissionError
+from uvms_mission.mission.loader import load_mission
+
+
+def _phase_table(summary: dict) -> Table:
+    table = Table(title=f"mission {summary['mission']}")
+    table.add_column("phase")
+    table.add_column("action")
+    table.add_column("entered at [s]", justify="right")
+    table.add_column("exit condition", justify="center")
+    phases = summary["phases"]
+    for index, phase in enumerate(phases):
+        entered = phase["entered_at"]
+        next_entered = phases[index + 1]["entered_at"] if index + 1 < len(phases) else None
+        if entered is None:
+            met = "not reached"
+        elif index + 1 < len(phases):
+            met = "met" if next_entered is not None else "not met"
+        else:
+            met = "met" if summary["end_reason"] == "condition" else "not met (duration)"
+        table.add_row(phase["name"], phase["action"], "-" if entered is None else f"{entered:.3f}", met)
+    return table
+
+
+def _final_table(summary: dict) -> Table:
+    table = Table(title="final task values")
+    table.add_column("task")
+    table.add_column("control variable", justify="right")
+    for task_id, value in summary["final"].items():
+        table.add_row(task_id, "n/a" if value is None else f"{value:.4g}")
+    return table
+
+
+@app.command()
+def run(
+    file: Annotated[Path, typer.Argument(help="mission file")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="run directory (default runs/<mission name>)")
+    ] = None,
+    set_: Annotated[list[str] | None, typer.Option("--set", help="override: dotted.path=value (repeatable)")] = None,
+    force: Annotated[bool, typer.Option("--force", help="replace an existing run directory")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no tables")] = False,
+) -> None:
+    """Run a mission and write results.csv, summary.json and mission.yaml."""
+    try:
+        mission = load_mission(file, set_ or [])
+        run_dir = output or Path("runs") / mission.spec.name
+        duration = mission.spec.simulation.duration
+        if quiet:
+            result = api.run(mission, output=run_dir, force=force)
+        else:
+            with Progress(
+                TextColumn("[bold]{task.fields[phase]}"),
+                BarColumn(),
+                TextColumn("t = {task.completed:.1f} / {task.total:.1f} s"),
+                TimeElapsedColumn(),
+                console=console,
+                transient=True,
+            ) as bar:
+                job = bar.add_task("run", total=duration, phase="")
+                result = api.run(
+                    mission,
+                    output=run_dir,
+                    force=force,
+                    progress=lambda t, phase: bar.update(job, completed=t, phase=phase),
+                )
+    except UvmsMissionError as error:
+        raise fail(error) from None
+    summary = result.summary
+    if not quiet:
+        console.print(_phase_table(summary))
+        console.print(_final_table(summary))
+        altitude = summary["min_altitude"]
+        console.print(
+            f"{'completed' if summary['completed'] else 'timed out'} at t = {summary['end_time']:.3f} s, "
+            f"{summary['steps']} steps in {summary['wall_time_s']:.2f} s "
+            f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
+            f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {run_dir}"
+        )

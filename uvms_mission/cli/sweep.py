@@ -1,0 +1,107 @@
+"""``uvms sweep``: run the variants of a sweep file on an executor and print the table."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from uvms_mission.cli.app import EXIT_INTERRUPTED, MAX_FAILED_EXIT, app, cell, console, errors, fail
+from uvms_mission.errors import UvmsMissionError
+from uvms_mission.sweep import SweepReport, load_sweep, make_executor, run_sweep
+
+
+def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str]) -> Table:
+    table = Table(title=f"sweep: {len(report.rows)} runs on {report.executor}")
+    for name in ["#", "status", *parameters, *metrics]:
+        table.add_column(name, justify="left" if name in ("status",) else "right", overflow="fold")
+    for row in report.rows:
+        status = (
+            "[green]ok[/green]" + (" (reused)" if row.reused else "") if row.status == "ok" else "[red]failed[/red]"
+        )
+        cells = [cell(row.parameters[p]) for p in parameters]
+        values = (
+            [cell(row.metrics.get(m)) for m in metrics]
+            if row.status == "ok"
+            else [row.error] + [""] * (len(metrics) - 1)
+        )
+        table.add_row(str(row.index), status, *cells, *values)
+    return table
+
+
+@app.command()
+def sweep(
+    file: Annotated[Path, typer.Argument(help="sweep file")],
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", help="sweep directory (default runs/<sweep name>)")
+    ] = None,
+    workers: Annotated[
+        int | None, typer.Option("--workers", "-w", min=1, help="worker processes (default: one per core)")
+    ] = None,
+    dask: Annotated[
+        str | None,
+        typer.Option("--dask", help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster"),
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")
+    ] = False,
+    force: Annotated[bool, typer.Option("--force", help="redo an existing sweep directory from scratch")] = False,
+    dry_run: Annotated[bool, typer.Option("--dry-run", help="validate and list the points; run nothing")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no table")] = False,
+) -> None:
+    """Run every variant of a mission that a sweep file describes; write DIR/sweep.csv and DIR/runs/.
+
+    The exit code is the number of failed runs (at most 100); 2 for an invalid sweep file.
+    """
+    try:
+        loaded = load_sweep(file)
+        parameters = list(loaded.spec.parameters)
+        if dry_run and quiet:
+            console.print(f"[green]ok[/green] {file}: {len(loaded.points)} runs")
+            return
+        if dry_run:
+            table = Table(title=f"sweep {loaded.spec.name}: {len(loaded.points)} runs of {loaded.spec.mission}")
+            for name in ["#", *parameters]:
+                table.add_column(name, justify="right")
+            for index, point in enumerate(loaded.points):
+                table.add_row(str(index), *(cell(point[p]) for p in parameters))
+            console.print(table)
+            return
+        sweep_dir = output or Path("runs") / loaded.spec.name
+        with make_executor(workers, dask) as executor:
+            if quiet:
+                report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force)
+            else:
+                with Progress(
+                    TextColumn("[bold]runs"),
+                    BarColumn(),
+                    TextColumn("{task.completed}/{task.total}, {task.fields[failed]} failed"),
+                    TimeElapsedColumn(),
+                    console=console,
+                    transient=True,
+                ) as bar:
+                    job = bar.add_task("sweep", total=len(loaded.points), failed=0)
+                    failed = 0
+
+                    def advance(row: object) -> None:
+                        nonlocal failed
+                        failed += getattr(row, "status", "") == "failed"
+                        bar.update(job, advance=1, failed=failed)
+
+                    report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance)
+    except UvmsMissionError as error:
+        raise fail(error) from None
+    except KeyboardInterrupt:
+        errors.print("interrupted: sweep.csv holds the finished runs; --resume continues", markup=False)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    if not quiet:
+        console.print(_sweep_table(report, parameters, [m.name for m in loaded.metrics]))
+        console.print(
+            f"{len(report.rows) - report.failed} ok ({report.reused} reused), {report.failed} failed; "
+            f"table in {report.table}"
+        )
+    if report.failed:
+        raise typer.Exit(min(report.failed, MAX_FAILED_EXIT))

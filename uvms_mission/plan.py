@@ -1,0 +1,50 @@
+"""The plan a simulation runs: plain numeric objects, built by the mission compiler.
+
+Nothing here knows a file format or pydantic: a plan can be built by hand, by the compiler from
+a mission file, or received by a sweep worker, and the step loop reads only this.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uvms_mission.disturbances import Disturbance
+from uvms_mission.environment import Environment
+from uvms_mission.phases import Phase
+from uvms_mission.robot import Robot
+from uvms_mission.tasks.task import Task
+
+
+@dataclass(frozen=True)
+class LevelPlan:
+    """One priority level: indices into the plan's task list and its iCAT parameters."""
+
+    task_indices: tuple[int, ...]
+    lambda_: float
+    threshold: float
+    weight: float
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A compiled mission, ready to simulate."""
+
+    name: str
+    robot: Robot
+    environment: Environment
+    task_ids: tuple[str, ...]  # hierarchy order
+    tasks: tuple[Task, ...]
+    levels: tuple[LevelPlan, ...]
+    phases: tuple[Phase, ...]
+    transition_time: float
+    dt: float
+    duration: float
+    log_every: int
+    integrator: str
+    initial_pose: np.ndarray
+    initial_joints: np.ndarray
+    coordination: str
+    disturbances: tuple[Disturbance, ...]
+    task_types: tuple[str, ...] = ()

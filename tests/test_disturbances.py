@@ -3,40 +3,50 @@ import math
 import numpy as np
 import pytest
 
-from uvms_mission.disturbances import Disturbance, total_disturbance
+from uvms_mission.disturbances import Disturbance, pack_disturbances, total_disturbance
 from uvms_mission.geometry import rotation_from_rpy
+
+WORLD_FROM_VEHICLE = rotation_from_rpy(0.1, -0.2, 1.3)
 
 
 @pytest.fixture
 def vRw():
-    return rotation_from_rpy(0.1, -0.2, 1.3).T
+    return np.ascontiguousarray(WORLD_FROM_VEHICLE.T)
 
 
-def test_constant_world_current_is_rotated_into_the_body_frame(vRw):
+def test_a_world_current_is_the_same_vector_seen_from_the_vehicle(vRw):
     current = Disturbance(np.array([0.3, -0.2, 0.1, 0.0, 0.0, 0.05]))
     body = current.body_velocity(12.3, vRw)
-    np.testing.assert_allclose(body[:3], vRw @ [0.3, -0.2, 0.1])
-    np.testing.assert_allclose(body[3:], vRw @ [0.0, 0.0, 0.05])
-    np.testing.assert_allclose(vRw.T @ body[:3], [0.3, -0.2, 0.1])
+    # Rotating the body-frame velocity back gives the world current: same length, same direction.
+    np.testing.assert_allclose(WORLD_FROM_VEHICLE @ body[:3], [0.3, -0.2, 0.1], atol=1e-15)
+    np.testing.assert_allclose(WORLD_FROM_VEHICLE @ body[3:], [0.0, 0.0, 0.05], atol=1e-15)
+    assert not np.allclose(body[:3], [0.3, -0.2, 0.1])  # the frames differ: it was rotated
 
 
-def test_sinusoid_follows_amplitude_frequency_and_phase(vRw):
-    amplitude = np.array([0.5, 0.5, 0, 0, 0, 0])
-    wave = Disturbance(amplitude, frequency=0.5, phase=0.3, sinusoidal=True, in_world=False)
-    for t in (0.0, 0.37, 1.0, 2.5):
-        np.testing.assert_allclose(wave.body_velocity(t, vRw), amplitude * math.sin(math.pi * t + 0.3))
-    # One period later the same value.
-    np.testing.assert_allclose(wave.body_velocity(0.37, vRw), wave.body_velocity(2.37, vRw), atol=1e-12)
-
-
-def test_body_frame_amplitude_is_not_rotated(vRw):
+def test_a_body_current_is_not_rotated(vRw):
     body = Disturbance(np.array([0.1, 0, 0, 0, 0, 0]), in_world=False)
-    np.testing.assert_allclose(body.body_velocity(0.0, vRw), [0.1, 0, 0, 0, 0, 0])
+    np.testing.assert_array_equal(body.body_velocity(0.0, vRw), [0.1, 0, 0, 0, 0, 0])
 
 
-def test_disturbances_add_up(vRw):
+def test_sinusoid_has_its_amplitude_period_and_phase(vRw):
+    amplitude = np.array([0.5, 0.25, 0, 0, 0, 0])
+    wave = Disturbance(amplitude, frequency=0.5, phase=0.3, sinusoidal=True, in_world=False)
+    times = np.linspace(0.0, 2.0, 2001)  # one period at 0.5 Hz
+    samples = np.array([wave.body_velocity(t, vRw) for t in times])
+    np.testing.assert_allclose(samples.max(axis=0), amplitude, rtol=1e-5)
+    np.testing.assert_allclose(samples.min(axis=0), -amplitude, rtol=1e-5)
+    np.testing.assert_allclose(wave.body_velocity(0.37, vRw), wave.body_velocity(2.37, vRw), atol=1e-12)
+    # The phase shifts the wave: at t = 0 it is amplitude * sin(phase).
+    np.testing.assert_allclose(samples[0], amplitude * math.sin(0.3), atol=1e-15)
+    # Crossing zero upwards where 2 pi f t + phase = 2 pi.
+    crossing = (2 * math.pi - 0.3) / math.pi
+    assert wave.body_velocity(crossing, vRw)[0] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_disturbances_superpose(vRw):
     a = Disturbance(np.array([0.1, 0, 0, 0, 0, 0]))
     b = Disturbance(np.array([0, 0.2, 0, 0, 0, 0.1]), frequency=1.0, sinusoidal=True)
     t = 0.2
-    np.testing.assert_allclose(total_disturbance([a, b], t, vRw), a.body_velocity(t, vRw) + b.body_velocity(t, vRw))
-    np.testing.assert_array_equal(total_disturbance([], t, vRw), np.zeros(6))
+    both = total_disturbance(pack_disturbances([a, b]), t, vRw)
+    np.testing.assert_allclose(both, a.body_velocity(t, vRw) + b.body_velocity(t, vRw), atol=1e-15)
+    np.testing.assert_array_equal(total_disturbance(pack_disturbances([]), t, vRw), np.zeros(6))

@@ -13,7 +13,10 @@ def test_plane_altitude_is_the_vertical_component():
     for roll, pitch in [(0.0, 0.0), (0.2, -0.1), (-0.4, 0.3)]:
         down = -rotation_from_rpy(roll, pitch, 0.7)[:, 2]
         assert floor.altitude(np.array([1.0, 2.0, -37.0]), down, 50.0) == pytest.approx(3.0, abs=1e-9)
-        # The ray length is h / (cos(roll) cos(pitch)).
+        # The ray is h / (cos(roll) cos(pitch)) long: a range just below that length misses the floor.
+        length = 3.0 / (math.cos(roll) * math.cos(pitch))
+        assert floor.altitude(np.array([1.0, 2.0, -37.0]), down, length * (1 + 1e-6)) == pytest.approx(3.0)
+        assert floor.altitude(np.array([1.0, 2.0, -37.0]), down, length * (1 - 1e-6)) is None
     assert floor.altitude(np.array([0, 0, -37.0]), np.array([0, 0, 1.0]), 50.0) is None
     assert floor.altitude(np.array([0, 0, -37.0]), np.array([0, 0, -1.0]), 2.0) is None
 

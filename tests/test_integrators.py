@@ -4,12 +4,13 @@ import pytest
 from tests.conftest import relative_error
 from uvms_mission.errors import UnknownNameError
 from uvms_mission.geometry import rotation_from_rpy
-from uvms_mission.integrators import get_integrator, integrate_euler_rpy, integrate_exp
+from uvms_mission.integrators import integrate_euler_rpy, integrate_exp, integrator_code
 
 
 def test_euler_rpy_matches_reference(kinematics_reference):
     for case in kinematics_reference["integrate_vehicle"]:
-        assert relative_error(integrate_euler_rpy(case["p"], case["v"], case["dt"]), case["p_next"]) < 1e-9
+        p, nu = np.array(case["p"], dtype=float), np.array(case["v"], dtype=float)
+        assert relative_error(integrate_euler_rpy(p, nu, case["dt"]), case["p_next"]) < 1e-9
 
 
 @pytest.mark.parametrize("integrator", [integrate_euler_rpy, integrate_exp])
@@ -41,4 +42,4 @@ def test_exp_integrator_is_exact_for_constant_rate():
 
 def test_unknown_integrator_lists_choices():
     with pytest.raises(UnknownNameError, match="euler_rpy, exp"):
-        get_integrator("rk4")
+        integrator_code("rk4")

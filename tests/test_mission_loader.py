@@ -6,7 +6,8 @@ import pytest
 from uvms_mission.api import compile as compile_mission
 from uvms_mission.errors import InputError
 from uvms_mission.mission.loader import load_mission
-from uvms_mission.mission.schema import MissionSpec
+from uvms_mission.mission.schema import mission_json_schema
+from uvms_mission.tasks import task_types
 
 ASSETS = Path(__file__).parent / "assets"
 REPO = Path(__file__).parent.parent
@@ -21,7 +22,9 @@ def _problems(path, overrides=()):
 
 @pytest.mark.parametrize("path", BROKEN, ids=lambda path: path.stem)
 def test_broken_file_reports_the_expected_line(path):
+    # {task_types}: the registered task types, as the message lists them.
     expected = path.read_text().splitlines()[0].removeprefix("# expect: ")
+    expected = expected.replace("{task_types}", ", ".join(sorted(task_types())))
     assert f"{path}:{expected}" in _problems(path)
 
 
@@ -79,6 +82,6 @@ def test_shipped_missions_are_valid():
 
 def test_committed_json_schema_is_current():
     committed = json.loads((REPO / "schemas" / "mission.schema.json").read_text())
-    assert committed == MissionSpec.model_json_schema(by_alias=True), (
-        "regenerate with: uvms schema > schemas/mission.schema.json"
+    assert committed == mission_json_schema(include_plugins=False), (
+        "regenerate with: uvms schema --builtin > schemas/mission.schema.json"
     )

@@ -1,161 +1,190 @@
-"""Every task Jacobian against finite differences of its control variable along a random motion."""
+"""Checks every registered task type must pass, generated from the registry, and type-specific ones.
+
+Each type gives one example instance (its declaration's ``example``); the checks are:
+
+- its declaration is complete and its schema model exists;
+- ``J ydot`` is the rate of its control variable (central finite differences along random
+  motions, in the frame its declaration names), or for velocity tasks a constant full-rank map;
+- the reference drives the error down at the rate the gain sets: moving along
+  ``ydot = J^+ xdot_ref``, ``d|e|/dt = -gain |e|`` (types with a gain), or the reference velocity is
+  what the next step measures (types that give a reference);
+- its constructor rejects a negative gain and vectors of the wrong size, and ``repr`` shows
+  every parameter.
+
+A plug-in type registered in a test gets the same checks (see tests/test_registry.py).
+"""
+
+import inspect
 
 import numpy as np
 import pytest
 
 from uvms_mission.environment import Environment, PlaneSeafloor
-from uvms_mission.geometry import rotation_from_rpy, transform
+from uvms_mission.geometry import rotation_from_rpy
 from uvms_mission.integrators import integrate_exp
 from uvms_mission.kinematics import Kinematics, State
-from uvms_mission.mission.schema import TASK_SPECS
+from uvms_mission.mission.task_specs import task_spec_model
 from uvms_mission.robot_file import load_robot
-from uvms_mission.tasks import (
-    TASK_TYPES,
-    Activation,
-    AlignmentTask,
-    AltitudeTask,
-    HorizontalAttitudeTask,
-    JointLimitsTask,
-    ManipulabilityTask,
-    MinimumAltitudeTask,
-    PreferredShapeTask,
-    ToolOrientationTask,
-    ToolPositionTask,
-    VehicleNullVelocityTask,
-    VehicleOrientationTask,
-    VehiclePositionTask,
-    VehicleVelocityTask,
-)
+from uvms_mission.tasks import Activation, Task, TaskArgumentError, task_class, task_types
+from uvms_mission.tasks.registry import check_declaration
 
 ROBOT = load_robot("robust")
 FLOOR = Environment("flat", PlaneSeafloor(-40.0))
 H = 1e-6
+# Central differences with h = 1e-6 on quantities of tens of metres: rounding ~1e-9, truncation ~1e-12.
+RATE_TOLERANCE = 2e-7
 
 
-def _snapshot(q, pose):
-    return Kinematics(ROBOT, FLOOR, State(np.asarray(q, float), np.asarray(pose, float), np.zeros(6)))
+def kinematics(q, pose, measured=None, robot=ROBOT, environment=FLOOR):
+    measured = np.zeros(6) if measured is None else np.asarray(measured, float)
+    return Kinematics.of(robot, environment, State(np.asarray(q, float), np.asarray(pose, float), measured))
 
 
-def _moved(q, pose, ydot, step):
-    return _snapshot(q + step * ydot[:7], integrate_exp(pose, ydot[7:], step))
+def moved(q, pose, ydot, step):
+    n = q.size
+    return kinematics(q + step * ydot[:n], integrate_exp(pose, np.ascontiguousarray(ydot[n:]), step))
 
 
-def _states(count=8, seed=0):
+def random_states(count=6, seed=0):
     rng = np.random.default_rng(seed)
+    low, high = ROBOT.joint_min + 0.3, ROBOT.joint_max - 0.3
     for _ in range(count):
-        q = rng.uniform(-1.5, 1.0, size=7)
+        q = rng.uniform(low, np.maximum(high, low + 0.1))
         pose = np.concatenate([np.array([3.0, -2.0, -35.0]) + rng.normal(size=3), rng.uniform(-0.4, 0.4, size=3)])
-        yield q, pose, rng.normal(size=13)
+        yield q, pose, rng.normal(size=q.size + 6)
 
 
-def _angular_velocity(R_plus, R_minus, R0):
-    dR = (R_plus - R_minus) / (2 * H) @ R0.T
-    return np.array([dR[2, 1], dR[0, 2], dR[1, 0]])
+def rate_of(task, q, pose, ydot):
+    """Finite-difference rate of the task's control variable along ``ydot``, in its declared frame."""
+    plus, minus, here = moved(q, pose, ydot, H), moved(q, pose, ydot, -H), kinematics(q, pose)
+    x_plus, x_minus, x_here = (np.asarray(task.control_variable(k)) for k in (plus, minus, here))
+    if x_here.shape == (3, 3):
+        # A rotation: its world angular velocity.
+        rate_matrix = (x_plus - x_minus) / (2 * H) @ x_here.T
+        rate = np.array([rate_matrix[2, 1], rate_matrix[0, 2], rate_matrix[1, 0]])
+    else:
+        rate = (x_plus - x_minus) / (2 * H)
+    return here.vRw @ rate if type(task).rate_frame == "vehicle" else rate
 
 
-def test_registry_and_schema_agree():
-    assert set(TASK_TYPES) == set(TASK_SPECS)
-    for name, cls in TASK_TYPES.items():
-        assert cls.type_name == name
-        assert cls.summary
+TYPES = sorted(task_types())
 
 
-@pytest.mark.parametrize(
-    "task",
-    [
-        HorizontalAttitudeTask(gain=1.0),
-        AlignmentTask(target=[10.0, 5.0, -39.0], gain=1.0),
-        MinimumAltitudeTask(gain=1.0, activation=Activation("lower", lower=1.0, buffer=0.5)),
-        AltitudeTask(target=0.1, gain=1.0),
-        ManipulabilityTask(target=0.12, gain=1.0, activation=Activation("lower", lower=0.02, buffer=0.03)),
-    ],
-    ids=lambda task: task.type_name,
-)
-def test_scalar_task_jacobians(task):
-    for q, pose, ydot in _states():
-        state = task.evaluate(_snapshot(q, pose))
-        numeric = (task.evaluate(_moved(q, pose, ydot, H)).value - task.evaluate(_moved(q, pose, ydot, -H)).value) / (
-            2 * H
-        )
-        assert state.jacobian.shape == (1, 13)
-        assert (state.jacobian @ ydot)[0] == pytest.approx(numeric, abs=1e-6)
+def example(name):
+    return task_class(name).example(ROBOT)
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_declaration_is_complete(name):
+    cls = task_class(name)
+    check_declaration(cls)
+    assert cls.name == name.lower() and cls.summary and cls.unit
+    model = task_spec_model(cls)
+    assert model.model_fields["type"].is_required()
+    task = example(name)
+    assert task.rows >= 1 and isinstance(task, Task)
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_jacobian_is_the_rate_of_the_control_variable(name):
+    task = example(name)
+    jacobians = []
+    for q, pose, ydot in random_states():
+        state = task.evaluate(kinematics(q, pose))
+        assert state.jacobian.shape == (task.rows, ROBOT.control_size)
+        jacobians.append(state.jacobian)
+        if type(task).rate_frame == "velocity":
+            continue
+        np.testing.assert_allclose(state.jacobian @ ydot, rate_of(task, q, pose, ydot), atol=RATE_TOLERANCE, rtol=0)
+    if type(task).rate_frame == "velocity":
+        # J ydot is the controlled velocity itself: a fixed map of full row rank.
+        for J in jacobians[1:]:
+            np.testing.assert_array_equal(J, jacobians[0])
+        assert np.linalg.matrix_rank(jacobians[0]) == task.rows
+
+
+def _error_norm(task, k):
+    J, out, bounded = np.zeros((task.rows, ROBOT.control_size)), np.zeros(task.rows), np.zeros(task.rows)
+    task.measure(k, J, out, bounded)
+    return float(np.linalg.norm(out))
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_reference_drives_the_task_to_its_goal(name):
+    task = example(name)
+    for q, pose, _ in random_states(seed=1):
+        here = kinematics(q, pose)
+        state = task.evaluate(here)
+        ydot = np.linalg.pinv(state.jacobian) @ state.reference
+        if task.uses_gain:
+            error = _error_norm(task, here)
+            rate = (_error_norm(task, moved(q, pose, ydot, H)) - _error_norm(task, moved(q, pose, ydot, -H))) / (2 * H)
+            assert error > 1e-3, "the example state should be away from the goal"
+            assert rate == pytest.approx(-task.gain * error, rel=1e-5, abs=RATE_TOLERANCE)
+        else:
+            # The reference is a velocity: commanding it, the next step measures it.
+            np.testing.assert_allclose(state.jacobian @ ydot, state.reference, atol=1e-12)
+            after = kinematics(q, pose, measured=ydot[ROBOT.joint_count :])
+            assert task.evaluate(after).value == pytest.approx(0.0, abs=1e-12)
+
+
+def _arguments(task):
+    names = [p for p in inspect.signature(type(task).__init__).parameters if p != "self"]
+    return {name: getattr(task, name) for name in names}
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_constructor_checks_its_arguments_and_repr_shows_them(name):
+    task = example(name)
+    arguments = _arguments(task)
+    text = repr(task)
+    for argument in arguments:
+        assert f"{argument}=" in text
+    rebuilt = type(task)(**arguments)
+    np.testing.assert_array_equal(rebuilt.pack()[0], task.pack()[0])
+    if "gain" in arguments:
+        with pytest.raises(TaskArgumentError, match="gain"):
+            type(task)(**{**arguments, "gain": -1.0})
+    for argument, value in arguments.items():
+        if isinstance(value, np.ndarray) and value.ndim == 1 and value.size > 1 and value.dtype == np.float64:
+            with pytest.raises(TaskArgumentError):
+                type(task)(**{**arguments, argument: value[:-1]})
+
+
+# ------------------------------------------------------------------------------- type-specific
 
 
 @pytest.mark.parametrize("dofs", ["rotation", "translation"])
 def test_alignment_partial_dofs_keep_their_block(dofs):
-    full = AlignmentTask(target=[10.0, 5.0, -39.0], gain=1.0)
-    partial = AlignmentTask(target=[10.0, 5.0, -39.0], gain=1.0, dofs=dofs)
-    q, pose, _ = next(_states())
-    J_full = full.evaluate(_snapshot(q, pose)).jacobian
-    J_part = partial.evaluate(_snapshot(q, pose)).jacobian
+    Alignment = task_class("alignment")
+    full = Alignment(target=[10.0, 5.0, -39.0], gain=1.0)
+    partial = Alignment(target=[10.0, 5.0, -39.0], gain=1.0, dofs=dofs)
+    q, pose, _ = next(random_states())
+    J_full = full.evaluate(kinematics(q, pose)).jacobian
+    J_part = partial.evaluate(kinematics(q, pose)).jacobian
     kept = slice(10, 13) if dofs == "rotation" else slice(7, 10)
     np.testing.assert_array_equal(J_part[:, kept], J_full[:, kept])
     assert np.count_nonzero(J_part) == np.count_nonzero(J_full[:, kept])
-
-
-def test_vehicle_position_and_orientation_jacobians():
-    position = VehiclePositionTask(target=[0.0, 0.0, -30.0], gain=1.0)
-    orientation = VehicleOrientationTask(wRg=np.eye(3), gain=1.0)
-    for q, pose, ydot in _states():
-        plus, minus, here = _moved(q, pose, ydot, H), _moved(q, pose, ydot, -H), _snapshot(q, pose)
-        linear = (plus.position_vehicle_in_world - minus.position_vehicle_in_world) / (2 * H)
-        np.testing.assert_allclose(position.evaluate(here).jacobian @ ydot, linear, atol=1e-7)
-        angular = _angular_velocity(plus.wRv, minus.wRv, here.wRv)
-        np.testing.assert_allclose(orientation.evaluate(here).jacobian @ ydot, angular, atol=1e-7)
-
-
-def test_tool_jacobians():
-    goal = transform(rotation_from_rpy(0, np.pi, np.pi / 2), [1.0, 2.0, -38.0])
-    position, orientation = ToolPositionTask(wTg=goal, gain=1.0), ToolOrientationTask(wTg=goal, gain=1.0)
-    for q, pose, ydot in _states():
-        plus, minus, here = _moved(q, pose, ydot, H), _moved(q, pose, ydot, -H), _snapshot(q, pose)
-        linear_world = (plus.wTt[:3, 3] - minus.wTt[:3, 3]) / (2 * H)
-        angular_world = _angular_velocity(plus.wTt[:3, :3], minus.wTt[:3, :3], here.wTt[:3, :3])
-        np.testing.assert_allclose(here.wRv @ (position.evaluate(here).jacobian @ ydot), linear_world, atol=1e-7)
-        np.testing.assert_allclose(here.wRv @ (orientation.evaluate(here).jacobian @ ydot), angular_world, atol=1e-7)
-
-
-def test_tool_error_vanishes_at_the_goal():
-    q, pose, _ = next(_states())
-    here = _snapshot(q, pose)
-    for cls in (ToolPositionTask, ToolOrientationTask):
-        state = cls(wTg=here.wTt, gain=1.0).evaluate(here)
-        assert state.value == pytest.approx(0.0, abs=1e-9)
-        np.testing.assert_allclose(state.reference, 0.0, atol=1e-9)
-
-
-def test_joint_tasks():
-    limits = JointLimitsTask(joint_min=ROBOT.joint_min, joint_max=ROBOT.joint_max, buffer=0.2, gain=1.0)
-    shape = PreferredShapeTask(joints=[0, 1, 2, 3], shape=[0.0, 1.2, 0.0, -1.2], gain=1.0)
-    for q, pose, ydot in _states():
-        here = _snapshot(q, pose)
-        np.testing.assert_array_equal(limits.evaluate(here).jacobian @ ydot, ydot[:7])
-        np.testing.assert_array_equal(shape.evaluate(here).jacobian @ ydot, ydot[:4])
+    with pytest.raises(TaskArgumentError, match="valid choices: both, rotation, translation"):
+        Alignment(target=[10.0, 5.0, -39.0], dofs="sideways")
 
 
 def test_joint_limit_activation_is_two_sided():
-    limits = JointLimitsTask(joint_min=ROBOT.joint_min, joint_max=ROBOT.joint_max, buffer=0.2, gain=1.0)
+    limits = task_class("joint_limits").example(ROBOT)
     q = 0.5 * (ROBOT.joint_min + ROBOT.joint_max)
     q[0] = ROBOT.joint_min[0] + 0.01
     q[3] = ROBOT.joint_max[3] - 0.01
-    activation = limits.evaluate(_snapshot(q, np.array([0, 0, -35, 0, 0, 0.0]))).activation
-    assert activation[0] > 0.9 and activation[3] > 0.9
-    np.testing.assert_array_equal(activation[[1, 2, 4, 5, 6]], 0.0)
-
-
-def test_velocity_tasks():
-    for q, pose, ydot in _states(2):
-        here = _snapshot(q, pose)
-        for task in (VehicleNullVelocityTask(gain=0.0), VehicleVelocityTask(velocity=np.ones(6))):
-            np.testing.assert_array_equal(task.evaluate(here).jacobian @ ydot, ydot[7:])
-    measured = Kinematics(ROBOT, FLOOR, State(q, pose, np.arange(6.0)))
-    np.testing.assert_array_equal(VehicleVelocityTask(measured=True).evaluate(measured).reference, np.arange(6.0))
+    state = limits.evaluate(kinematics(q, np.array([0, 0, -35, 0, 0, 0.0])))
+    assert state.activation[0] > 0.9 and state.activation[3] > 0.9
+    np.testing.assert_array_equal(state.activation[[1, 2, 4, 5, 6]], 0.0)
+    assert state.value == pytest.approx(0.01)
+    np.testing.assert_allclose(state.reference, 0.5 * (0.5 * (ROBOT.joint_min + ROBOT.joint_max) - q))
 
 
 def test_horizontal_attitude_activation_thresholds():
-    task = HorizontalAttitudeTask(gain=0.2, activation=Activation("upper", upper=0.1, buffer=0.075))
-    level = task.evaluate(_snapshot(np.zeros(7), [0, 0, -35, 0, 0, 1.0]))
-    tilted = task.evaluate(_snapshot(np.zeros(7), [0, 0, -35, 0.3, 0, 1.0]))
+    task = task_class("horizontal_attitude")(gain=0.2, activation=Activation("upper", upper=0.1, buffer=0.075))
+    level = task.evaluate(kinematics(np.zeros(7), [0, 0, -35, 0, 0, 1.0]))
+    tilted = task.evaluate(kinematics(np.zeros(7), [0, 0, -35, 0.3, 0, 1.0]))
     assert level.activation[0] == 0.0 and level.value == pytest.approx(0.0)
     assert tilted.activation[0] == 1.0 and tilted.value == pytest.approx(0.3)
     assert tilted.reference[0] == pytest.approx(-0.06)
@@ -163,6 +192,39 @@ def test_horizontal_attitude_activation_thresholds():
 
 def test_altitude_tasks_without_reading_are_inactive():
     robot = load_robot("dexrov")
-    here = Kinematics(robot, FLOOR, State(robot.q0, np.array([0, 0, -35, 0, 0, 0.0]), np.zeros(6)))
-    state = AltitudeTask(target=0.1, gain=1.0).evaluate(here)
-    assert state.activation[0] == 0.0 and np.isnan(state.value)
+    here = kinematics(robot.q0, np.array([0, 0, -35, 0, 0, 0.0]), robot=robot)
+    for name in ("altitude", "minimum_altitude"):
+        state = task_class(name).example(robot).evaluate(here)
+        assert state.activation[0] == 0.0 and state.reference[0] == 0.0 and np.isnan(state.value)
+
+
+def test_minimum_altitude_pushes_up_to_the_top_of_its_buffer():
+    task = task_class("minimum_altitude")(activation=Activation("lower", lower=6.0, buffer=1.0), gain=0.5)
+    state = task.evaluate(kinematics(ROBOT.q0, np.array([0, 0, -35.0, 0, 0, 0])))  # 5 m above the floor
+    assert state.value == pytest.approx(5.0)
+    assert state.activation[0] == 1.0
+    assert state.reference[0] == pytest.approx(0.5 * (7.0 - 5.0))
+
+
+def test_vehicle_velocity_tracks_the_measured_velocity():
+    measured = np.arange(6.0) / 10
+    here = kinematics(ROBOT.q0, np.array([0, 0, -35, 0, 0, 0.0]), measured=measured)
+    state = task_class("vehicle_velocity")(measured=True).evaluate(here)
+    np.testing.assert_array_equal(state.reference, measured)
+    assert state.value == 0.0
+    saturated = task_class("vehicle_velocity")(measured=True, max_speed=0.25).evaluate(here)
+    np.testing.assert_allclose(saturated.reference, measured * 0.25 / 0.5)
+
+
+def test_tool_error_vanishes_at_the_goal():
+    q, pose, _ = next(random_states())
+    here = kinematics(q, pose)
+    for name in ("tool_position", "tool_orientation"):
+        state = task_class(name)(wTg=here.wTt, gain=1.0).evaluate(here)
+        assert state.value == pytest.approx(0.0, abs=1e-9)
+        np.testing.assert_allclose(state.reference, 0.0, atol=1e-9)
+
+
+def test_vehicle_orientation_needs_a_rotation():
+    with pytest.raises(TaskArgumentError, match="rotation"):
+        task_class("vehicle_orientation")(wRg=2 * rotation_from_rpy(0.1, 0.2, 0.3))

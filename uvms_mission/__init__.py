@@ -1,12 +1,27 @@
-"""uvms-mission: declarative missions for underwater vehicle-manipulator systems (iCAT control)."""
+"""uvms-mission: declarative missions for underwater vehicle-manipulator systems (iCAT control).
 
-from uvms_mission.api import compile, load, run
-from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.robot import Robot
-from uvms_mission.robot_file import load_robot
-from uvms_mission.run_result import RunResult
+The names below are imported on first use, so that importing one part of the package (the step
+loop, the task layer) does not import the others (the file formats, pydantic, YAML).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+# name -> the module that defines it
+_EXPORTS = {
+    "compile": "uvms_mission.api",
+    "load": "uvms_mission.api",
+    "run": "uvms_mission.api",
+    "InputError": "uvms_mission.errors",
+    "UvmsMissionError": "uvms_mission.errors",
+    "Robot": "uvms_mission.robot",
+    "load_robot": "uvms_mission.robot_file",
+    "RunResult": "uvms_mission.run_result",
+}
 
 __all__ = [
     "InputError",
@@ -19,3 +34,18 @@ __all__ = [
     "load_robot",
     "run",
 ]
+
+if TYPE_CHECKING:
+    from uvms_mission.api import compile, load, run
+    from uvms_mission.errors import InputError, UvmsMissionError
+    from uvms_mission.robot import Robot
+    from uvms_mission.robot_file import load_robot
+    from uvms_mission.run_result import RunResult
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        value = getattr(importlib.import_module(_EXPORTS[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'uvms_mission' has no attribute {name!r}")

@@ -7,21 +7,18 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
-
-import yaml
 
 from uvms_mission.live import LiveLink
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
-from uvms_mission.results import SCENE_FILE, check_writable, write_run
+from uvms_mission.results import check_writable, effective_mission_text, write_run_directory
 from uvms_mission.run_result import RunResult
-from uvms_mission.scene import scene_description
 from uvms_mission.simulate import ProgressCallback, simulate
+
+__all__ = ["compile", "effective_mission_text", "load", "run", "write_run_directory"]
 
 
 def load(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMission:
@@ -40,36 +37,6 @@ def compile(mission: LoadedMission) -> Plan:
         InputError: names that do not resolve against the robot and site.
     """
     return compile_mission(mission)
-
-
-def effective_mission_text(mission: LoadedMission) -> str:
-    """The mission as validated (defaults filled in, overrides applied), as YAML."""
-    data = mission.spec.model_dump(mode="json", by_alias=True)
-    header = (
-        f"# effective mission of {mission.path}"
-        + (f" with overrides {list(mission.overrides)}" if mission.overrides else "")
-        + "\n"
-    )
-    return header + yaml.safe_dump(data, sort_keys=False)
-
-
-def write_run_directory(
-    run_dir: str | Path,
-    plan: Plan,
-    mission: LoadedMission,
-    result: RunResult,
-    force: bool = False,
-    extra: dict[str, Any] | None = None,
-) -> Path:
-    """Write a run directory: results, summary, effective mission and scene, atomically.
-
-    Raises:
-        OutputExistsError: ``run_dir`` exists and ``force`` is false.
-    """
-    scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
-    return write_run(
-        Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}
-    )
 
 
 def run(

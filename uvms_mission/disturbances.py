@@ -14,7 +14,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from uvms_mission.jit import kernel
+
 FloatArray = NDArray[np.float64]
+
+# Columns of a packed disturbance: amplitude (6), frequency, phase, sinusoidal, in_world.
+PACKED_WIDTH = 10
 
 
 @dataclass(frozen=True)
@@ -37,16 +42,30 @@ class Disturbance:
 
     def body_velocity(self, t: float, vRw: FloatArray) -> FloatArray:
         """The disturbance at time ``t`` [s], as a body velocity in ``<v>``."""
-        scale = math.sin(2.0 * math.pi * self.frequency * t + self.phase) if self.sinusoidal else 1.0
-        velocity = self.amplitude * scale
-        if self.in_world:
-            return np.concatenate([vRw @ velocity[:3], vRw @ velocity[3:]])
-        return velocity
+        return total_disturbance(pack_disturbances([self]), t, np.ascontiguousarray(vRw))
 
 
-def total_disturbance(disturbances: Sequence[Disturbance], t: float, vRw: FloatArray) -> FloatArray:
-    """Sum of all disturbances at time ``t``, in ``<v>``."""
+def pack_disturbances(disturbances: Sequence[Disturbance]) -> FloatArray:
+    """The disturbances as rows of :data:`PACKED_WIDTH` numbers, for :func:`total_disturbance`."""
+    packed = np.zeros((len(disturbances), PACKED_WIDTH))
+    for row, disturbance in zip(packed, disturbances, strict=True):
+        row[:6] = disturbance.amplitude
+        row[6:] = disturbance.frequency, disturbance.phase, float(disturbance.sinusoidal), float(disturbance.in_world)
+    return packed
+
+
+@kernel
+def total_disturbance(packed: FloatArray, t: float, vRw: FloatArray) -> FloatArray:
+    """Sum of the packed disturbances at time ``t`` [s], in ``<v>``."""
     total = np.zeros(6)
-    for disturbance in disturbances:
-        total += disturbance.body_velocity(t, vRw)
+    for row in range(packed.shape[0]):
+        scale = 1.0
+        if packed[row, 8] != 0.0:
+            scale = math.sin(2.0 * math.pi * packed[row, 6] * t + packed[row, 7])
+        velocity = packed[row, :6] * scale
+        if packed[row, 9] != 0.0:
+            total[:3] += vRw @ np.ascontiguousarray(velocity[:3])
+            total[3:] += vRw @ np.ascontiguousarray(velocity[3:])
+        else:
+            total += velocity
     return total

@@ -15,7 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from uvms_mission.jit import kernel
+
 FloatArray = NDArray[np.float64]
+
+_NO_GRID = np.zeros((1, 1))
 
 # Ray marching: the fixed-point refinement converges in a handful of steps on smooth floors.
 _RAY_ITERATIONS = 30
@@ -23,12 +27,21 @@ _RAY_TOLERANCE = 1e-9  # [m]
 _RAY_MARCH_STEP = 0.25  # [m], fallback search along the ray
 
 
+PLANE, COMPOSITE, HEIGHTMAP = 0, 1, 2
+PackedSeafloor = tuple[int, FloatArray, FloatArray]  # (kind, parameters, grid of heights)
+
+
 class Seafloor(abc.ABC):
-    """A seafloor height field."""
+    """A seafloor height field, evaluated by the compiled :func:`seafloor_height`."""
 
     @abc.abstractmethod
+    def pack(self) -> PackedSeafloor:
+        """The seafloor as ``(kind, parameters, grid)`` arrays for :func:`seafloor_height`."""
+
     def height(self, x: float, y: float) -> float:
         """Seafloor height ``z`` [m] below the world point ``(x, y)``."""
+        kind, parameters, grid = self.pack()
+        return float(seafloor_height(kind, parameters, grid, float(x), float(y)))
 
 
 @dataclass(frozen=True)
@@ -37,9 +50,9 @@ class PlaneSeafloor(Seafloor):
 
     level: float
 
-    def height(self, x: float, y: float) -> float:
-        """Seafloor height [m]."""
-        return self.level
+    def pack(self) -> PackedSeafloor:
+        """See :meth:`Seafloor.pack`."""
+        return PLANE, np.array([self.level], dtype=np.float64), _NO_GRID
 
 
 @dataclass(frozen=True)
@@ -55,19 +68,10 @@ class HeightmapSeafloor(Seafloor):
     spacing_y: float
     heights: FloatArray
 
-    def height(self, x: float, y: float) -> float:
-        """Seafloor height [m]."""
-        rows, cols = self.heights.shape
-        u = min(max((x - self.origin_x) / self.spacing_x, 0.0), cols - 1.0)
-        v = min(max((y - self.origin_y) / self.spacing_y, 0.0), rows - 1.0)
-        i = min(int(u), cols - 2) if cols > 1 else 0
-        j = min(int(v), rows - 2) if rows > 1 else 0
-        fu, fv = u - i, v - j
-        h = self.heights
-        i1, j1 = min(i + 1, cols - 1), min(j + 1, rows - 1)
-        bottom = (1 - fu) * h[j, i] + fu * h[j, i1]
-        top = (1 - fu) * h[j1, i] + fu * h[j1, i1]
-        return float((1 - fv) * bottom + fv * top)
+    def pack(self) -> PackedSeafloor:
+        """See :meth:`Seafloor.pack`."""
+        parameters = np.array([self.origin_x, self.origin_y, self.spacing_x, self.spacing_y], dtype=np.float64)
+        return HEIGHTMAP, parameters, np.ascontiguousarray(self.heights, dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -95,16 +99,47 @@ class CompositeSeafloor(Seafloor):
     slopes: tuple[Slope, ...] = ()
     hills: tuple[Hill, ...] = ()
 
-    def height(self, x: float, y: float) -> float:
-        """Seafloor height [m]."""
-        z = self.level
+    def pack(self) -> PackedSeafloor:
+        """See :meth:`Seafloor.pack`: ``[level, slopes, hills, (gx, gy, x0, y0) each, (cx, cy, a, sx, sy) each]``."""
+        values = [self.level, float(len(self.slopes)), float(len(self.hills))]
         for slope in self.slopes:
-            z += slope.gradient[0] * (x - slope.through[0]) + slope.gradient[1] * (y - slope.through[1])
+            values += [*slope.gradient, *slope.through]
         for hill in self.hills:
-            dx = (x - hill.centre[0]) / hill.sigma[0]
-            dy = (y - hill.centre[1]) / hill.sigma[1]
-            z += hill.amplitude * math.exp(-0.5 * (dx * dx + dy * dy))
+            values += [*hill.centre, hill.amplitude, *hill.sigma]
+        return COMPOSITE, np.array(values, dtype=np.float64), _NO_GRID
+
+
+@kernel
+def seafloor_height(kind: int, parameters: FloatArray, grid: FloatArray, x: float, y: float) -> float:
+    """Height ``z`` [m] of a packed seafloor (:meth:`Seafloor.pack`) below ``(x, y)``.
+
+    A heightmap is interpolated bilinearly and held constant past its border; a composite floor
+    adds its planar slopes and Gaussian hills to its level.
+    """
+    if kind == PLANE:
+        return parameters[0]
+    if kind == COMPOSITE:
+        z = parameters[0]
+        slopes, hills = int(parameters[1]), int(parameters[2])
+        for index in range(slopes):
+            s = 3 + 4 * index
+            z += parameters[s] * (x - parameters[s + 2]) + parameters[s + 1] * (y - parameters[s + 3])
+        for index in range(hills):
+            h = 3 + 4 * slopes + 5 * index
+            dx = (x - parameters[h]) / parameters[h + 3]
+            dy = (y - parameters[h + 1]) / parameters[h + 4]
+            z += parameters[h + 2] * math.exp(-0.5 * (dx * dx + dy * dy))
         return z
+    rows, cols = grid.shape
+    u = min(max((x - parameters[0]) / parameters[2], 0.0), cols - 1.0)
+    v = min(max((y - parameters[1]) / parameters[3], 0.0), rows - 1.0)
+    i = min(int(u), cols - 2) if cols > 1 else 0
+    j = min(int(v), rows - 2) if rows > 1 else 0
+    fu, fv = u - i, v - j
+    i1, j1 = min(i + 1, cols - 1), min(j + 1, rows - 1)
+    bottom = (1 - fu) * grid[j, i] + fu * grid[j, i1]
+    top = (1 - fu) * grid[j1, i] + fu * grid[j1, i1]
+    return (1 - fv) * bottom + fv * top
 
 
 @dataclass(frozen=True)
@@ -156,40 +191,66 @@ class Environment:
 
 def ray_altitude(seafloor: Seafloor, origin: FloatArray, direction: FloatArray, max_range: float) -> float | None:
     """See :meth:`Environment.altitude`."""
-    down = -float(direction[2])
+    kind, parameters, grid = seafloor.pack()
+    h = packed_ray_altitude(
+        kind,
+        parameters,
+        grid,
+        np.asarray(origin, dtype=np.float64),
+        np.asarray(direction, dtype=np.float64),
+        float(max_range),
+    )
+    return None if math.isnan(h) else float(h)
+
+
+@kernel
+def _gap(
+    kind: int, parameters: FloatArray, grid: FloatArray, origin: FloatArray, direction: FloatArray, length: float
+) -> float:
+    """Height of the ray point at ``length`` above the floor [m]."""
+    down = -direction[2]
+    x, y = origin[0] + length * direction[0], origin[1] + length * direction[1]
+    return origin[2] - length * down - seafloor_height(kind, parameters, grid, x, y)
+
+
+@kernel
+def packed_ray_altitude(
+    kind: int, parameters: FloatArray, grid: FloatArray, origin: FloatArray, direction: FloatArray, max_range: float
+) -> float:
+    """Altitude along a ray over a packed seafloor (see :meth:`Environment.altitude`); NaN: no hit."""
+    down = -direction[2]
     if down <= 1e-9:
-        return None
-    ox, oy, oz = float(origin[0]), float(origin[1]), float(origin[2])
-    dx, dy = float(direction[0]), float(direction[1])
-
-    def gap(length: float) -> float:
-        return oz - length * down - seafloor.height(ox + length * dx, oy + length * dy)
-
-    if gap(0.0) <= 0.0:
-        return None  # the origin is at or under the floor: the ray starts inside it
+        return math.nan
+    ox, oy, oz = origin[0], origin[1], origin[2]
+    dx, dy = direction[0], direction[1]
+    if _gap(kind, parameters, grid, origin, direction, 0.0) <= 0.0:
+        return math.nan  # the origin is at or under the floor: the ray starts inside it
     # Fixed-point refinement from the vertical guess; exact in one step over a plane.
-    length = (oz - seafloor.height(ox, oy)) / down
+    length = (oz - seafloor_height(kind, parameters, grid, ox, oy)) / down
     for _ in range(_RAY_ITERATIONS):
         if length < 0.0 or length > 2 * max_range:
             break
-        updated = (oz - seafloor.height(ox + length * dx, oy + length * dy)) / down
+        updated = (oz - seafloor_height(kind, parameters, grid, ox + length * dx, oy + length * dy)) / down
         if abs(updated - length) < _RAY_TOLERANCE:
             length = updated
-            return length * down if length <= max_range else None
+            return length * down if length <= max_range else math.nan
         length = updated
     # Steep terrain: march to the first sign change, then bisect.
     previous = 0.0
     current = _RAY_MARCH_STEP
     while current <= max_range + _RAY_MARCH_STEP:
-        if gap(current) <= 0.0:
+        if _gap(kind, parameters, grid, origin, direction, current) <= 0.0:
             low, high = previous, current
             for _ in range(60):
                 middle = 0.5 * (low + high)
-                low, high = (middle, high) if gap(middle) > 0.0 else (low, middle)
+                if _gap(kind, parameters, grid, origin, direction, middle) > 0.0:
+                    low = middle
+                else:
+                    high = middle
             hit = 0.5 * (low + high)
-            return hit * down if hit <= max_range else None
+            return hit * down if hit <= max_range else math.nan
         previous, current = current, current + _RAY_MARCH_STEP
-    return None
+    return math.nan
 
 
 def resolve_point(

@@ -1,13 +1,15 @@
 """Rotations, skew matrices, versor lemmas, frame errors and saturation.
 
-Conventions (DESIGN.md section 1):
+Conventions (see ``docs/conventions.md``):
 
 - ``rotation_from_rpy(roll, pitch, yaw) = Rz(yaw) Ry(pitch) Rx(roll)``, all angles in [rad].
 - A homogeneous transform ``aTb`` (4x4) maps coordinates in ``<b>`` to coordinates in ``<a>``.
 - A *rotation vector* ``rho = theta * n`` holds the unit axis ``n`` scaled by the angle ``theta``
   [rad], so that ``exp([rho]x)`` is the rotation it describes.
 
-Every function here is pure numpy and allocates small arrays only.
+Every function here is a kernel (:mod:`uvms_mission.jit`): it takes float64 numpy arrays (not
+lists), runs as plain Python until the compiled core is active and compiled afterwards, with the
+same arithmetic in the same order.
 """
 
 from __future__ import annotations
@@ -15,8 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
+
+from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
 
@@ -25,6 +28,7 @@ _REDUCED_VERSOR_SIN_EPS = 1e-11
 _VERSOR_SIN_EPS = 1e-6
 
 
+@kernel
 def rotation_from_rpy(roll: float, pitch: float, yaw: float) -> FloatArray:
     """Rotation matrix ``Rz(yaw) Ry(pitch) Rx(roll)``.
 
@@ -36,41 +40,57 @@ def rotation_from_rpy(roll: float, pitch: float, yaw: float) -> FloatArray:
     Returns:
         The 3x3 rotation matrix.
     """
+    R = np.empty((3, 3))
+    rotation_from_rpy_into(R, roll, pitch, yaw)
+    return R
+
+
+@kernel
+def rotation_from_rpy_into(R: FloatArray, roll: float, pitch: float, yaw: float) -> None:
+    """:func:`rotation_from_rpy` written into ``R`` (3x3), without allocating."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
+    R[0, 0] = cy * cp
+    R[0, 1] = cy * sp * sr - sy * cr
+    R[0, 2] = cy * sp * cr + sy * sr
+    R[1, 0] = sy * cp
+    R[1, 1] = sy * sp * sr + cy * cr
+    R[1, 2] = sy * sp * cr - cy * sr
+    R[2, 0] = -sp
+    R[2, 1] = cp * sr
+    R[2, 2] = cp * cr
 
 
-def rpy_from_rotation(R: ArrayLike) -> FloatArray:
+@kernel
+def rpy_from_rotation(R: FloatArray) -> FloatArray:
     """Roll, pitch and yaw of a rotation matrix, inverse of :func:`rotation_from_rpy`.
 
     At the singularity (``|R[0,0]|`` and ``|R[1,0]|`` both below 1e-12, pitch = +-pi/2) yaw is set
     to 0 and roll carries the whole rotation about the vertical, as the course code does.
 
     Args:
-        R: 3x3 rotation matrix.
+        R: 3x3 rotation matrix (or the rotation block of a 4x4 transform).
 
     Returns:
         ``[roll, pitch, yaw]`` [rad].
     """
-    R = np.asarray(R, dtype=float)
+    out = np.empty(3)
     if abs(R[0, 0]) < 1e-12 and abs(R[1, 0]) < 1e-12:
-        return np.array([math.atan2(-R[0, 1], R[1, 1]), -math.pi / 2 * R[2, 0], 0.0])
+        out[0] = math.atan2(-R[0, 1], R[1, 1])
+        out[1] = -math.pi / 2 * R[2, 0]
+        out[2] = 0.0
+        return out
     yaw = math.atan2(R[1, 0], R[0, 0])
     cy, sy = math.cos(yaw), math.sin(yaw)
-    pitch = math.atan2(-R[2, 0], R[0, 0] * cy + R[1, 0] * sy)
-    roll = math.atan2(R[0, 2] * sy - R[1, 2] * cy, -R[0, 1] * sy + R[1, 1] * cy)
-    return np.array([roll, pitch, yaw])
+    out[1] = math.atan2(-R[2, 0], R[0, 0] * cy + R[1, 0] * sy)
+    out[0] = math.atan2(R[0, 2] * sy - R[1, 2] * cy, -R[0, 1] * sy + R[1, 1] * cy)
+    out[2] = yaw
+    return out
 
 
-def skew(w: ArrayLike) -> FloatArray:
+@kernel
+def skew(w: FloatArray) -> FloatArray:
     """Skew-symmetric matrix ``[w]x`` such that ``[w]x v = w x v``.
 
     Args:
@@ -79,20 +99,30 @@ def skew(w: ArrayLike) -> FloatArray:
     Returns:
         The 3x3 skew-symmetric matrix.
     """
-    x, y, z = np.asarray(w, dtype=float).reshape(3)
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    S = np.zeros((3, 3))
+    S[0, 1], S[0, 2] = -w[2], w[1]
+    S[1, 0], S[1, 2] = w[2], -w[0]
+    S[2, 0], S[2, 1] = -w[1], w[0]
+    return S
 
 
-@njit(cache=True)
+@kernel
 def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Cross product of two 3-vectors, compiled: callable from the numba kernels and from Python.
-
-    ``np.cross`` costs ~40 us per call in its axis handling; this is the per-step hot path.
-    """
+    """Cross product of two 3-vectors (``np.cross`` costs ~40 us a call in its axis handling)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
-def rotation_from_vector(rho: ArrayLike) -> FloatArray:
+@kernel
+def norm3(a: FloatArray) -> float:
+    """Euclidean norm of a vector, as ``sqrt(a . a)`` (numpy's ``norm`` of a vector computes the same)."""
+    total = 0.0
+    for i in range(a.size):
+        total += a[i] * a[i]
+    return math.sqrt(total)
+
+
+@kernel
+def rotation_from_vector(rho: FloatArray) -> FloatArray:
     """Rotation matrix ``exp([rho]x)`` of a rotation vector (Rodrigues' formula).
 
     Args:
@@ -101,16 +131,17 @@ def rotation_from_vector(rho: ArrayLike) -> FloatArray:
     Returns:
         The 3x3 rotation matrix.
     """
-    rho = np.asarray(rho, dtype=float).reshape(3)
-    theta = float(np.linalg.norm(rho))
+    theta = norm3(rho)
     K = skew(rho)
+    K2 = K @ K
     if theta < 1e-8:
         # Second-order series: exact to machine precision for such small angles.
-        return np.eye(3) + K + 0.5 * (K @ K)
-    return np.eye(3) + (math.sin(theta) / theta) * K + ((1.0 - math.cos(theta)) / theta**2) * (K @ K)
+        return np.eye(3) + K + 0.5 * K2
+    return np.eye(3) + (math.sin(theta) / theta) * K + ((1.0 - math.cos(theta)) / theta**2) * K2
 
 
-def transform(R: ArrayLike, origin: ArrayLike) -> FloatArray:
+@kernel
+def transform(R: FloatArray, origin: FloatArray) -> FloatArray:
     """Homogeneous 4x4 transform from a rotation and an origin.
 
     Args:
@@ -122,11 +153,12 @@ def transform(R: ArrayLike, origin: ArrayLike) -> FloatArray:
     """
     T = np.eye(4)
     T[:3, :3] = R
-    T[:3, 3] = np.asarray(origin, dtype=float).reshape(3)
+    T[:3, 3] = origin
     return T
 
 
-def invert_transform(T: ArrayLike) -> FloatArray:
+@kernel
+def invert_transform(T: FloatArray) -> FloatArray:
     """Inverse of a rigid homogeneous transform (transpose the rotation, no general inverse).
 
     Args:
@@ -135,20 +167,26 @@ def invert_transform(T: ArrayLike) -> FloatArray:
     Returns:
         ``bTa``.
     """
-    T = np.asarray(T, dtype=float)
-    R_t = T[:3, :3].T
-    return transform(R_t, -R_t @ T[:3, 3])
+    inverse = np.eye(4)
+    for i in range(3):
+        for j in range(3):
+            inverse[i, j] = T[j, i]
+    for i in range(3):
+        inverse[i, 3] = -(T[0, i] * T[0, 3] + T[1, i] * T[1, 3] + T[2, i] * T[2, 3])
+    return inverse
 
 
+@kernel
 def _any_perpendicular(a: FloatArray) -> FloatArray:
     """Unit vector perpendicular to ``a``, built from the world axis least aligned with it."""
     axis = np.zeros(3)
-    axis[int(np.argmin(np.abs(a)))] = 1.0
+    axis[np.argmin(np.abs(a))] = 1.0
     n = cross3(a, axis)
-    return n / np.linalg.norm(n)
+    return n / norm3(n)
 
 
-def reduced_versor_lemma(a: ArrayLike, b: ArrayLike) -> FloatArray:
+@kernel
+def reduced_versor_lemma(a: FloatArray, b: FloatArray) -> FloatArray:
     """Rotation vector that takes unit vector ``a`` onto unit vector ``b``.
 
     ``rho = (a x b) / |a x b| * atan2(|a x b|, a . b)``, expressed in the frame of ``a`` and ``b``.
@@ -165,11 +203,9 @@ def reduced_versor_lemma(a: ArrayLike, b: ArrayLike) -> FloatArray:
     Returns:
         The rotation vector [rad].
     """
-    a = np.asarray(a, dtype=float).reshape(3)
-    b = np.asarray(b, dtype=float).reshape(3)
     v = cross3(a, b)
-    sin_theta = float(np.linalg.norm(v))
-    cos_theta = float(a @ b)
+    sin_theta = norm3(v)
+    cos_theta = a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
     if sin_theta > _REDUCED_VERSOR_SIN_EPS:
         return v * (math.atan2(sin_theta, cos_theta) / sin_theta)
     if cos_theta > 0.0:
@@ -177,7 +213,8 @@ def reduced_versor_lemma(a: ArrayLike, b: ArrayLike) -> FloatArray:
     return math.pi * _any_perpendicular(a)
 
 
-def versor_lemma(R1: ArrayLike, R2: ArrayLike) -> FloatArray:
+@kernel
+def versor_lemma(R1: FloatArray, R2: FloatArray) -> FloatArray:
     """Rotation vector ``rho`` with ``R2 = exp([rho]x) R1``, both rotations in a common frame.
 
     Args:
@@ -187,27 +224,26 @@ def versor_lemma(R1: ArrayLike, R2: ArrayLike) -> FloatArray:
     Returns:
         The rotation vector taking frame 1 onto frame 2, in the common frame [rad].
     """
-    R1 = np.asarray(R1, dtype=float)
-    R2 = np.asarray(R2, dtype=float)
     # sum_i R1[:, i] x R2[:, i] = vee(R2 R1^T - R1 R2^T)
-    M = R2 @ R1.T
+    M = np.ascontiguousarray(R2) @ np.ascontiguousarray(R1).T
     half_sigma = 0.5 * np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
-    sin_theta = float(np.linalg.norm(half_sigma))
-    cos_theta = 0.5 * (float(np.sum(R1 * R2)) - 1.0)
+    sin_theta = norm3(half_sigma)
+    cos_theta = 0.5 * (np.sum(R1 * R2) - 1.0)
     if sin_theta > _VERSOR_SIN_EPS:
         return half_sigma * (math.atan2(sin_theta, cos_theta) / sin_theta)
     if cos_theta > 0.0:
         return np.zeros(3)
     # 180 degrees: the axis is the direction of any non-zero column of R1 + R2.
     H = R1 + R2
-    norms = np.linalg.norm(H, axis=0)
-    column = (1 if norms[1] > norms[2] else 2) if norms[1] > norms[0] else 2 if norms[2] > norms[0] else 0
+    norms = np.array([norm3(np.ascontiguousarray(H[:, j])) for j in range(3)])
+    column = (1 if norms[1] > norms[2] else 2) if norms[1] > norms[0] else (2 if norms[2] > norms[0] else 0)
     if norms[column] == 0.0:
         return np.zeros(3)
     return H[:, column] * (math.pi / norms[column])
 
 
-def cartesian_error(T1: ArrayLike, T2: ArrayLike) -> tuple[FloatArray, FloatArray]:
+@kernel
+def cartesian_error(T1: FloatArray, T2: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Error that takes frame ``<2>`` onto frame ``<1>``, both given in a common frame.
 
     Args:
@@ -218,12 +254,15 @@ def cartesian_error(T1: ArrayLike, T2: ArrayLike) -> tuple[FloatArray, FloatArra
         ``(angular, linear)``: the rotation vector taking ``<2>`` onto ``<1>`` [rad]
         (``R1 = exp([angular]x) R2``) and ``o1 - o2`` [m], both in the common frame.
     """
-    T1 = np.asarray(T1, dtype=float)
-    T2 = np.asarray(T2, dtype=float)
-    return -versor_lemma(T1[:3, :3], T2[:3, :3]), T1[:3, 3] - T2[:3, 3]
+    angular = -versor_lemma(np.ascontiguousarray(T1[:3, :3]), np.ascontiguousarray(T2[:3, :3]))
+    linear = np.empty(3)
+    for i in range(3):
+        linear[i] = T1[i, 3] - T2[i, 3]
+    return angular, linear
 
 
-def saturate(x: ArrayLike, max_abs: float) -> FloatArray:
+@kernel
+def saturate(x: FloatArray, max_abs: float) -> FloatArray:
     """Rescale ``x`` uniformly so that ``max |x_i| <= max_abs``; the direction is kept.
 
     Args:
@@ -231,10 +270,11 @@ def saturate(x: ArrayLike, max_abs: float) -> FloatArray:
         max_abs: the largest allowed absolute component (> 0).
 
     Returns:
-        ``x`` itself (as float array) or the rescaled copy.
+        ``x`` itself or the rescaled copy.
     """
-    x = np.asarray(x, dtype=float)
-    peak = float(np.max(np.abs(x))) if x.size else 0.0
+    peak = 0.0
+    for i in range(x.size):
+        peak = max(peak, abs(x[i]))
     if peak > max_abs:
         return x * (max_abs / peak)
     return x

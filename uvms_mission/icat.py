@@ -1,6 +1,6 @@
 r"""The iCAT task-priority solver: bell functions, regularized pseudo-inverse, task chain.
 
-This is the hot path of every run. The math (DESIGN.md section 3, after Simetti and Casalino's
+This is the hot path of every run. The math (``docs/icat.md``, after Simetti and Casalino's
 iCAT framework):
 
 - Bells: ``bell_increasing(x, xmin, xmax, ymin, ymax)`` is ``ymin`` below ``xmin``, ``ymax`` above
@@ -27,7 +27,8 @@ eigendecomposition replaces the SVD (``|eigenvalue|`` is the singular value). Fo
 rank at most m, and ``X# Jq^T A A = M^T U diag(e / (e^2 + p(e))) U^T A^(3/2)`` with ``M = A^(1/2) Jq``
 and ``M M^T = U diag(e) U^T``: an m x m problem instead of n x n. ``rho_new = rho + Q P2 W (xdot - J rho)``.
 A level whose activation is exactly zero leaves ``Q`` and ``rho`` unchanged and is skipped. The
-kernels are compiled with numba (cached on disk, so only the first run after install compiles).
+kernels are compiled with numba on first use (:mod:`uvms_mission.jit`; cached on disk, so only the
+first run after install compiles).
 """
 
 from __future__ import annotations
@@ -37,18 +38,20 @@ from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
+
+from uvms_mission import jit
+from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
 
-# The closing minimum-velocity task and the default per-level parameters (DESIGN.md section 3).
+# The closing minimum-velocity task and the default per-level parameters.
 DEFAULT_LAMBDA = 1e-4
 DEFAULT_THRESHOLD = 1e-2
 DEFAULT_WEIGHT = 10.0
 
 
-@njit(cache=True)
+@kernel
 def _bell_increasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
     if x <= xmin:
         return ymin
@@ -58,7 +61,7 @@ def _bell_increasing(x: float, xmin: float, xmax: float, ymin: float, ymax: floa
     return ymin + (ymax - ymin) * 0.5 * (1.0 - math.cos(math.pi * s))
 
 
-@njit(cache=True)
+@kernel
 def _bell_decreasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
     if x <= xmin:
         return ymax
@@ -68,7 +71,7 @@ def _bell_decreasing(x: float, xmin: float, xmax: float, ymin: float, ymax: floa
     return ymin + (ymax - ymin) * 0.5 * (1.0 + math.cos(math.pi * s))
 
 
-@njit(cache=True)
+@kernel
 def _bell_array(
     x: FloatArray, xmin: FloatArray, xmax: FloatArray, ymin: FloatArray, ymax: FloatArray, increasing: bool
 ) -> FloatArray:
@@ -82,6 +85,7 @@ def _bell_array(
 
 
 def _bell(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike, ymax: ArrayLike, increasing: bool):  # type: ignore[no-untyped-def]
+    jit.activate()
     arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (x, xmin, xmax, ymin, ymax)))
     shape = arrays[0].shape
     flat = [np.ascontiguousarray(a).ravel() for a in arrays]
@@ -121,7 +125,7 @@ def bell_decreasing(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayL
     return _bell(x, xmin, xmax, ymin, ymax, False)
 
 
-@njit(cache=True)
+@kernel
 def _reg_pinv(X: FloatArray, lambda_: float, threshold: float) -> tuple[FloatArray, FloatArray]:
     U, s, Vt = np.linalg.svd(X, full_matrices=False)
     p = np.empty(s.size)
@@ -145,13 +149,14 @@ def reg_pinv(X: ArrayLike, lambda_: float, threshold: float) -> tuple[FloatArray
     Returns:
         ``(X_pinv, p)``: the n x m regularized pseudo-inverse and the damping of each singular value.
     """
+    jit.activate()
     X = np.ascontiguousarray(np.asarray(X, dtype=np.float64))
     if X.ndim != 2:
         raise ValueError(f"reg_pinv expects a 2-D matrix, got shape {X.shape}")
     return _reg_pinv(X, float(lambda_), float(threshold))
 
 
-@njit(cache=True)
+@kernel
 def _damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray:
     """``e_i / (e_i^2 + p(|e_i|))``: eigenvalue form of the regularized inverse of a PSD matrix."""
     gains = np.zeros(e.size)
@@ -162,7 +167,7 @@ def _damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray
     return gains
 
 
-@njit(cache=True)
+@kernel
 def _icat_task(
     a: FloatArray,
     J: FloatArray,
@@ -198,7 +203,7 @@ def _icat_task(
     return Q_new, rho_new, W
 
 
-@njit(cache=True)
+@kernel
 def _solve_stacked(
     J_all: FloatArray,
     a_all: FloatArray,
@@ -274,6 +279,7 @@ def icat_task(
     Raises:
         ValueError: when the shapes disagree or ``A`` is not diagonal.
     """
+    jit.activate()
     J = np.ascontiguousarray(np.asarray(J, dtype=np.float64))
     if J.ndim != 2:
         raise ValueError(f"J must be 2-D, got shape {J.shape}")
@@ -323,6 +329,7 @@ def solve_stacked(
     Returns:
         The velocity ``ydot`` (n) after the closing minimum-velocity task.
     """
+    jit.activate()
     return _solve_stacked(jacobian, activation, reference, level_starts, lambdas, thresholds, weights)
 
 
@@ -338,6 +345,7 @@ def solve_chain(levels: Sequence[Level], n: int = 13) -> FloatArray:
     """
     if not levels:
         return np.zeros(n)
+    jit.activate()
     starts = np.zeros(len(levels) + 1, dtype=np.int64)
     starts[1:] = np.cumsum([len(level.activation) for level in levels])
     return _solve_stacked(

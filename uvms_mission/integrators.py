@@ -16,19 +16,22 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from uvms_mission.errors import UnknownNameError
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation
+from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
-Integrator = Callable[[FloatArray, FloatArray, float], FloatArray]
 
 
-def integrate_euler_rpy(p: ArrayLike, nu: ArrayLike, dt: float) -> FloatArray:
+EULER_RPY, EXP = 0, 1
+
+
+@kernel
+def integrate_euler_rpy(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     """One explicit Euler step of the pose with roll-pitch-yaw rates.
 
     Args:
@@ -39,18 +42,17 @@ def integrate_euler_rpy(p: ArrayLike, nu: ArrayLike, dt: float) -> FloatArray:
     Returns:
         The next pose.
     """
-    p = np.asarray(p, dtype=np.float64)
-    nu = np.asarray(nu, dtype=np.float64)
     roll, pitch, yaw = p[3], p[4], p[5]
     wRv = rotation_from_rpy(roll, pitch, yaw)
     rate_p, rate_q, rate_r = nu[3], nu[4], nu[5]
     sr, cr = math.sin(roll), math.cos(roll)
     lateral = sr * rate_q + cr * rate_r
     rpy_rate = np.array([rate_p + math.tan(pitch) * lateral, cr * rate_q - sr * rate_r, lateral / math.cos(pitch)])
-    return np.concatenate([p[:3] + dt * (wRv @ nu[:3]), p[3:] + dt * rpy_rate])
+    return np.concatenate((p[:3] + dt * (wRv @ np.ascontiguousarray(nu[:3])), p[3:] + dt * rpy_rate))
 
 
-def integrate_exp(p: ArrayLike, nu: ArrayLike, dt: float) -> FloatArray:
+@kernel
+def integrate_exp(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     """One step with the exact rotation update ``wRv expm(dt [omega]x)``.
 
     Args:
@@ -61,21 +63,24 @@ def integrate_exp(p: ArrayLike, nu: ArrayLike, dt: float) -> FloatArray:
     Returns:
         The next pose.
     """
-    p = np.asarray(p, dtype=np.float64)
-    nu = np.asarray(nu, dtype=np.float64)
     wRv = rotation_from_rpy(p[3], p[4], p[5])
-    wRv_next = wRv @ rotation_from_vector(dt * nu[3:])
-    return np.concatenate([p[:3] + dt * (wRv @ nu[:3]), rpy_from_rotation(wRv_next)])
+    wRv_next = wRv @ rotation_from_vector(dt * np.ascontiguousarray(nu[3:]))
+    return np.concatenate((p[:3] + dt * (wRv @ np.ascontiguousarray(nu[:3])), rpy_from_rotation(wRv_next)))
 
 
-INTEGRATORS: dict[str, Integrator] = {
-    "euler_rpy": integrate_euler_rpy,
-    "exp": integrate_exp,
-}
+@kernel
+def integrate(code: int, p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
+    """One step of the integrator ``code`` (:data:`EULER_RPY` or :data:`EXP`)."""
+    if code == EXP:
+        return integrate_exp(p, nu, dt)
+    return integrate_euler_rpy(p, nu, dt)
 
 
-def get_integrator(name: str) -> Integrator:
-    """The integrator registered under ``name``.
+INTEGRATORS: dict[str, int] = {"euler_rpy": EULER_RPY, "exp": EXP}
+
+
+def integrator_code(name: str) -> int:
+    """The code of the integrator registered under ``name``.
 
     Raises:
         UnknownNameError: an unknown name; the message lists the valid ones.

@@ -1,24 +1,36 @@
 """The per-step kinematics snapshot: everything the tasks read, computed once from the state.
 
-Tasks never call the robot model themselves; the simulator builds one :class:`Kinematics` at the
-top of each step and every task reads from it. Quantities only some tasks need (manipulability,
-altitude) are computed on first use and then kept.
+Tasks never call the robot model themselves. At the top of each step the step loop fills one
+:class:`Snapshot` (preallocated arrays, written in place by compiled kernels) and every task reads
+from it. The parts only some tasks need are filled on demand, at most once per step: the tool
+Jacobian (tool tasks), ``dJ/dq`` with the manipulability and its gradient (the manipulability task),
+the altitude (altitude tasks, conditions and the logs of a robot with an altitude sensor).
+
+:class:`Kinematics` is the same snapshot with names, for task types written in Python (plug-ins)
+and for tests: ``kinematics.wRv``, ``kinematics.tool_jacobian``, ``kinematics.altitude``...
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
 from dataclasses import dataclass
-from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
-from uvms_mission.environment import Environment
-from uvms_mission.geometry import rotation_from_rpy, transform
-from uvms_mission.robot import Robot, _manipulability, tool_jacobian_from
+from uvms_mission import jit
+from uvms_mission.environment import Environment, packed_ray_altitude
+from uvms_mission.geometry import rotation_from_rpy_into
+from uvms_mission.jit import kernel
+from uvms_mission.robot import Robot, RobotArrays, dh_arm_kinematics_into, manipulability_into, tool_jacobian_into
 
 FloatArray = NDArray[np.float64]
+
+# Which parts of a snapshot hold this step's values (Snapshot.ready).
+FRAMES, TOOL_JACOBIAN, MANIPULABILITY, ALTITUDE = 0, 1, 2, 3
+# What a task may need beyond the frames (a bit each; see Task.needs).
+NEEDS_TOOL_JACOBIAN, NEEDS_MANIPULABILITY, NEEDS_ALTITUDE = 1, 2, 4
 
 
 @dataclass(frozen=True)
@@ -37,62 +49,210 @@ class State:
     measured_velocity: FloatArray
 
 
+class SeafloorArrays(NamedTuple):
+    """A packed seafloor (:meth:`uvms_mission.environment.Seafloor.pack`)."""
+
+    kind: int
+    parameters: FloatArray
+    grid: FloatArray
+
+
+class Snapshot(NamedTuple):
+    """One step's kinematics, in preallocated arrays (n joints); see :func:`new_snapshot`."""
+
+    q: FloatArray  # (n,) arm joints [rad]
+    pose: FloatArray  # (6,) vehicle [x, y, z, roll, pitch, yaw] in <w> [m, rad]
+    measured_velocity: FloatArray  # (6,) applied body velocity of the previous step [m/s, rad/s]
+    position_vehicle_in_world: FloatArray  # (3,) o_v [m]
+    wRv: FloatArray  # (3, 3)
+    vRw: FloatArray  # (3, 3)
+    wTv: FloatArray  # (4, 4)
+    bTe: FloatArray  # (4, 4) end-effector in the arm base
+    bJe: FloatArray  # (6, n) rows [omega; v] in <b>
+    dJdq: FloatArray  # (n, 6, n) d bJe / d q_k
+    vTe: FloatArray  # (4, 4)
+    vTt: FloatArray  # (4, 4)
+    wTt: FloatArray  # (4, 4)
+    tool_jacobian: FloatArray  # (6, n + 6) rows [omega_t; v_t] in <v>
+    manipulability: FloatArray  # (1,) mu
+    manipulability_gradient: FloatArray  # (n,) dmu/dq
+    altitude: FloatArray  # (1,) [m]; NaN: no reading
+    axes: FloatArray  # (n, 3) work: joint axes in <b>
+    origins: FloatArray  # (n, 3) work: joint origins in <b>
+    ready: NDArray[np.int64]  # (4,) 1 where FRAMES, TOOL_JACOBIAN, MANIPULABILITY, ALTITUDE hold this step
+
+
+def new_snapshot(joints: int) -> Snapshot:
+    """A snapshot's arrays for an arm of ``joints`` joints (nothing computed yet)."""
+    n = joints
+    return Snapshot(
+        np.zeros(n),
+        np.zeros(6),
+        np.zeros(6),
+        np.zeros(3),
+        np.eye(3),
+        np.eye(3),
+        np.eye(4),
+        np.eye(4),
+        np.zeros((6, n)),
+        np.zeros((n, 6, n)),
+        np.eye(4),
+        np.eye(4),
+        np.eye(4),
+        np.zeros((6, n + 6)),
+        np.zeros(1),
+        np.zeros(n),
+        np.full(1, np.nan),
+        np.zeros((n, 3)),
+        np.zeros((n, 3)),
+        np.zeros(4, dtype=np.int64),
+    )
+
+
+@kernel
+def _multiply4_into(A: FloatArray, B: FloatArray, out: FloatArray) -> None:
+    """``out = A B`` for rigid 4x4 transforms (last row ``[0, 0, 0, 1]``), without BLAS."""
+    for r in range(3):
+        for c in range(4):
+            out[r, c] = A[r, 0] * B[0, c] + A[r, 1] * B[1, c] + A[r, 2] * B[2, c]
+        out[r, 3] += A[r, 3]
+    out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
+
+
+@kernel
+def snapshot_frames(
+    robot: RobotArrays, snapshot: Snapshot, q: FloatArray, pose: FloatArray, measured_velocity: FloatArray
+) -> None:
+    """Start a step: copy the state, compute the vehicle and arm frames and ``bJe``."""
+    s = snapshot
+    s.q[:] = q
+    s.pose[:] = pose
+    s.measured_velocity[:] = measured_velocity
+    s.position_vehicle_in_world[:] = pose[:3]
+    s.ready[:] = 0
+    rotation_from_rpy_into(s.wRv, pose[3], pose[4], pose[5])
+    for i in range(3):
+        for j in range(3):
+            s.vRw[i, j] = s.wRv[j, i]
+            s.wTv[i, j] = s.wRv[i, j]
+        s.wTv[i, 3] = pose[i]
+    dh_arm_kinematics_into(s.q, robot.dh_d, robot.dh_a, robot.dh_alpha, s.bTe, s.bJe, s.dJdq, s.axes, s.origins, False)
+    _multiply4_into(robot.vTb, s.bTe, s.vTe)
+    _multiply4_into(s.vTe, robot.eTt, s.vTt)
+    _multiply4_into(s.wTv, s.vTt, s.wTt)
+    s.ready[FRAMES] = 1
+
+
+@kernel
+def snapshot_complete(
+    robot: RobotArrays,
+    seafloor: SeafloorArrays,
+    snapshot: Snapshot,
+    needs: int,
+    reading_given: bool,
+    altitude_reading: float,
+) -> None:
+    """Fill the parts in ``needs`` (bits ``NEEDS_*``) not yet computed this step.
+
+    With ``reading_given``, ``altitude_reading`` (NaN: no reading) comes from outside (a live link)
+    and replaces the ray, for a robot with an altitude sensor.
+    """
+    s = snapshot
+    if needs & NEEDS_TOOL_JACOBIAN and not s.ready[TOOL_JACOBIAN]:
+        tool_jacobian_into(robot.vRb, s.vTe, s.vTt, s.bJe, s.tool_jacobian)
+        s.ready[TOOL_JACOBIAN] = 1
+    if needs & NEEDS_MANIPULABILITY and not s.ready[MANIPULABILITY]:
+        dh_arm_kinematics_into(
+            s.q, robot.dh_d, robot.dh_a, robot.dh_alpha, s.bTe, s.bJe, s.dJdq, s.axes, s.origins, True
+        )
+        s.manipulability[0] = manipulability_into(s.bJe, s.dJdq, s.manipulability_gradient)
+        s.ready[MANIPULABILITY] = 1
+    if needs & NEEDS_ALTITUDE and not s.ready[ALTITUDE]:
+        if math.isnan(robot.altitude_range):
+            s.altitude[0] = math.nan
+        elif reading_given:
+            s.altitude[0] = altitude_reading
+        else:
+            direction = np.empty(3)
+            for i in range(3):
+                direction[i] = -s.wRv[i, 2]
+            s.altitude[0] = packed_ray_altitude(
+                seafloor.kind,
+                seafloor.parameters,
+                seafloor.grid,
+                s.position_vehicle_in_world,
+                direction,
+                robot.altitude_range,
+            )
+        s.ready[ALTITUDE] = 1
+
+
+ALL_NEEDS = NEEDS_TOOL_JACOBIAN | NEEDS_MANIPULABILITY | NEEDS_ALTITUDE
+
+
+def pack_seafloor(environment: Environment) -> SeafloorArrays:
+    """The environment's seafloor as the compiled core reads it."""
+    kind, parameters, grid = environment.seafloor.pack()
+    return SeafloorArrays(kind, parameters, grid)
+
+
 class Kinematics:
-    """Transforms and Jacobians of one state.
+    """A snapshot with names, for task types written in Python and for tests.
 
     Attributes:
         robot: the robot model.
         environment: the scene (seafloor, named points).
         state: the state the snapshot was computed from.
+        snapshot: the arrays (shared, not copied: valid for the step it was made in).
         wTv: vehicle pose in the world; ``wRv``, ``vRw`` its rotation and the inverse.
         bTe: end-effector in the arm base; ``bJe`` its Jacobian, ``dJdq`` the derivatives.
         vTe: end-effector in the vehicle frame; ``vTt``: the tool; ``wTt``: the tool in the world.
     """
 
-    def __init__(
-        self,
-        robot: Robot,
-        environment: Environment,
-        state: State,
-        altitude_reading: Callable[[], float | None] | None = None,
-    ) -> None:
-        self._altitude_reading = altitude_reading
+    def __init__(self, robot: Robot, environment: Environment, state: State, snapshot: Snapshot) -> None:
         self.robot = robot
         self.environment = environment
         self.state = state
-        pose = state.pose
-        self.wRv = rotation_from_rpy(pose[3], pose[4], pose[5])
-        self.vRw = self.wRv.T
-        self.wTv = transform(self.wRv, pose[:3])
-        self.bTe, self.bJe, self.dJdq = robot.arm_kinematics(state.q)
-        self.vTe = robot.vTb @ self.bTe
-        self.vTt = self.vTe @ robot.eTt
-        self.wTt = self.wTv @ self.vTt
+        self.snapshot = snapshot
+        self.wRv, self.vRw, self.wTv = snapshot.wRv, snapshot.vRw, snapshot.wTv
+        self.bTe, self.bJe, self.dJdq = snapshot.bTe, snapshot.bJe, snapshot.dJdq
+        self.vTe, self.vTt, self.wTt = snapshot.vTe, snapshot.vTt, snapshot.wTt
+
+    @classmethod
+    def of(
+        cls, robot: Robot, environment: Environment, state: State, altitude_reading: float | None = None
+    ) -> Kinematics:
+        """Compute every part of the snapshot of ``state`` (an ``altitude_reading`` replaces the ray)."""
+        jit.activate()
+        snapshot = new_snapshot(robot.joint_count)
+        arrays = robot.pack()
+        as_array = [np.ascontiguousarray(a, dtype=np.float64) for a in (state.q, state.pose, state.measured_velocity)]
+        snapshot_frames(arrays, snapshot, *as_array)
+        given = altitude_reading is not None
+        reading = float(altitude_reading) if altitude_reading is not None else math.nan
+        snapshot_complete(arrays, pack_seafloor(environment), snapshot, ALL_NEEDS, given, reading)
+        return cls(robot, environment, State(*as_array), snapshot)
 
     @property
     def position_vehicle_in_world(self) -> FloatArray:
         """Vehicle origin ``o_v`` in ``<w>`` [m]."""
-        return self.state.pose[:3]
+        return self.snapshot.position_vehicle_in_world
 
-    @cached_property
+    @property
     def tool_jacobian(self) -> FloatArray:
         """``Jt`` (6 x 13): tool ``[omega; v]`` w.r.t. the world, in ``<v>``."""
-        return tool_jacobian_from(self.robot.vTb[:3, :3], self.vTe, self.vTt, self.bJe)
+        return self.snapshot.tool_jacobian
 
-    @cached_property
+    @property
     def manipulability(self) -> tuple[float, FloatArray]:
         """``(mu, dmu_dq)`` of the arm."""
-        return _manipulability(self.bJe, self.dJdq)
+        return float(self.snapshot.manipulability[0]), self.snapshot.manipulability_gradient
 
-    @cached_property
+    @property
     def altitude(self) -> float | None:
         """Altitude [m]: vertical component of the ray along ``-z_v`` to the seafloor.
 
         ``None`` when the robot has no altitude sensor or the ray hits nothing within its range.
-        With an ``altitude_reading`` (a live link that measures it), the reading replaces the ray.
         """
-        if self.robot.altitude_range is None:
-            return None
-        if self._altitude_reading is not None:
-            return self._altitude_reading()
-        return self.environment.altitude(self.position_vehicle_in_world, -self.wRv[:, 2], self.robot.altitude_range)
+        value = float(self.snapshot.altitude[0])
+        return None if math.isnan(value) else value

@@ -1,4 +1,4 @@
-"""The plan a simulation runs: plain numeric objects, built by the mission compiler.
+"""The plan a simulation runs: plain numeric objects, built by the mission compiler (or by hand).
 
 Nothing here knows a file format or pydantic: a plan can be built by hand, by the compiler from
 a mission file, or received by a sweep worker, and the step loop reads only this.
@@ -47,4 +47,10 @@ class Plan:
     initial_joints: np.ndarray
     coordination: str
     disturbances: tuple[Disturbance, ...]
-    task_types: tuple[str, ...] = ()
+    # Parallel coordination: the top task of TPIK 2 (vehicle_velocity pinned to the measured velocity).
+    tpik2_top: Task | None = None
+
+    @property
+    def task_types(self) -> tuple[str, ...]:
+        """The ``type`` of every task, in hierarchy order."""
+        return tuple(task.name for task in self.tasks)

@@ -18,9 +18,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import yaml
 
 from uvms_mission.errors import InputError, OutputExistsError, Problem
+from uvms_mission.mission.loader import LoadedMission
+from uvms_mission.plan import Plan
 from uvms_mission.run_result import RunResult
+from uvms_mission.scene import scene_description
 
 RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"
@@ -110,6 +114,36 @@ def write_run(
         shutil.rmtree(staging, ignore_errors=True)
         raise
     return run_dir
+
+
+def effective_mission_text(mission: LoadedMission) -> str:
+    """The mission as validated (defaults filled in, overrides applied), as YAML."""
+    data = mission.spec.model_dump(mode="json", by_alias=True)
+    header = (
+        f"# effective mission of {mission.path}"
+        + (f" with overrides {list(mission.overrides)}" if mission.overrides else "")
+        + "\n"
+    )
+    return header + yaml.safe_dump(data, sort_keys=False)
+
+
+def write_run_directory(
+    run_dir: str | Path,
+    plan: Plan,
+    mission: LoadedMission,
+    result: RunResult,
+    force: bool = False,
+    extra: dict[str, Any] | None = None,
+) -> Path:
+    """Write a run directory: results, summary, effective mission and scene, atomically.
+
+    Raises:
+        OutputExistsError: ``run_dir`` exists and ``force`` is false.
+    """
+    scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
+    return write_run(
+        Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}
+    )
 
 
 def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, Any]]:

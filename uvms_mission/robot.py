@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
-from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.geometry import cross3, rotation_from_rpy, skew, transform
-from uvms_mission.icat import _reg_pinv
+from uvms_mission import icat, jit
+from uvms_mission.geometry import rotation_from_rpy, transform
+from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
 
@@ -31,60 +32,173 @@ _MANIPULABILITY_PINV_LAMBDA = 1e-4
 _MANIPULABILITY_PINV_THRESHOLD = 1e-4
 
 
-@njit(cache=True)
-def _dh_link(theta: float, d: float, a: float, alpha: float) -> FloatArray:
-    """One standard-DH link: ``Rz(theta) Tz(d) Tx(a) Rx(alpha)``."""
-    ct, st = math.cos(theta), math.sin(theta)
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    return np.array(
-        [
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ]
-    )
+@kernel
+def dh_arm_kinematics_into(
+    q: FloatArray,
+    d: FloatArray,
+    a: FloatArray,
+    alpha: FloatArray,
+    bTe: FloatArray,
+    bJe: FloatArray,
+    dJdq: FloatArray,
+    axes: FloatArray,
+    origins: FloatArray,
+    with_derivatives: bool,
+) -> None:
+    """Forward kinematics ``bTe``, Jacobian ``bJe`` and, if asked, ``dJdq``, into given arrays.
 
-
-@njit(cache=True)
-def _dh_arm_kinematics(
-    q: FloatArray, d: FloatArray, a: FloatArray, alpha: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+    ``axes`` and ``origins`` (n x 3) are work arrays: joint axes and origins in ``<b>``. Nothing is
+    allocated: one step of a mission calls this once.
+    """
     n = q.size
-    T = np.eye(4)
-    axes = np.empty((n, 3))
-    origins = np.empty((n, 3))
+    for i in range(4):
+        for j in range(4):
+            bTe[i, j] = 1.0 if i == j else 0.0
     for i in range(n):
-        axes[i] = T[:3, 2]
-        origins[i] = T[:3, 3]
-        T = T @ _dh_link(q[i], d[i], a[i], alpha[i])
-    tip = T[:3, 3].copy()
-    J = np.zeros((6, n))
+        for r in range(3):
+            axes[i, r] = bTe[r, 2]
+            origins[i, r] = bTe[r, 3]
+        # bTe <- bTe Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i), the link written out (rows 0..2; row 3 stays).
+        ct, st = math.cos(q[i]), math.sin(q[i])
+        ca, sa = math.cos(alpha[i]), math.sin(alpha[i])
+        for r in range(3):
+            t0, t1, t2, t3 = bTe[r, 0], bTe[r, 1], bTe[r, 2], bTe[r, 3]
+            bTe[r, 0] = t0 * ct + t1 * st
+            bTe[r, 1] = -t0 * st * ca + t1 * ct * ca + t2 * sa
+            bTe[r, 2] = t0 * st * sa - t1 * ct * sa + t2 * ca
+            bTe[r, 3] = t0 * a[i] * ct + t1 * a[i] * st + t2 * d[i] + t3
+    tip0, tip1, tip2 = bTe[0, 3], bTe[1, 3], bTe[2, 3]
     for i in range(n):
-        J[0:3, i] = axes[i]
-        J[3:6, i] = cross3(axes[i], tip - origins[i])
-    dJdq = np.zeros((n, 6, n))
+        z0, z1, z2 = axes[i, 0], axes[i, 1], axes[i, 2]
+        l0, l1, l2 = tip0 - origins[i, 0], tip1 - origins[i, 1], tip2 - origins[i, 2]
+        bJe[0, i], bJe[1, i], bJe[2, i] = z0, z1, z2
+        bJe[3, i] = z1 * l2 - z2 * l1
+        bJe[4, i] = z2 * l0 - z0 * l2
+        bJe[5, i] = z0 * l1 - z1 * l0
+    if not with_derivatives:
+        return
     for k in range(n):
+        k0, k1, k2 = axes[k, 0], axes[k, 1], axes[k, 2]
         for i in range(n):
+            z0, z1, z2 = axes[i, 0], axes[i, 1], axes[i, 2]
+            l0, l1, l2 = tip0 - origins[i, 0], tip1 - origins[i, 1], tip2 - origins[i, 2]
             if k < i:
-                d_axis = cross3(axes[k], axes[i])
-                d_lever = cross3(axes[k], tip - origins[i])
+                # dz_i = z_k x z_i; d(o_e - o_i) = z_k x (o_e - o_i)
+                dz0, dz1, dz2 = k1 * z2 - k2 * z1, k2 * z0 - k0 * z2, k0 * z1 - k1 * z0
+                dl0, dl1, dl2 = k1 * l2 - k2 * l1, k2 * l0 - k0 * l2, k0 * l1 - k1 * l0
             else:
-                d_axis = np.zeros(3)
-                d_lever = cross3(axes[k], tip - origins[k])
-            dJdq[k, 0:3, i] = d_axis
-            dJdq[k, 3:6, i] = cross3(d_axis, tip - origins[i]) + cross3(axes[i], d_lever)
-    return T, J, dJdq
+                # dz_i = 0; d(o_e - o_i) = z_k x (o_e - o_k)
+                m0, m1, m2 = tip0 - origins[k, 0], tip1 - origins[k, 1], tip2 - origins[k, 2]
+                dz0, dz1, dz2 = 0.0, 0.0, 0.0
+                dl0, dl1, dl2 = k1 * m2 - k2 * m1, k2 * m0 - k0 * m2, k0 * m1 - k1 * m0
+            dJdq[k, 0, i], dJdq[k, 1, i], dJdq[k, 2, i] = dz0, dz1, dz2
+            # d(z_i x l_i) = dz_i x l_i + z_i x dl_i
+            dJdq[k, 3, i] = (dz1 * l2 - dz2 * l1) + (z1 * dl2 - z2 * dl1)
+            dJdq[k, 4, i] = (dz2 * l0 - dz0 * l2) + (z2 * dl0 - z0 * dl2)
+            dJdq[k, 5, i] = (dz0 * l1 - dz1 * l0) + (z0 * dl1 - z1 * dl0)
 
 
-@njit(cache=True)
-def _manipulability(J: FloatArray, dJdq: FloatArray) -> tuple[float, FloatArray]:
-    mu = math.sqrt(max(np.linalg.det(J @ J.T), 0.0))
-    J_pinv, _ = _reg_pinv(J, _MANIPULABILITY_PINV_LAMBDA, _MANIPULABILITY_PINV_THRESHOLD)
-    gradient = np.empty(dJdq.shape[0])
-    for k in range(dJdq.shape[0]):
+@kernel
+def arm_frame_origins(q: FloatArray, d: FloatArray, a: FloatArray, alpha: FloatArray, eTt: FloatArray) -> FloatArray:
+    """Origins of the base, of every DH frame and of the tool, in ``<b>`` ((n + 2) x 3) [m]."""
+    n = q.size
+    bTe = np.empty((4, 4))
+    origins = np.empty((n, 3))
+    dh_arm_kinematics_into(q, d, a, alpha, bTe, np.empty((6, n)), np.empty((n, 6, n)), np.empty((n, 3)), origins, False)
+    out = np.empty((n + 2, 3))
+    out[:n] = origins
+    out[n] = bTe[:3, 3]
+    out[n + 1] = np.ascontiguousarray(bTe[:3, :3]) @ np.ascontiguousarray(eTt[:3, 3]) + bTe[:3, 3]
+    return out
+
+
+@kernel
+def manipulability_into(bJe: FloatArray, dJdq: FloatArray, gradient: FloatArray) -> float:
+    """Manipulability ``mu = sqrt(det(J J^T))`` of the 6 x n arm Jacobian; its gradient into ``gradient``.
+
+    ``dmu/dq_k = mu trace(dJ/dq_k J#)`` with the course's regularized pseudo-inverse ``J#``
+    (``reg_pinv(J, 1e-4, 1e-4)``). When every singular value of ``J`` is at least the threshold,
+    the regularization is exactly zero and ``J# = J^T (J J^T)^-1``: a Cholesky factorisation of
+    the 6 x 6 Gram matrix gives ``mu`` (the product of its diagonal) and ``J#`` without an SVD. The
+    test ``lambda_min(J J^T) >= 1 / |(J J^T)^-1|_F`` guarantees that case; otherwise (close to a
+    singularity) the SVD form is used.
+    """
+    n = bJe.shape[1]
+    G = bJe @ bJe.T
+    L = np.zeros((6, 6))
+    positive = True
+    for j in range(6):
+        total = G[j, j]
+        for k in range(j):
+            total -= L[j, k] * L[j, k]
+        if total <= 0.0:
+            positive = False
+            break
+        L[j, j] = math.sqrt(total)
+        for i in range(j + 1, 6):
+            total = G[i, j]
+            for k in range(j):
+                total -= L[i, k] * L[j, k]
+            L[i, j] = total / L[j, j]
+    if positive:
+        # G^-1 = L^-T L^-1 from the triangular inverse.
+        L_inverse = np.zeros((6, 6))
+        for j in range(6):
+            L_inverse[j, j] = 1.0 / L[j, j]
+            for i in range(j + 1, 6):
+                total = 0.0
+                for k in range(j, i):
+                    total -= L[i, k] * L_inverse[k, j]
+                L_inverse[i, j] = total / L[i, i]
+        G_inverse = L_inverse.T @ L_inverse
+        frobenius = math.sqrt(np.sum(G_inverse * G_inverse))
+        threshold = _MANIPULABILITY_PINV_THRESHOLD
+        if 1.0 / frobenius >= threshold * threshold:
+            mu = 1.0
+            for j in range(6):
+                mu *= L[j, j]
+            J_pinv = bJe.T @ G_inverse
+            for k in range(n):
+                gradient[k] = mu * np.sum(dJdq[k] * J_pinv.T)
+            return mu
+    mu = math.sqrt(max(np.linalg.det(G), 0.0))
+    J_pinv, _ = icat._reg_pinv(np.ascontiguousarray(bJe), _MANIPULABILITY_PINV_LAMBDA, _MANIPULABILITY_PINV_THRESHOLD)
+    for k in range(n):
         gradient[k] = mu * np.sum(dJdq[k] * J_pinv.T)
-    return mu, gradient
+    return mu
+
+
+@kernel
+def tool_jacobian_into(vRb: FloatArray, vTe: FloatArray, vTt: FloatArray, bJe: FloatArray, Jt: FloatArray) -> None:
+    """Tool Jacobian from precomputed transforms, into ``Jt`` (6 x (n + 6)).
+
+    ``Jt = [S_te blkdiag(vRb, vRb) bJe,  [[0, I], [I, -[vTt_p]x]]]`` with the rigid transport
+    ``S_te = [[I, 0], [-[vRe eTt_p]x, I]]`` from the end-effector to the tool. Rows ``[omega_t; v_t]``
+    in ``<v>``; columns ``[qdot, v, omega]``.
+    """
+    n = bJe.shape[1]
+    Jt[:, :] = 0.0
+    l0, l1, l2 = vTt[0, 3] - vTe[0, 3], vTt[1, 3] - vTe[1, 3], vTt[2, 3] - vTe[2, 3]
+    for i in range(n):
+        w0 = vRb[0, 0] * bJe[0, i] + vRb[0, 1] * bJe[1, i] + vRb[0, 2] * bJe[2, i]
+        w1 = vRb[1, 0] * bJe[0, i] + vRb[1, 1] * bJe[1, i] + vRb[1, 2] * bJe[2, i]
+        w2 = vRb[2, 0] * bJe[0, i] + vRb[2, 1] * bJe[1, i] + vRb[2, 2] * bJe[2, i]
+        v0 = vRb[0, 0] * bJe[3, i] + vRb[0, 1] * bJe[4, i] + vRb[0, 2] * bJe[5, i]
+        v1 = vRb[1, 0] * bJe[3, i] + vRb[1, 1] * bJe[4, i] + vRb[1, 2] * bJe[5, i]
+        v2 = vRb[2, 0] * bJe[3, i] + vRb[2, 1] * bJe[4, i] + vRb[2, 2] * bJe[5, i]
+        Jt[0, i], Jt[1, i], Jt[2, i] = w0, w1, w2
+        # v_t = v_e + omega x (o_t - o_e) = v_e - [lever]x omega
+        Jt[3, i] = v0 - (l1 * w2 - l2 * w1)
+        Jt[4, i] = v1 - (l2 * w0 - l0 * w2)
+        Jt[5, i] = v2 - (l0 * w1 - l1 * w0)
+    p0, p1, p2 = vTt[0, 3], vTt[1, 3], vTt[2, 3]
+    for r in range(3):
+        Jt[r, n + 3 + r] = 1.0
+        Jt[3 + r, n + r] = 1.0
+    # -[p]x
+    Jt[3, n + 4], Jt[3, n + 5] = p2, -p1
+    Jt[4, n + 3], Jt[4, n + 5] = -p2, p0
+    Jt[5, n + 3], Jt[5, n + 4] = p1, -p0
 
 
 @dataclass(frozen=True)
@@ -94,6 +208,23 @@ class VelocityLimits:
     joint: FloatArray | None = None  # [rad/s] per joint
     linear: float | None = None  # [m/s] largest vehicle linear speed component
     angular: float | None = None  # [rad/s] largest vehicle angular speed component
+
+
+class RobotArrays(NamedTuple):
+    """A robot as the compiled core reads it (see :meth:`Robot.pack`)."""
+
+    dh_d: FloatArray  # (n,) [m]
+    dh_a: FloatArray  # (n,) [m]
+    dh_alpha: FloatArray  # (n,) [rad]
+    joint_min: FloatArray  # (n,) [rad]
+    joint_max: FloatArray  # (n,) [rad]
+    vTb: FloatArray  # (4, 4)
+    vRb: FloatArray  # (3, 3), contiguous
+    eTt: FloatArray  # (4, 4)
+    altitude_range: float  # [m]; NaN without an altitude sensor
+    joint_speed_limit: FloatArray  # (n,) [rad/s]; inf where none
+    linear_speed_limit: float  # [m/s]; inf for none
+    angular_speed_limit: float  # [rad/s]; inf for none
 
 
 @dataclass(frozen=True)
@@ -143,6 +274,26 @@ class Robot:
         """Whether the robot measures its altitude."""
         return self.altitude_range is not None
 
+    def pack(self) -> RobotArrays:
+        """The robot as contiguous float64 arrays for the compiled core."""
+        limits = self.velocity_limits
+        n = self.joint_count
+        joint_limit = np.full(n, math.inf) if limits.joint is None else np.asarray(limits.joint, dtype=np.float64)
+        return RobotArrays(
+            dh_d=np.ascontiguousarray(self.dh_d, dtype=np.float64),
+            dh_a=np.ascontiguousarray(self.dh_a, dtype=np.float64),
+            dh_alpha=np.ascontiguousarray(self.dh_alpha, dtype=np.float64),
+            joint_min=np.ascontiguousarray(self.joint_min, dtype=np.float64),
+            joint_max=np.ascontiguousarray(self.joint_max, dtype=np.float64),
+            vTb=np.ascontiguousarray(self.vTb, dtype=np.float64),
+            vRb=np.ascontiguousarray(self.vTb[:3, :3], dtype=np.float64),
+            eTt=np.ascontiguousarray(self.eTt, dtype=np.float64),
+            altitude_range=math.nan if self.altitude_range is None else float(self.altitude_range),
+            joint_speed_limit=np.ascontiguousarray(joint_limit, dtype=np.float64),
+            linear_speed_limit=math.inf if limits.linear is None else float(limits.linear),
+            angular_speed_limit=math.inf if limits.angular is None else float(limits.angular),
+        )
+
     def arm_kinematics(self, q: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Forward kinematics, geometric Jacobian and its derivatives.
 
@@ -153,23 +304,30 @@ class Robot:
             ``(bTe, bJe, dJdq)``: the 4x4 end-effector pose in ``<b>``, the 6 x n Jacobian (rows
             ``[omega; v]`` in ``<b>``) and ``dJdq`` (n x 6 x n), ``dJdq[k] = d bJe / d q_k``.
         """
-        return _dh_arm_kinematics(np.asarray(q, dtype=np.float64), self.dh_d, self.dh_a, self.dh_alpha)
+        jit.activate()
+        n = self.joint_count
+        bTe, bJe, dJdq = np.empty((4, 4)), np.empty((6, n)), np.empty((n, 6, n))
+        dh_arm_kinematics_into(
+            np.asarray(q, dtype=np.float64),
+            self.dh_d,
+            self.dh_a,
+            self.dh_alpha,
+            bTe,
+            bJe,
+            dJdq,
+            np.empty((n, 3)),
+            np.empty((n, 3)),
+            True,
+        )
+        return bTe, bJe, dJdq
 
     def arm_link_origins(self, q: ArrayLike) -> FloatArray:
         """Origins of the base, every DH frame and the tool, in ``<b>`` ((n + 2) x 3) [m], for drawing."""
-        q = np.asarray(q, dtype=np.float64)
-        T = np.eye(4)
-        origins = [T[:3, 3].copy()]
-        for i in range(q.size):
-            T = T @ _dh_link(q[i], self.dh_d[i], self.dh_a[i], self.dh_alpha[i])
-            origins.append(T[:3, 3].copy())
-        origins.append((T @ self.eTt)[:3, 3])
-        return np.array(origins)
+        jit.activate()
+        return arm_frame_origins(np.asarray(q, dtype=np.float64), self.dh_d, self.dh_a, self.dh_alpha, self.eTt)
 
     def manipulability(self, q: ArrayLike) -> tuple[float, FloatArray]:
-        """Manipulability ``mu = sqrt(det(bJe bJe^T))`` and its gradient.
-
-        ``dmu/dq_k = mu * trace(dJ/dq_k  bJe#)`` with the course's regularized pseudo-inverse.
+        """Manipulability ``mu = sqrt(det(bJe bJe^T))`` and its gradient (see :func:`manipulability_into`).
 
         Args:
             q: joint positions [rad].
@@ -178,12 +336,13 @@ class Robot:
             ``(mu, dmu_dq)``.
         """
         _, J, dJdq = self.arm_kinematics(q)
-        return _manipulability(J, dJdq)
+        gradient = np.empty(self.joint_count)
+        return manipulability_into(J, dJdq, gradient), gradient
 
     def wTv(self, p: ArrayLike) -> FloatArray:
         """Vehicle pose in the world from ``p = [x, y, z, roll, pitch, yaw]``."""
         p = np.asarray(p, dtype=np.float64)
-        return transform(rotation_from_rpy(p[3], p[4], p[5]), p[:3])
+        return transform(rotation_from_rpy(p[3], p[4], p[5]), np.ascontiguousarray(p[:3]))
 
     def vTe(self, q: ArrayLike) -> FloatArray:
         """End-effector pose in the vehicle frame."""
@@ -198,7 +357,7 @@ class Robot:
         return self.wTv(p) @ self.vTt(q)
 
     def tool_jacobian(self, q: ArrayLike, p: ArrayLike | None = None) -> FloatArray:
-        """Jacobian of the tool velocity, 6 x 13 (see :func:`tool_jacobian_from`).
+        """Jacobian of the tool velocity, 6 x (n + 6) (see :func:`tool_jacobian_into`).
 
         Args:
             q: joint positions [rad].
@@ -209,37 +368,12 @@ class Robot:
         """
         bTe, bJe, _ = self.arm_kinematics(q)
         vTe = self.vTb @ bTe
-        return tool_jacobian_from(self.vTb[:3, :3], vTe, vTe @ self.eTt, bJe)
-
-
-def tool_jacobian_from(vRb: FloatArray, vTe: FloatArray, vTt: FloatArray, bJe: FloatArray) -> FloatArray:
-    """Tool Jacobian from precomputed transforms.
-
-    ``Jt = [S_te blkdiag(vRb, vRb) bJe,  [[0, I], [I, -[vTt_p]x]]]`` with the rigid transport
-    ``S_te = [[I, 0], [-[vRe eTt_p]x, I]]`` from the end-effector to the tool.
-
-    Args:
-        vRb: arm-base rotation in ``<v>``.
-        vTe: end-effector pose in ``<v>``.
-        vTt: tool pose in ``<v>``.
-        bJe: arm Jacobian, rows ``[omega; v]`` in ``<b>``.
-
-    Returns:
-        ``Jt`` (6 x (n + 6)): rows ``[omega_t; v_t]`` in ``<v>``; columns ``[qdot, v, omega]``.
-    """
-    n = bJe.shape[1]
-    Jt = np.zeros((6, n + 6))
-    angular = vRb @ bJe[:3]
-    lever_e_to_t = vTt[:3, 3] - vTe[:3, 3]
-    Jt[:3, :n] = angular
-    Jt[3:, :n] = vRb @ bJe[3:] - skew(lever_e_to_t) @ angular
-    Jt[:3, n + 3 :] = np.eye(3)
-    Jt[3:, n : n + 3] = np.eye(3)
-    Jt[3:, n + 3 :] = -skew(vTt[:3, 3])
-    return Jt
+        Jt = np.empty((6, self.joint_count + 6))
+        tool_jacobian_into(np.ascontiguousarray(self.vTb[:3, :3]), vTe, vTe @ self.eTt, bJe, Jt)
+        return Jt
 
 
 def mounting_transform(rpy: ArrayLike, xyz: ArrayLike) -> FloatArray:
     """Transform from a roll-pitch-yaw triple [rad] and an origin [m]."""
     roll, pitch, yaw = np.asarray(rpy, dtype=np.float64)
-    return transform(rotation_from_rpy(roll, pitch, yaw), xyz)
+    return transform(rotation_from_rpy(roll, pitch, yaw), np.asarray(xyz, dtype=np.float64))

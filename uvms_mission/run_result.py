@@ -17,26 +17,52 @@ from uvms_mission.plan import Plan
 FloatArray = NDArray[np.float64]
 
 VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
+POSE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
 PARALLEL_TOP_TASK = "tpik2.measured_velocity"
+
+# Where the value of a logged column comes from (the compiled logger reads these codes).
+TIME, PHASE, POSE, JOINT, JOINT_RATE, VEHICLE_RATE, ALTITUDE = 0, 1, 2, 3, 4, 5, 6
+TOOL_POSITION, TOOL_RPY, VELOCITY_SCALE, DISTURBANCE, MEASURED, ACTIVATION, VALUE, TPIK2_ACTIVATION = range(7, 15)
+
+
+@dataclass(frozen=True)
+class Column:
+    """One column of ``results.csv``: its name and where its value comes from (``source``, ``index``)."""
+
+    name: str
+    source: int
+    index: int = 0
+
+
+def column_layout(plan: Plan) -> tuple[Column, ...]:
+    """The columns of ``results.csv`` for a plan, in order (a public interface; see the README).
+
+    The names and the logged rows both come from this one definition.
+    """
+    joints = plan.robot.joint_count
+    columns = [Column("t", TIME), Column("phase", PHASE)]
+    columns += [Column(name, POSE, i) for i, name in enumerate(POSE_NAMES)]
+    columns += [Column(f"q{i + 1}", JOINT, i) for i in range(joints)]
+    columns += [Column(f"qdot{i + 1}", JOINT_RATE, i) for i in range(joints)]
+    columns += [Column(name, VEHICLE_RATE, i) for i, name in enumerate(VELOCITY_NAMES)]
+    columns.append(Column("altitude", ALTITUDE))
+    columns += [Column(f"tool_{name}", TOOL_POSITION, i) for i, name in enumerate(POSE_NAMES[:3])]
+    columns += [Column(f"tool_{name}", TOOL_RPY, i) for i, name in enumerate(POSE_NAMES[3:])]
+    columns.append(Column("velocity_scale", VELOCITY_SCALE))
+    if plan.disturbances or plan.coordination == "parallel":
+        columns += [Column(f"disturbance_{name}", DISTURBANCE, i) for i, name in enumerate(VELOCITY_NAMES)]
+        columns += [Column(f"measured_{name}", MEASURED, i) for i, name in enumerate(VELOCITY_NAMES)]
+    columns += [Column(f"A.{task_id}", ACTIVATION, i) for i, task_id in enumerate(plan.task_ids)]
+    if plan.coordination == "parallel":
+        # TPIK 2's own top task; the other activations are shared by both TPIKs (same state).
+        columns.append(Column(f"A.{PARALLEL_TOP_TASK}", TPIK2_ACTIVATION))
+    columns += [Column(f"x.{task_id}", VALUE, i) for i, task_id in enumerate(plan.task_ids)]
+    return tuple(columns)
 
 
 def result_columns(plan: Plan) -> list[str]:
-    """Column names of ``results.csv`` for a plan (a public interface; see the README)."""
-    joints = plan.robot.joint_count
-    columns = ["t", "phase", "x", "y", "z", "roll", "pitch", "yaw"]
-    columns += [f"q{i + 1}" for i in range(joints)]
-    columns += [f"qdot{i + 1}" for i in range(joints)]
-    columns += list(VELOCITY_NAMES)
-    columns += ["altitude", "tool_x", "tool_y", "tool_z", "tool_roll", "tool_pitch", "tool_yaw", "velocity_scale"]
-    if plan.disturbances or plan.coordination == "parallel":
-        columns += [f"disturbance_{name}" for name in VELOCITY_NAMES]
-        columns += [f"measured_{name}" for name in VELOCITY_NAMES]
-    columns += [f"A.{task_id}" for task_id in plan.task_ids]
-    if plan.coordination == "parallel":
-        # TPIK 2's extra top task; the other activations are shared by both TPIKs (same state).
-        columns.append(f"A.{PARALLEL_TOP_TASK}")
-    columns += [f"x.{task_id}" for task_id in plan.task_ids]
-    return columns
+    """Column names of ``results.csv`` for a plan (see :func:`column_layout`)."""
+    return [column.name for column in column_layout(plan)]
 
 
 @dataclass

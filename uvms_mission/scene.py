@@ -11,10 +11,10 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.geometry import rpy_from_rotation
 from uvms_mission.plan import Plan
 from uvms_mission.robot import Robot
 from uvms_mission.run_result import RunResult
+from uvms_mission.tasks.task import Task
 
 SCENE_FORMAT = 1
 SEAFLOOR_MARGIN = 4.0  # [m] sampled around the trajectory
@@ -61,30 +61,19 @@ def robot_from_description(data: dict[str, Any]) -> Robot:
     )
 
 
-def _task_description(task_id: str, task_type: str, task: Any) -> dict[str, Any]:
+def _task_description(task_id: str, task: Task) -> dict[str, Any]:
+    """A task's scene entry: its type, unit and bounds, and what its declaration says drawings need."""
     activation = task.activation
-    entry: dict[str, Any] = {
+    return {
         "id": task_id,
-        "type": task_type,
+        "type": task.name,
+        "unit": task.unit,
         "kind": activation.kind,
         "minimum": _plain(activation.lower),
         "maximum": _plain(activation.upper),
         "buffer": _plain(activation.buffer),
+        **task.scene(),
     }
-    target = getattr(task, "target", None)
-    if target is not None:
-        entry["target"] = _plain(target)
-    if hasattr(task, "wRg"):
-        entry["target_rpy"] = list(rpy_from_rotation(task.wRg))
-    if hasattr(task, "wTg"):
-        entry["goal_position"] = task.wTg[:3, 3].tolist()
-        entry["goal_rpy"] = list(rpy_from_rotation(task.wTg[:3, :3]))
-    for name in ("joint_min", "joint_max", "shape"):
-        if hasattr(task, name):
-            entry[name] = _plain(getattr(task, name))
-    if hasattr(task, "joints"):
-        entry["joints"] = [int(j) + 1 for j in task.joints]
-    return entry
 
 
 def _seafloor_grid(plan: Plan, result: RunResult) -> dict[str, Any]:
@@ -133,10 +122,7 @@ def scene_description(plan: Plan, result: RunResult) -> dict[str, Any]:
                 for obj in environment.objects
             ],
         },
-        "tasks": [
-            _task_description(task_id, task_type, task)
-            for task_id, task_type, task in zip(plan.task_ids, plan.task_types, plan.tasks, strict=True)
-        ],
+        "tasks": [_task_description(task_id, task) for task_id, task in zip(plan.task_ids, plan.tasks, strict=True)],
         "phases": [
             {
                 "name": phase.name,

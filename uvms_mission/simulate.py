@@ -1,241 +1,220 @@
-"""The step loop: kinematics, tasks, phases, the iCAT chain(s), limits, disturbances, integration.
+"""Running a plan: the driver of the compiled step loop (:mod:`uvms_mission.step`).
 
-One step at time ``t = k dt``:
+The whole mission runs in compiled code, in stretches between progress calls. Two things make
+it go step by step instead, still through the same compiled halves of the step: a task type
+without a compiled measurement (a plug-in written in Python: its :meth:`Task.measure` runs
+between the two halves, on a :class:`~uvms_mission.kinematics.Kinematics` view of the snapshot),
+and a live link (a viewer, a real-time pacer) that sees every step and may give the altitude.
+The summary says which path a run took (``engine``: ``compiled`` or ``python``).
 
-1. the kinematics snapshot of the state;
-2. every task's Jacobian, reference, internal activation and value (values feed the conditions);
-3. the running phase's exit condition; a switch starts its transition at ``t``; the last phase's
-   condition ends the mission;
-4. total activation = internal x phase; the iCAT chain gives ``ydot``. With
-   ``coordination: parallel`` a second chain puts ``vehicle_velocity = measured`` on top and the
-   command is ``[qdot of chain 2, nu of chain 1]``;
-5. uniform scaling into the robot's velocity limits, if it declares any;
-6. the disturbance is added to the vehicle velocity; the state is integrated; the applied vehicle
-   velocity is the next step's measured velocity.
+Timing is honest: ``wall_time_s`` is the simulation's own time; ``startup_s`` the one-time
+loading (or, on the first run after installing, compiling) of the kernels.
 """
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
-from uvms_mission.disturbances import total_disturbance
+from uvms_mission import jit, step
 from uvms_mission.errors import SimulationError
-from uvms_mission.geometry import rpy_from_rotation
-from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT, solve_stacked
-from uvms_mission.integrators import get_integrator
-from uvms_mission.kinematics import Kinematics, State
+from uvms_mission.kinematics import Kinematics, Snapshot, State, new_snapshot, snapshot_complete
+from uvms_mission.layout import Layout, RunState, lay_out, new_run_state
 from uvms_mission.live import LiveLink
-from uvms_mission.phases import PhaseSchedule
 from uvms_mission.plan import Plan
-from uvms_mission.robot import Robot
-from uvms_mission.run_result import RunResult, result_columns
+from uvms_mission.run_result import RunResult, column_layout
+from uvms_mission.tasks import registry
 
-FloatArray = NDArray[np.float64]
 ProgressCallback = Callable[[float, str], None]
+NoticeCallback = Callable[[str], None]
 
 
-def _velocity_scale(robot: Robot, command: FloatArray) -> float:
-    """Largest factor <= 1 that brings the command into the robot's velocity limits."""
-    limits = robot.velocity_limits
-    scale = 1.0
-    joints = robot.joint_count
-    if limits.joint is not None:
-        peaks = np.abs(command[:joints])
-        over = peaks > limits.joint
-        if np.any(over):
-            scale = min(scale, float(np.min(limits.joint[over] / peaks[over])))
-    for limit, block in ((limits.linear, command[joints : joints + 3]), (limits.angular, command[joints + 3 :])):
-        if limit is not None:
-            peak = float(np.max(np.abs(block)))
-            if peak > limit:
-                scale = min(scale, limit / peak)
-    return scale
+def _bind_kernels(notice: NoticeCallback | None) -> float:
+    """Bind the task dispatch, activate the kernels and load (or compile) the step; its duration [s]."""
+    started = time.perf_counter()
+    if step.measure_task is None:
+        step.measure_task = registry.compiled_dispatch().measure
+    fresh = not jit.is_active()
+    jit.activate()
+    if fresh and notice is not None and not jit.has_cached(step.run_steps):
+        notice("compiling the numeric kernels (the first run after installing takes a minute; later runs reuse them)")
+    return time.perf_counter() - started
+
+
+def _warm_up(layout: Layout, state: RunState, snapshot: Snapshot, stepwise: bool) -> None:
+    """Load the step's compiled code without running a step of the real state."""
+    step.run_steps(layout, state, snapshot, -1)
+    if stepwise:
+        scratch = RunState._make(np.array(part, copy=True) for part in state)
+        step.begin_step(layout, scratch, snapshot)
+        step.end_step(layout, scratch, snapshot)
+        step.finish_task(layout, scratch, 0, False)
+        step.clear_rows(layout, scratch, 0)
+
+
+class _PythonTasks:
+    """The tasks of a plan measured in Python, with what they need each step."""
+
+    def __init__(self, plan: Plan, layout: Layout) -> None:
+        self.plan = plan
+        tasks = [*plan.tasks, *([] if plan.tpik2_top is None else [plan.tpik2_top])]
+        self.indices = [index for index, code in enumerate(layout.task_code) if code < 0]
+        self.tasks = [tasks[index] for index in self.indices]
+        self.needs = 0
+        for task in self.tasks:
+            self.needs |= type(task).needs
+
+    def measure(self, layout: Layout, state: RunState, snapshot: Snapshot) -> None:
+        snapshot_complete(
+            layout.robot, layout.seafloor, snapshot, self.needs, bool(state.reading_given[0]), float(state.reading[0])
+        )
+        kinematics = Kinematics(
+            self.plan.robot,
+            self.plan.environment,
+            State(snapshot.q, snapshot.pose, snapshot.measured_velocity),
+            snapshot,
+        )
+        for index, task in zip(self.indices, self.tasks, strict=True):
+            start, stop = int(layout.row_start[index]), int(layout.row_stop[index])
+            step.clear_rows(layout, state, index)
+            value, active = task.measure(
+                kinematics, state.J[start:stop], state.out[start:stop], state.bounded[start:stop]
+            )
+            state.values[index] = value
+            step.finish_task(layout, state, index, bool(active))
 
 
 def simulate(
-    plan: Plan, progress: ProgressCallback | None = None, progress_every: int = 200, link: LiveLink | None = None
+    plan: Plan,
+    progress: ProgressCallback | None = None,
+    progress_every: int = 200,
+    link: LiveLink | None = None,
+    notice: NoticeCallback | None = None,
 ) -> RunResult:
     """Run a compiled mission.
 
     Args:
         plan: the compiled mission.
-        progress: called as ``progress(t, phase_name)`` every ``progress_every`` steps.
+        progress: called as ``progress(t, phase_name)`` every ``progress_every`` steps and at the end.
         progress_every: steps between progress calls.
         link: a live companion that sees every step and may supply the altitude (see
             :class:`~uvms_mission.live.LiveLink`).
+        notice: called with a one-line message when something slow happens once (compiling).
 
     Returns:
         The logged table and the summary.
 
     Raises:
-        SimulationError: the state stopped being finite.
+        SimulationError: a task's rows, the command or the state stopped being finite (the message
+            names the step, the time, the phase and the task).
     """
-    # A diverging run is detected and reported (SimulationError); numpy's overflow warnings on the
-    # way there would only be noise.
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _simulate(plan, progress, progress_every, link)
+    startup = _bind_kernels(notice)
+    layout = lay_out(plan)
+    state = new_run_state(plan, layout)
+    snapshot = new_snapshot(plan.robot.joint_count)
+    python_tasks = _PythonTasks(plan, layout)
+    stepwise = bool(python_tasks.indices) or link is not None
+    loading = time.perf_counter()
+    _warm_up(layout, new_run_state(plan, layout), snapshot, stepwise)
+    startup += time.perf_counter() - loading
 
-
-def _simulate(plan: Plan, progress: ProgressCallback | None, progress_every: int, link: LiveLink | None) -> RunResult:
     started = time.perf_counter()
-    robot, environment = plan.robot, plan.environment
-    joints, n = robot.joint_count, robot.control_size
-    integrate = get_integrator(plan.integrator)
-    schedule = PhaseSchedule(plan.phases, plan.transition_time)
+    phase_names = [phase.name for phase in plan.phases]
+    every = max(1, int(progress_every))
+    while not state.finished[0]:
+        if stepwise:
+            _one_step(plan, layout, state, snapshot, python_tasks, link, phase_names)
+        else:
+            next_stop = 0 if state.step[0] == 0 else (int(state.step[0]) // every + 1) * every
+            step.run_steps(layout, state, snapshot, min(next_stop, layout.steps))
+        _raise_on_error(plan, layout, state)
+        k = int(state.step[0]) - (0 if state.finished[0] else 1)
+        if progress is not None and (state.finished[0] or k % every == 0):
+            progress(k * plan.dt, phase_names[int(state.phase[0])])
+    wall_time = time.perf_counter() - started
+    data = np.array(state.log[: int(state.log_count[0])])
+    summary = _summary(plan, state, link, wall_time, startup, "python" if python_tasks.indices else "compiled")
+    return RunResult([column.name for column in column_layout(plan)], data, phase_names, summary)
 
-    task_rows = [task.rows for task in plan.tasks]
-    row_offsets = np.concatenate([[0], np.cumsum(task_rows)]).astype(np.int64)
-    total_rows = int(row_offsets[-1])
-    row_task = np.repeat(np.arange(len(plan.tasks)), task_rows)
-    level_starts = np.array(
-        [row_offsets[level.task_indices[0]] for level in plan.levels] + [total_rows], dtype=np.int64
-    )
-    lambdas = np.array([level.lambda_ for level in plan.levels])
-    thresholds = np.array([level.threshold for level in plan.levels])
-    weights = np.array([level.weight for level in plan.levels])
 
-    # Rows 0..5 hold the measured-velocity task of the second (parallel) chain; the first chain
-    # reads the rows below, a contiguous view.
-    parallel = plan.coordination == "parallel"
-    J_stack = np.zeros((total_rows + 6, n))
-    J_stack[:6, joints:] = np.eye(6)
-    activation_stack = np.ones(total_rows + 6)
-    reference_stack = np.zeros(total_rows + 6)
-    J_all, activation_all, reference_all = J_stack[6:], activation_stack[6:], reference_stack[6:]
-    internal = np.zeros(total_rows)
-    level_starts_2 = np.concatenate([[0], level_starts + 6]).astype(np.int64)
-    lambdas_2 = np.concatenate([[DEFAULT_LAMBDA], lambdas])
-    thresholds_2 = np.concatenate([[DEFAULT_THRESHOLD], thresholds])
-    weights_2 = np.concatenate([[DEFAULT_WEIGHT], weights])
+def _one_step(
+    plan: Plan,
+    layout: Layout,
+    state: RunState,
+    snapshot: Snapshot,
+    python_tasks: _PythonTasks,
+    link: LiveLink | None,
+    phase_names: list[str],
+) -> None:
+    t = int(state.step[0]) * plan.dt
+    if link is not None and link.altitude_source is not None:
+        reading = link.altitude(t)
+        state.reading_given[0] = 1
+        state.reading[0] = math.nan if reading is None else float(reading)
+    step.begin_step(layout, state, snapshot)
+    if python_tasks.indices and not state.error[0]:
+        python_tasks.measure(layout, state, snapshot)
+    if not state.error[0]:
+        step.end_step(layout, state, snapshot)
+    if link is not None and not state.error[0]:
+        link.publish(t, np.array(snapshot.q), np.array(snapshot.pose), phase_names[int(state.phase[0])])
 
-    columns = result_columns(plan)
-    with_disturbance_columns = bool(plan.disturbances) or parallel
-    steps_max = max(1, round(plan.duration / plan.dt))
-    logged: list[FloatArray] = []
-    values = np.zeros(len(plan.tasks))
-    q = plan.initial_joints.astype(np.float64).copy()
-    pose = plan.initial_pose.astype(np.float64).copy()
-    state = State(q, pose, np.zeros(6))
-    min_altitude = math.inf
-    min_margin = math.inf
-    altitude_lost = 0
-    limited_steps = 0
-    completed = False
-    step = 0
-    t = 0.0
-    for step in range(steps_max + 1):
-        t = step * plan.dt
-        reading = None
-        if link is not None and link.altitude_source is not None:
-            reading = functools.partial(link.altitude, t)
-        kinematics = Kinematics(robot, environment, state, reading)
-        for index, task in enumerate(plan.tasks):
-            task_state = task.evaluate(kinematics)
-            start, stop = row_offsets[index], row_offsets[index + 1]
-            J_all[start:stop] = task_state.jacobian
-            internal[start:stop] = task_state.activation
-            reference_all[start:stop] = task_state.reference
-            values[index] = task_state.value
-        altitude = kinematics.altitude
-        if robot.has_altitude_sensor:
-            if altitude is None:
-                altitude_lost += 1
-            else:
-                min_altitude = min(min_altitude, altitude)
-        min_margin = min(min_margin, float(np.min(np.minimum(state.q - robot.joint_min, robot.joint_max - state.q))))
 
-        phase = schedule.current
-        finished = step == steps_max
-        switched = False
-        if phase.until is not None and phase.until.holds(values, altitude, schedule.time_in_phase(t)):
-            if schedule.is_last:
-                completed = True
-                finished = True
-            else:
-                schedule.advance(t)
-                switched = True
-        phase_activation = schedule.activations(t)
-        np.multiply(internal, phase_activation[row_task], out=activation_all)
+def _raise_on_error(plan: Plan, layout: Layout, state: RunState) -> None:
+    code, at_step, index = (int(value) for value in state.error)
+    if code == step.OK:
+        return
+    t = at_step * plan.dt
+    where = f"at step {at_step} (t = {t:.4f} s, phase {plan.phases[int(state.phase[0])].name})"
+    if code == step.TASK_NOT_FINITE:
+        task_id = plan.task_ids[index] if index < len(plan.task_ids) else "tpik2.measured_velocity"
+        message = f"task {task_id!r} gave a non-finite Jacobian, reference or activation {where}"
+    elif code == step.COMMAND_NOT_FINITE:
+        message = f"the commanded velocity is no longer finite {where}"
+    elif code == step.STATE_NOT_FINITE:
+        message = f"the state is no longer finite after {where}"
+    else:
+        name = column_layout(plan)[index].name
+        message = f"the logged value {name!r} is not finite {where}"
+    raise SimulationError(message)
 
-        command = np.zeros(n)
-        scale = 1.0
-        disturbance = np.zeros(6)
-        if not finished:
-            command = solve_stacked(J_all, activation_all, reference_all, level_starts, lambdas, thresholds, weights)
-            if parallel:
-                reference_stack[:6] = state.measured_velocity
-                arm_command = solve_stacked(
-                    J_stack, activation_stack, reference_stack, level_starts_2, lambdas_2, thresholds_2, weights_2
-                )
-                command[:joints] = arm_command[:joints]
-            if not np.all(np.isfinite(command)):
-                raise SimulationError(
-                    f"the commanded velocity is no longer finite at t = {t:.4f} s (phase {schedule.current.name})"
-                )
-            scale = _velocity_scale(robot, command)
-            if scale < 1.0:
-                command *= scale
-                limited_steps += 1
-            disturbance = total_disturbance(plan.disturbances, t, kinematics.vRw)
 
-        if link is not None:
-            link.publish(t, state.q, state.pose, schedule.current.name)
-        if step % plan.log_every == 0 or finished or switched:
-            row = [t, float(schedule.index), *state.pose, *state.q, *command]
-            row.append(math.nan if altitude is None else altitude)
-            row += [*kinematics.wTt[:3, 3], *rpy_from_rotation(kinematics.wTt[:3, :3]), scale]
-            if with_disturbance_columns:
-                row += [*disturbance, *state.measured_velocity]
-            row += [*np.maximum.reduceat(activation_all, row_offsets[:-1])]
-            if parallel:
-                row.append(float(np.max(activation_stack[:6])))
-            row += [*values]
-            logged.append(np.array(row, dtype=np.float64))
-        if progress is not None and step % progress_every == 0:
-            progress(t, schedule.current.name)
-        if finished:
-            break
-
-        applied = command[joints:] + disturbance
-        q_next = state.q + plan.dt * command[:joints]
-        pose_next = integrate(state.pose, applied, plan.dt)
-        if not (np.all(np.isfinite(q_next)) and np.all(np.isfinite(pose_next))):
-            raise SimulationError(
-                f"the state is no longer finite at t = {t + plan.dt:.4f} s (phase {schedule.current.name})"
-            )
-        state = State(q_next, pose_next, applied)
-
-    if progress is not None:
-        progress(t, schedule.current.name)
-    data = np.vstack(logged)
-    summary: dict[str, Any] = {
+def _summary(
+    plan: Plan, state: RunState, link: LiveLink | None, wall_time: float, startup: float, engine: str
+) -> dict[str, Any]:
+    completed = bool(state.completed[0])
+    min_altitude = float(state.min_altitude[0])
+    values = state.values[: len(plan.task_ids)]
+    if not plan.robot.has_altitude_sensor:
+        source = None
+    elif link is not None and link.altitude_source is not None:
+        source = link.altitude_source
+    else:
+        source = "site"
+    return {
         "mission": plan.name,
         "completed": completed or plan.phases[-1].until is None,
         "end_reason": "condition" if completed else "duration",
-        "end_time": t,
+        "end_time": int(state.step[0]) * plan.dt,
         "phases": [
-            {"name": phase.name, "action": phase.action, "entered_at": None if math.isnan(entered) else entered}
-            for phase, entered in zip(plan.phases, schedule.entered_at, strict=True)
+            {"name": phase.name, "action": phase.action, "entered_at": None if math.isnan(entered) else float(entered)}
+            for phase, entered in zip(plan.phases, state.entered_at, strict=True)
         ],
         "final": {
             task_id: (float(value) if math.isfinite(value) else None)
             for task_id, value in zip(plan.task_ids, values, strict=True)
         },
         "min_altitude": None if math.isinf(min_altitude) else min_altitude,
-        "altitude_source": None
-        if not robot.has_altitude_sensor
-        else (link.altitude_source if link is not None and link.altitude_source is not None else "site"),
-        "altitude_lost_steps": altitude_lost,
-        "joint_limit_margin": min_margin,
-        "velocity_limited_steps": limited_steps,
-        "steps": step,
-        "wall_time_s": time.perf_counter() - started,
+        "altitude_source": source,
+        "altitude_lost_steps": int(state.altitude_lost[0]),
+        "joint_limit_margin": float(state.min_margin[0]),
+        "velocity_limited_steps": int(state.limited_steps[0]),
+        "steps": int(state.step[0]),
+        "engine": engine,
+        "wall_time_s": wall_time,
+        "startup_s": startup,
     }
-    return RunResult(columns, data, [phase.name for phase in plan.phases], summary)

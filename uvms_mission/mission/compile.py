@@ -6,7 +6,7 @@ hierarchy order, the priority levels, the phases and the simulation settings, an
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -19,20 +19,18 @@ from uvms_mission.geometry import rotation_from_rpy, transform
 from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.mission import schema
 from uvms_mission.mission.loader import LoadedMission
+from uvms_mission.mission.task_specs import TaskSpec
 from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
 from uvms_mission.plan import LevelPlan, Plan
 from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
-from uvms_mission.tasks.registry import task_class
-from uvms_mission.tasks.task import Activation, Task
+from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef
+from uvms_mission.tasks.task import Task, TaskArgumentError
+from uvms_mission.tasks.vehicle_velocity import VehicleVelocity
 from uvms_mission.yamlfile import FieldPath, dotted, locate
 
 Loaded = TypeVar("Loaded")
-
-# The manipulability gradient is small: its level defaults to finer regularization.
-MANIPULABILITY_LAMBDA = 1e-6
-MANIPULABILITY_THRESHOLD = 1e-4
 
 
 class _Context:
@@ -49,7 +47,7 @@ class _Context:
             Problem(str(self.loaded.path), *locate(self.loaded.positions, path), dotted(path), message)
         )
 
-    def point(self, ref: list[float] | str, path: FieldPath) -> np.ndarray:
+    def point(self, ref: Sequence[float] | str, path: FieldPath) -> np.ndarray:
         environment = self.environment
         try:
             return resolve_point(ref, environment.points, environment.frames, environment.name)
@@ -57,65 +55,59 @@ class _Context:
             self.problem(path, str(error))
             return np.zeros(3)
 
-    def frame(self, goal: str | schema.GoalFrame, path: FieldPath) -> np.ndarray:
+    def frame(self, goal: str | GoalFrame, path: FieldPath) -> np.ndarray:
         if isinstance(goal, str):
             if goal in self.environment.frames:
                 return self.environment.frames[goal]
             frames = ", ".join(sorted(self.environment.frames)) or "(none)"
             self.problem(path, f"unknown frame {goal!r} in site {self.environment.name}; valid choices: {frames}")
             return np.eye(4)
-        return transform(rotation_from_rpy(*goal.rpy), self.point(goal.position, (*path, "position")))
+        roll, pitch, yaw = (float(angle) for angle in goal.rpy)
+        return transform(rotation_from_rpy(roll, pitch, yaw), self.point(goal.position, (*path, "position")))
 
 
-def _activation(spec: Any) -> Activation:
-    return Activation(spec.kind, spec.minimum, spec.maximum, spec.buffer)
+class _TaskContext:
+    """The :class:`~uvms_mission.tasks.task.BuildContext` of one task: fields relative to it."""
+
+    def __init__(self, context: _Context, task_id: str) -> None:
+        self._context = context
+        self._path: FieldPath = ("tasks", task_id)
+
+    @property
+    def robot(self) -> Robot:
+        return self._context.robot
+
+    def point(self, ref: PointRef, field: str) -> np.ndarray:
+        return self._context.point(ref, (*self._path, field))
+
+    def frame(self, goal: GoalRef, field: str) -> np.ndarray:
+        return self._context.frame(goal, (*self._path, field))
+
+    def problem(self, field: str, message: str) -> None:
+        self._context.problem((*self._path, field), message)
 
 
-def _task_arguments(spec: Any, ctx: _Context, path: FieldPath) -> dict[str, Any]:
-    """Constructor arguments of the task object for one validated task definition."""
-    common = {"gain": spec.gain, "max_speed": spec.max_speed}
-    robot = ctx.robot
-    if isinstance(spec, schema.VehiclePositionSpec | schema.AlignmentSpec):
-        extra: dict[str, Any] = {"target": ctx.point(spec.target, (*path, "target"))}
-        if isinstance(spec, schema.AlignmentSpec):
-            extra["dofs"] = spec.dofs
-        return {**common, **extra, "activation": _activation(spec)}
-    if isinstance(spec, schema.VehicleOrientationSpec):
-        return {**common, "wRg": rotation_from_rpy(*spec.target), "activation": _activation(spec)}
-    if isinstance(spec, schema.ToolPositionSpec | schema.ToolOrientationSpec):
-        return {**common, "wTg": ctx.frame(spec.goal, (*path, "goal")), "activation": _activation(spec)}
-    if isinstance(spec, schema.AltitudeSpec | schema.ManipulabilitySpec):
-        return {**common, "target": spec.target, "activation": _activation(spec)}
-    if isinstance(spec, schema.VehicleVelocitySpec):
-        measured = spec.velocity == "measured"
-        return {**common, "velocity": None if measured else spec.velocity, "measured": measured}
-    if isinstance(spec, schema.JointLimitsSpec):
-        joints = robot.joint_count
-        arguments = {**common}
-        for name, default in (("joint_min", robot.joint_min), ("joint_max", robot.joint_max)):
-            given = getattr(spec, name)
-            if given is not None and len(given) != joints:
-                ctx.problem((*path, name), f"has {len(given)} entries, the robot has {joints} joints")
-            arguments[name] = default if given is None or len(given) != joints else np.array(given)
-        buffer = spec.buffer
-        if isinstance(buffer, list) and len(buffer) != joints:
-            ctx.problem((*path, "buffer"), f"has {len(buffer)} entries, the robot has {joints} joints")
-            buffer = buffer[0] if buffer else 0.0
-        arguments["buffer"] = buffer
-        return arguments
-    if isinstance(spec, schema.PreferredShapeSpec):
-        too_big = [joint for joint in spec.joints if joint > robot.joint_count]
-        if too_big:
-            ctx.problem(
-                (*path, "joints"), f"joint {too_big[0]} does not exist; the robot has joints 1..{robot.joint_count}"
-            )
-        return {
-            **common,
-            "joints": [min(j, robot.joint_count) - 1 for j in spec.joints],
-            "shape": spec.shape,
-            "activation": _activation(spec),
-        }
-    return {**common, "activation": _activation(spec)}
+def _build_task(spec: TaskSpec, ctx: _Context, task_id: str) -> Task:
+    """The task object of one validated definition (problems are recorded in ``ctx``)."""
+    declaration = spec.declaration
+    try:
+        return declaration.build(spec.parameters(), spec.common(), _TaskContext(ctx, task_id))
+    except TaskArgumentError as error:
+        ctx.problem(("tasks", task_id), str(error))
+        return declaration.example(ctx.robot)
+
+
+def _level(entry: schema.LevelEntry, tasks: list[Task], indices: list[int]) -> LevelPlan:
+    """A level's iCAT parameters: as given, else the defaults of its task type, else the defaults."""
+    given = entry if isinstance(entry, schema.LevelSpec) else schema.LevelSpec(tasks=[])
+    kinds = {type(tasks[index]) for index in indices}
+    type_defaults = next(iter(kinds)).level_parameters if len(kinds) == 1 else {}
+    return LevelPlan(
+        tuple(indices),
+        given.lambda_ if given.lambda_ is not None else type_defaults.get("lambda_", DEFAULT_LAMBDA),
+        given.threshold if given.threshold is not None else type_defaults.get("threshold", DEFAULT_THRESHOLD),
+        given.weight if given.weight is not None else type_defaults.get("weight", DEFAULT_WEIGHT),
+    )
 
 
 def _condition(spec: Any, task_index: dict[str, int]) -> Condition | None:
@@ -177,28 +169,12 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     tasks: list[Task] = []
     levels: list[LevelPlan] = []
     for entry in spec.hierarchy:
-        ids = schema.level_task_ids(entry)
         indices = []
-        for task_id in ids:
-            task_spec = spec.tasks[task_id]
-            arguments = _task_arguments(task_spec, ctx, ("tasks", task_id))
+        for task_id in schema.level_task_ids(entry):
             indices.append(len(tasks))
             task_ids.append(task_id)
-            tasks.append(task_class(task_spec.type)(**arguments))
-        only_manipulability = all(spec.tasks[i].type == "manipulability" for i in ids)
-        given = entry if isinstance(entry, schema.LevelSpec) else schema.LevelSpec(tasks=ids)
-        levels.append(
-            LevelPlan(
-                tuple(indices),
-                given.lambda_
-                if given.lambda_ is not None
-                else (MANIPULABILITY_LAMBDA if only_manipulability else DEFAULT_LAMBDA),
-                given.threshold
-                if given.threshold is not None
-                else (MANIPULABILITY_THRESHOLD if only_manipulability else DEFAULT_THRESHOLD),
-                given.weight if given.weight is not None else DEFAULT_WEIGHT,
-            )
-        )
+            tasks.append(_build_task(spec.tasks[task_id], ctx, task_id))
+        levels.append(_level(entry, tasks, indices))
 
     index_of = {task_id: index for index, task_id in enumerate(task_ids)}
     if spec.phases:
@@ -243,5 +219,5 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         initial_joints=joints,
         coordination=spec.coordination,
         disturbances=disturbances,
-        task_types=tuple(spec.tasks[task_id].type for task_id in task_ids),
+        tpik2_top=VehicleVelocity(measured=True) if spec.coordination == "parallel" else None,
     )

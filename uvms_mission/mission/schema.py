@@ -6,12 +6,12 @@ Units are SI and radians everywhere; any number may be written as arithmetic wit
 
 from __future__ import annotations
 
-from typing import Annotated, Any, ClassVar, Literal
+from typing import Annotated, Any, Literal
 
-import pydantic
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from uvms_mission.expressions import Number
+from uvms_mission.mission.task_specs import TaskDefinition, json_schema_with
 from uvms_mission.site_file import SiteFile
 
 Vector3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
@@ -27,227 +27,7 @@ class _Strict(BaseModel):
 
 
 # ----------------------------------------------------------------------------------------- tasks
-
-
-class _TaskSpec(_Strict):
-    """Fields every task type has."""
-
-    description: str = Field(default="", description="free text for plots and tables")
-    gain: NonNegativeNumber = Field(default=0.5, description="reference gain [1/s]")
-    max_speed: PositiveNumber | None = Field(
-        default=None, description="saturation of the reference (largest component)"
-    )
-    kind: ActivationKind = Field(default="equality", description="equality, or an inequality: upper / lower bound")
-    minimum: Number | None = Field(default=None, description="lower bound (kind lower or two_sided)")
-    maximum: Number | None = Field(default=None, description="upper bound (kind upper or two_sided)")
-    buffer: NonNegativeNumber = Field(default=0.0, description="width of the activation ramp inside the bound")
-
-    # Bounds come from the task itself (per joint) instead of minimum / maximum.
-    _bounds_from_task: ClassVar[bool] = False
-
-    @classmethod
-    def _kinds(cls) -> tuple[str, ...]:
-        return ("equality", "upper")
-
-    @pydantic.model_validator(mode="after")
-    def _check_activation(self) -> _TaskSpec:
-        if self.kind not in self._kinds():
-            raise ValueError(
-                f"kind {self.kind!r} is not available for this task; valid choices: {', '.join(self._kinds())}"
-            )
-        if self._bounds_from_task:
-            return self
-        if self.kind in ("upper", "two_sided") and self.maximum is None:
-            raise ValueError(f"kind {self.kind} needs 'maximum'")
-        if self.kind in ("lower", "two_sided") and self.minimum is None:
-            raise ValueError(f"kind {self.kind} needs 'minimum'")
-        if (
-            self.kind == "two_sided"
-            and self.minimum is not None
-            and self.maximum is not None
-            and not self.minimum < self.maximum
-        ):
-            raise ValueError("minimum must be below maximum")
-        return self
-
-
-class VehiclePositionSpec(_TaskSpec):
-    """Vehicle origin to a world point (3 rows)."""
-
-    type: Literal["vehicle_position"]
-    target: PointRef
-
-
-class VehicleOrientationSpec(_TaskSpec):
-    """Vehicle attitude to a world orientation (3 rows)."""
-
-    type: Literal["vehicle_orientation"]
-    target: Vector3 = Field(description="roll, pitch, yaw [rad]")
-
-
-class HorizontalAttitudeSpec(_TaskSpec):
-    """Tilt of the vehicle z axis from the vertical (1 row)."""
-
-    type: Literal["horizontal_attitude"]
-    kind: ActivationKind = "upper"
-    maximum: Number | None = 0.1
-    buffer: NonNegativeNumber = 0.075
-    gain: NonNegativeNumber = 0.2
-
-
-class MinimumAltitudeSpec(_TaskSpec):
-    """Altitude above a minimum (1 row)."""
-
-    type: Literal["minimum_altitude"]
-    kind: ActivationKind = "lower"
-    buffer: NonNegativeNumber = 0.5
-
-    @classmethod
-    def _kinds(cls) -> tuple[str, ...]:
-        return ("lower",)
-
-
-class AltitudeSpec(_TaskSpec):
-    """Altitude to a target (landing) (1 row)."""
-
-    type: Literal["altitude"]
-    target: NonNegativeNumber = Field(default=0.1, description="altitude to reach [m]")
-
-
-class AlignmentSpec(_TaskSpec):
-    """Vehicle x axis towards a point, in the horizontal plane (1 row)."""
-
-    type: Literal["alignment"]
-    target: PointRef
-    dofs: Literal["both", "rotation", "translation"] = "both"
-
-
-class GoalFrame(_Strict):
-    """A goal frame in the world."""
-
-    position: PointRef
-    rpy: Vector3 = Field(default_factory=lambda: [0.0, 0.0, 0.0], description="[rad]")
-
-
-class _ToolSpec(_TaskSpec):
-    goal: Annotated[str | GoalFrame, Field(description="a site frame name, or position + rpy")]
-
-
-class ToolPositionSpec(_ToolSpec):
-    """Tool origin to a goal point (3 rows)."""
-
-    type: Literal["tool_position"]
-
-
-class ToolOrientationSpec(_ToolSpec):
-    """Tool orientation to a goal orientation (3 rows)."""
-
-    type: Literal["tool_orientation"]
-
-
-class VehicleNullVelocitySpec(_TaskSpec):
-    """Vehicle commanded velocity to zero (6 rows)."""
-
-    type: Literal["vehicle_null_velocity"]
-
-    @classmethod
-    def _kinds(cls) -> tuple[str, ...]:
-        return ("equality",)
-
-
-class VehicleVelocitySpec(_TaskSpec):
-    """Vehicle body velocity to a given or the measured velocity (6 rows)."""
-
-    type: Literal["vehicle_velocity"]
-    velocity: Vector6 | Literal["measured"] = Field(default="measured", description="[v, omega] in <v>, or 'measured'")
-
-    @classmethod
-    def _kinds(cls) -> tuple[str, ...]:
-        return ("equality",)
-
-
-class JointLimitsSpec(_TaskSpec):
-    """Arm joints inside their limits (one row per joint)."""
-
-    type: Literal["joint_limits"]
-    kind: ActivationKind = "two_sided"
-    buffer: NonNegativeNumber | list[NonNegativeNumber] = Field(default=0.1, description="[rad], one or one per joint")  # type: ignore[assignment]
-    joint_min: list[Number] | None = Field(default=None, description="override of the robot's lower limits [rad]")
-    joint_max: list[Number] | None = Field(default=None, description="override of the robot's upper limits [rad]")
-
-    @classmethod
-    def _kinds(cls) -> tuple[str, ...]:
-        return ("two_sided",)
-
-    _bounds_from_task: ClassVar[bool] = True
-
-
-class ManipulabilitySpec(_TaskSpec):
-    """Arm manipulability above a minimum (1 row)."""
-
-    type: Literal["manipulability"]
-    kind: ActivationKind = "lower"
-    minimum: Number | None = 0.02
-    buffer: NonNegativeNumber = 0.03
-    target: Number = Field(default=0.12, description="manipulability the reference drives towards")
-    gain: NonNegativeNumber = 0.1
-
-    @classmethod
-    def _kinds(cls) -> tuple[str, ...]:
-        return ("lower",)
-
-
-class PreferredShapeSpec(_TaskSpec):
-    """Chosen arm joints towards preferred values (one row per joint)."""
-
-    type: Literal["preferred_shape"]
-    joints: list[Annotated[int, Field(ge=1)]] = Field(min_length=1, description="1-based joint numbers")
-    shape: list[Number] = Field(min_length=1, description="preferred positions of those joints [rad]")
-
-    @pydantic.model_validator(mode="after")
-    def _same_length(self) -> PreferredShapeSpec:
-        if len(self.joints) != len(self.shape):
-            raise ValueError(f"joints has {len(self.joints)} entries but shape has {len(self.shape)}")
-        if len(set(self.joints)) != len(self.joints):
-            raise ValueError("a joint appears twice in joints")
-        return self
-
-
-TaskSpec = Annotated[
-    VehiclePositionSpec
-    | VehicleOrientationSpec
-    | HorizontalAttitudeSpec
-    | MinimumAltitudeSpec
-    | AltitudeSpec
-    | AlignmentSpec
-    | ToolPositionSpec
-    | ToolOrientationSpec
-    | VehicleNullVelocitySpec
-    | VehicleVelocitySpec
-    | JointLimitsSpec
-    | ManipulabilitySpec
-    | PreferredShapeSpec,
-    Field(discriminator="type"),
-]
-
-TASK_SPECS: dict[str, type[_TaskSpec]] = {
-    spec.model_fields["type"].annotation.__args__[0]: spec  # type: ignore[union-attr]
-    for spec in (
-        VehiclePositionSpec,
-        VehicleOrientationSpec,
-        HorizontalAttitudeSpec,
-        MinimumAltitudeSpec,
-        AltitudeSpec,
-        AlignmentSpec,
-        ToolPositionSpec,
-        ToolOrientationSpec,
-        VehicleNullVelocitySpec,
-        VehicleVelocitySpec,
-        JointLimitsSpec,
-        ManipulabilitySpec,
-        PreferredShapeSpec,
-    )
-}
+# Task definitions are derived from the task types' declarations: see uvms_mission.mission.task_specs.
 
 # ------------------------------------------------------------------------------------ hierarchy
 
@@ -382,7 +162,7 @@ class MissionSpec(_Strict):
     )
     simulation: SimulationSpec
     initial_state: InitialStateSpec
-    tasks: dict[str, TaskSpec] = Field(min_length=1, description="task id -> definition")
+    tasks: dict[str, TaskDefinition] = Field(min_length=1, description="task id -> definition")
     hierarchy: list[LevelEntry] = Field(min_length=1, description="priority levels, highest first")
     actions: dict[str, list[str]] = Field(default_factory=dict, description="action id -> task ids")
     phases: list[PhaseSpec] = Field(default_factory=list, description="ordered phases; none: one phase of every task")
@@ -400,3 +180,12 @@ def level_task_ids(entry: str | list[str] | LevelSpec) -> list[str]:
     if isinstance(entry, LevelSpec):
         entry = entry.tasks
     return [entry] if isinstance(entry, str) else list(entry)
+
+
+def mission_json_schema(include_plugins: bool = True) -> dict[str, Any]:
+    """The JSON Schema of mission files (``schemas/mission.schema.json`` holds the built-in types only).
+
+    Args:
+        include_plugins: also describe the task types of installed plug-ins.
+    """
+    return json_schema_with(include_plugins, lambda: MissionSpec.model_json_schema(by_alias=True))

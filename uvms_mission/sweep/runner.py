@@ -25,12 +25,11 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission import __version__
-from uvms_mission.api import write_run_directory
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
-from uvms_mission.results import read_run, write_text_atomic
+from uvms_mission.results import read_run, write_run_directory, write_text_atomic
 from uvms_mission.run_result import RunResult
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.metrics import Columns, Metric, default_metric_names, metric_text, resolve_metric

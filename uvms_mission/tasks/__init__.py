@@ -1,35 +1,47 @@
-"""Task types of the iCAT hierarchy, one module per family."""
+"""Task types of the iCAT hierarchy: the base and its declaration vocabulary, and the registry.
 
-from uvms_mission.tasks.altitude import AltitudeTask, MinimumAltitudeTask
-from uvms_mission.tasks.arm import JointLimitsTask, ManipulabilityTask, PreferredShapeTask
-from uvms_mission.tasks.attitude import AlignmentTask, HorizontalAttitudeTask
-from uvms_mission.tasks.registry import TASK_TYPES, task_class
-from uvms_mission.tasks.task import Activation, Task, TaskState
-from uvms_mission.tasks.tool import ToolOrientationTask, ToolPositionTask
-from uvms_mission.tasks.vehicle import (
-    VehicleNullVelocityTask,
-    VehicleOrientationTask,
-    VehiclePositionTask,
-    VehicleVelocityTask,
+The built-in types live one per module (``uvms_mission.tasks.alignment``...); look them up by
+name with :func:`task_class`.
+"""
+
+from uvms_mission.tasks.parameters import GoalFrame, GoalRef, NoParameters, PointRef, parameter
+from uvms_mission.tasks.registry import (
+    ENTRY_POINT_GROUP,
+    RegisteredType,
+    TaskDeclarationError,
+    plugin_failures,
+    register,
+    registered,
+    task_class,
+    task_types,
+)
+from uvms_mission.tasks.task import (
+    Activation,
+    BuildContext,
+    CommonParameters,
+    Task,
+    TaskArgumentError,
+    TaskState,
 )
 
 __all__ = [
-    "TASK_TYPES",
+    "ENTRY_POINT_GROUP",
     "Activation",
-    "AlignmentTask",
-    "AltitudeTask",
-    "HorizontalAttitudeTask",
-    "JointLimitsTask",
-    "ManipulabilityTask",
-    "MinimumAltitudeTask",
-    "PreferredShapeTask",
+    "BuildContext",
+    "CommonParameters",
+    "GoalFrame",
+    "GoalRef",
+    "NoParameters",
+    "PointRef",
+    "RegisteredType",
     "Task",
+    "TaskArgumentError",
+    "TaskDeclarationError",
     "TaskState",
-    "ToolOrientationTask",
-    "ToolPositionTask",
-    "VehicleNullVelocityTask",
-    "VehicleOrientationTask",
-    "VehiclePositionTask",
-    "VehicleVelocityTask",
+    "parameter",
+    "plugin_failures",
+    "register",
+    "registered",
     "task_class",
+    "task_types",
 ]

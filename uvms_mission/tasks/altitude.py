@@ -1,75 +1,98 @@
-"""Altitude tasks: keep a minimum altitude, regulate the altitude (landing).
+"""``altitude``: regulate the altitude to ``target`` [m] (landing).
 
-Both read the altitude ``h`` of the snapshot (the ray along ``-z_v``) and use
-``J = [0, (vRw k)^T, 0]``, the world vertical speed of the vehicle. Without a reading (no sensor,
-or no hit within range) the task is inactive for that step and its value is NaN.
+Control variable: the altitude ``h`` of the snapshot (the ray along ``-z_v``). Jacobian
+``J = [0, (vRw k)^T, 0]``, the world vertical speed of the vehicle; reference
+``-gain (h - target)``. Usually an equality (landing to ``target`` ~ 0.1 m). Without a reading the
+task is inactive for that step and its value is NaN.
 """
 
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, ClassVar
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from uvms_mission.tasks.task import Activation, Task, TaskState, vehicle_block
+from uvms_mission.jit import kernel
+from uvms_mission.kinematics import NEEDS_ALTITUDE
+from uvms_mission.tasks.minimum_altitude import vertical_rows
+from uvms_mission.tasks.parameters import NonNegative, parameter
+from uvms_mission.tasks.task import (
+    NO_INTEGERS,
+    Activation,
+    BuildContext,
+    CommonParameters,
+    FloatArray,
+    IntArray,
+    Task,
+    TaskArgumentError,
+)
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics
-
-_UP = np.array([0.0, 0.0, 1.0])
-
-
-def _altitude_state(
-    kinematics: Kinematics, reference_of_altitude: float | None, activation: np.ndarray | None
-) -> TaskState:
-    J = vehicle_block(1, linear=kinematics.vRw @ _UP, joints=kinematics.robot.joint_count)
-    if reference_of_altitude is None or activation is None:
-        return TaskState(J, np.zeros(1), np.zeros(1), math.nan)
-    return TaskState(J, np.array([reference_of_altitude]), activation, float(kinematics.altitude))  # type: ignore[arg-type]
+    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.robot import Robot
 
 
-class MinimumAltitudeTask(Task):
-    """Stay at least ``minimum`` [m] above the seafloor (lower bound).
+@dataclass(frozen=True)
+class AltitudeParameters:
+    """Parameters of ``altitude``."""
 
-    ``A = bell_decreasing(h, minimum, minimum + buffer)``; ``xdot_ref = gain (minimum + buffer - h)``:
-    the target is the top of the buffer, so the task never pushes down while it is active.
-    """
-
-    type_name: ClassVar[str] = "minimum_altitude"
-    summary: ClassVar[str] = "altitude above a minimum (1 row, lower bound)"
-    rows = 1
-
-    def __init__(self, *, gain: float, max_speed: float | None = None, activation: Activation) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        self.top_of_buffer = float(activation.lower) + float(activation.buffer)  # type: ignore[arg-type]
-
-    def evaluate(self, kinematics: Kinematics) -> TaskState:
-        """See the class docstring."""
-        h = kinematics.altitude
-        if h is None:
-            return _altitude_state(kinematics, None, None)
-        reference = float(self.saturated(np.array([self.gain * (self.top_of_buffer - h)]))[0])
-        return _altitude_state(kinematics, reference, self.activation.diagonal(h, 1))
+    target: NonNegative = parameter("altitude to reach [m]", 0.1)
 
 
-class AltitudeTask(Task):
-    """Regulate the altitude to ``target`` [m] (landing): ``xdot_ref = -gain (h - target)``."""
+@kernel
+def measure(
+    snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
+) -> tuple[float, bool]:
+    """See the module docstring; ``parameters`` = target [m]."""
+    vertical_rows(snapshot.vRw, J)
+    h = snapshot.altitude[0]
+    if math.isnan(h):
+        return math.nan, False
+    out[0] = -(h - parameters[0])
+    bounded[0] = h
+    return h, True
 
-    type_name: ClassVar[str] = "altitude"
-    summary: ClassVar[str] = "altitude to a target value, e.g. landing (1 row)"
+
+class Altitude(Task):
+    """Altitude to a target value (see the module docstring)."""
+
+    name = "altitude"
+    summary = "altitude to a target value, e.g. landing (1 row)"
+    unit = "m"
+    Parameters = AltitudeParameters
+    needs = NEEDS_ALTITUDE
+    compiled = measure
     rows = 1
 
     def __init__(
-        self, *, target: float, gain: float, max_speed: float | None = None, activation: Activation | None = None
+        self, *, target: float, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None
     ) -> None:
         super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        self.target = float(target)
+        if not (math.isfinite(target) and target >= 0):
+            raise TaskArgumentError(f"target must be a finite, non-negative altitude, got {target}")
+        self.target = float(target)  # [m]
 
-    def evaluate(self, kinematics: Kinematics) -> TaskState:
-        """See the class docstring."""
+    @classmethod
+    def build(cls, parameters: AltitudeParameters, common: CommonParameters, context: BuildContext) -> Task:
+        """See :meth:`Task.build`."""
+        return cls(target=parameters.target, **cls.common_arguments(common))
+
+    @classmethod
+    def example(cls, robot: Robot) -> Task:
+        """See :meth:`Task.example`."""
+        return cls(target=0.1, gain=0.5)
+
+    def pack(self) -> tuple[FloatArray, IntArray]:
+        """See :meth:`Task.pack`."""
+        return np.array([self.target]), NO_INTEGERS
+
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """The altitude ``h`` [m] (NaN without a reading)."""
         h = kinematics.altitude
-        if h is None:
-            return _altitude_state(kinematics, None, None)
-        reference = float(self.saturated(np.array([-self.gain * (h - self.target)]))[0])
-        return _altitude_state(kinematics, reference, self.activation.diagonal(h, 1))
+        return np.array([math.nan if h is None else h])
+
+    def scene(self) -> dict[str, Any]:
+        """See :meth:`Task.scene`."""
+        return {"target": self.target}

@@ -1,38 +1,189 @@
-"""The task registry: YAML ``type`` name -> task class."""
+"""The task registry: every task type, built in or from a plug-in, by its YAML ``type`` name.
+
+Built-in types are the modules listed in :data:`BUILTIN_MODULES` (adding one is one new module
+and one line here). Other packages add types through the entry-point group
+``uvms_mission.tasks``: each entry point names a :class:`~uvms_mission.tasks.task.Task` subclass
+(``my_package.my_module:MyTask``). Code can also call :func:`register` directly. A plug-in that
+fails to load is recorded in :func:`plugin_failures` (one line each) and everything else works.
+
+The mission schema, ``uvms tasks``, the JSON Schema, units, scene entries, the compiled step's
+task dispatch and the checks in the test suite are all derived from this registry.
+"""
 
 from __future__ import annotations
 
-from uvms_mission.errors import UnknownNameError
-from uvms_mission.tasks.altitude import AltitudeTask, MinimumAltitudeTask
-from uvms_mission.tasks.arm import JointLimitsTask, ManipulabilityTask, PreferredShapeTask
-from uvms_mission.tasks.attitude import AlignmentTask, HorizontalAttitudeTask
-from uvms_mission.tasks.task import Task
-from uvms_mission.tasks.tool import ToolOrientationTask, ToolPositionTask
-from uvms_mission.tasks.vehicle import (
-    VehicleNullVelocityTask,
-    VehicleOrientationTask,
-    VehiclePositionTask,
-    VehicleVelocityTask,
+import hashlib
+import importlib
+import importlib.util
+import inspect
+import os
+import sys
+import tempfile
+import types
+from collections.abc import Mapping
+from dataclasses import dataclass, fields, is_dataclass
+from importlib.metadata import entry_points
+from pathlib import Path
+from typing import Any
+
+from uvms_mission.errors import UnknownNameError, UvmsMissionError
+from uvms_mission.tasks.task import ALL_COMMON_FIELDS, Task
+
+ENTRY_POINT_GROUP = "uvms_mission.tasks"
+BUILTIN_SOURCE = "uvms-mission"
+BUILTIN_MODULES = (
+    "vehicle_position",
+    "vehicle_orientation",
+    "horizontal_attitude",
+    "minimum_altitude",
+    "altitude",
+    "alignment",
+    "tool_position",
+    "tool_orientation",
+    "vehicle_null_velocity",
+    "vehicle_velocity",
+    "joint_limits",
+    "manipulability",
+    "preferred_shape",
 )
 
-TASK_TYPES: dict[str, type[Task]] = {
-    cls.type_name: cls
-    for cls in (
-        VehiclePositionTask,
-        VehicleOrientationTask,
-        HorizontalAttitudeTask,
-        MinimumAltitudeTask,
-        AltitudeTask,
-        AlignmentTask,
-        ToolPositionTask,
-        ToolOrientationTask,
-        VehicleNullVelocityTask,
-        VehicleVelocityTask,
-        JointLimitsTask,
-        ManipulabilityTask,
-        PreferredShapeTask,
-    )
-}
+
+class TaskDeclarationError(UvmsMissionError):
+    """A task type's declaration is incomplete or clashes with a registered one."""
+
+
+@dataclass(frozen=True)
+class RegisteredType:
+    """A task type in the registry.
+
+    Attributes:
+        cls: the task class (its declaration).
+        source: ``uvms-mission`` for built-in types, else the distribution (or module) it comes from.
+    """
+
+    cls: type[Task]
+    source: str
+
+    @property
+    def name(self) -> str:
+        """The YAML ``type``."""
+        return self.cls.name
+
+    @property
+    def builtin(self) -> bool:
+        """Whether the type ships with uvms-mission."""
+        return self.source == BUILTIN_SOURCE
+
+
+_registry: dict[str, RegisteredType] = {}
+_failures: list[str] = []
+_loaded = {"builtins": False, "plugins": False}
+_version = [0]
+
+
+def check_declaration(cls: Any) -> None:
+    """Check that ``cls`` declares a task type completely.
+
+    Raises:
+        TaskDeclarationError: what is missing or wrong.
+    """
+    if not (inspect.isclass(cls) and issubclass(cls, Task)):
+        raise TaskDeclarationError(f"{cls!r} is not a subclass of uvms_mission.tasks.Task")
+    for attribute in ("name", "summary", "unit"):
+        if not isinstance(getattr(cls, attribute, None), str) or not getattr(cls, attribute):
+            raise TaskDeclarationError(f"{cls.__name__} declares no {attribute} (a non-empty string)")
+    if not cls.name.isidentifier() or cls.name != cls.name.lower():
+        raise TaskDeclarationError(f"{cls.__name__}.name {cls.name!r} must be a lower-case identifier")
+    if not is_dataclass(cls.Parameters):
+        raise TaskDeclarationError(f"{cls.__name__}.Parameters must be a dataclass")
+    clash = {field.name for field in fields(cls.Parameters)} & ({"type"} | set(cls.common_fields))
+    if clash:
+        raise TaskDeclarationError(f"{cls.__name__}.Parameters redefines common fields: {', '.join(sorted(clash))}")
+    unknown = set(cls.defaults) - set(ALL_COMMON_FIELDS)
+    if unknown:
+        raise TaskDeclarationError(f"{cls.__name__}.defaults names unknown fields: {', '.join(sorted(unknown))}")
+    if inspect.isabstract(cls):
+        missing = ", ".join(sorted(cls.__abstractmethods__))
+        raise TaskDeclarationError(f"{cls.__name__} does not implement: {missing}")
+
+
+def register(cls: type[Task], source: str | None = None) -> type[Task]:
+    """Add a task type to the registry (usable as a class decorator).
+
+    Args:
+        cls: the task class.
+        source: where it comes from (default: its module).
+
+    Returns:
+        ``cls``.
+
+    Raises:
+        TaskDeclarationError: an incomplete declaration, or a name already taken by another class.
+    """
+    check_declaration(cls)
+    existing = _registry.get(cls.name)
+    if existing is not None and existing.cls is not cls:
+        raise TaskDeclarationError(
+            f"task type {cls.name!r} is already registered by {existing.source} ({existing.cls.__qualname__})"
+        )
+    _registry[cls.name] = RegisteredType(cls, source or cls.__module__)
+    _version[0] += 1
+    return cls
+
+
+def unregister(name: str) -> None:
+    """Remove a task type (plug-in tests; built-in types stay)."""
+    entry = _registry.get(name)
+    if entry is not None and not entry.builtin:
+        del _registry[name]
+        _version[0] += 1
+
+
+def _load_builtins() -> None:
+    if _loaded["builtins"]:
+        return
+    _loaded["builtins"] = True
+    for module_name in BUILTIN_MODULES:
+        module = importlib.import_module(f"uvms_mission.tasks.{module_name}")
+        declared = [
+            value
+            for value in vars(module).values()
+            if inspect.isclass(value) and issubclass(value, Task) and value.__module__ == module.__name__
+        ]
+        for cls in declared:
+            register(cls, BUILTIN_SOURCE)
+
+
+def _load_plugins() -> None:
+    if _loaded["plugins"]:
+        return
+    _loaded["plugins"] = True
+    for entry in entry_points(group=ENTRY_POINT_GROUP):
+        distribution = entry.dist.name if entry.dist is not None else entry.module
+        try:
+            register(entry.load(), distribution)
+        except Exception as error:  # a broken plug-in must not take the others down
+            message = f"{type(error).__name__}: {error}".replace("\n", " ")
+            _failures.append(f"plug-in {entry.name}: {message}")
+
+
+def registered(include_plugins: bool = True) -> Mapping[str, RegisteredType]:
+    """Every registered task type by name: built-in first, then plug-ins, in registration order.
+
+    Args:
+        include_plugins: also load the entry-point plug-ins (built-in types and types registered
+            by :func:`register` are always included).
+    """
+    _load_builtins()
+    if include_plugins:
+        _load_plugins()
+        return dict(_registry)
+    return {name: entry for name, entry in _registry.items() if entry.builtin}
+
+
+def task_types(include_plugins: bool = True) -> dict[str, type[Task]]:
+    """Task classes by YAML ``type``."""
+    return {name: entry.cls for name, entry in registered(include_plugins).items()}
 
 
 def task_class(type_name: str) -> type[Task]:
@@ -41,7 +192,123 @@ def task_class(type_name: str) -> type[Task]:
     Raises:
         UnknownNameError: an unknown type; the message lists the registered ones.
     """
+    types_by_name = task_types()
     try:
-        return TASK_TYPES[type_name]
+        return types_by_name[type_name]
     except KeyError:
-        raise UnknownNameError("task type", type_name, list(TASK_TYPES)) from None
+        raise UnknownNameError("task type", type_name, list(types_by_name)) from None
+
+
+def plugin_failures() -> list[str]:
+    """One line per plug-in that failed to load (``plug-in NAME: error``)."""
+    registered()
+    return list(_failures)
+
+
+def version() -> int:
+    """A number that changes whenever the registry does (for caches derived from it)."""
+    registered()
+    return _version[0]
+
+
+# ------------------------------------------------------------------------------ compiled dispatch
+
+_DISPATCH_HEADER = '''"""Generated by uvms_mission.tasks.registry: the compiled step's dispatch over task types."""
+
+from uvms_mission.jit import kernel
+'''
+
+
+_frozen_dispatch: list[list[type[Task]]] = []
+
+
+def compiled_types() -> list[type[Task]]:
+    """The types in the compiled dispatch, in the order of their codes.
+
+    Before the dispatch is bound (:func:`compiled_dispatch`), every registered type with a
+    compiled measurement; afterwards the ones it was generated from, fixed for the process (the
+    compiled step cannot learn new types once compiled: a type with a compiled measurement
+    registered later runs on the Python path).
+    """
+    if _frozen_dispatch:
+        return list(_frozen_dispatch[0])
+    return [cls for cls in task_types().values() if cls.compiled is not None]
+
+
+def dispatch_code(cls: type[Task]) -> int:
+    """The code of a task type in the compiled dispatch; -1 for a type measured in Python."""
+    for code, candidate in enumerate(compiled_types()):
+        if candidate is cls:
+            return code
+    return -1
+
+
+def _dispatch_source(compiled: list[type[Task]]) -> str:
+    lines = [_DISPATCH_HEADER]
+    for code, cls in enumerate(compiled):
+        function = cls.compiled
+        lines.append(f"from {function.__module__} import {function.__name__} as measure_{code}")
+    lines += [
+        "",
+        "",
+        "@kernel",
+        "def measure(code, snapshot, parameters, integers, J, out, bounded):",
+        '    """Run the compiled measurement of task type ``code``; ``(nan, False)`` for an unknown code."""',
+    ]
+    for code in range(len(compiled)):
+        keyword = "if" if code == 0 else "elif"
+        lines += [
+            f"    {keyword} code == {code}:",
+            f"        return measure_{code}(snapshot, parameters, integers, J, out, bounded)",
+        ]
+    lines.append("    return float('nan'), False")
+    return "\n".join(lines) + "\n"
+
+
+_dispatch_cache: dict[str, types.ModuleType] = {}
+
+
+def _generated_directory() -> Path | None:
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "uvms-mission" / "generated"
+    for directory in (base, Path(tempfile.gettempdir()) / "uvms-mission-generated"):
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+            if os.access(directory, os.W_OK):
+                return directory
+        except OSError:
+            continue
+    return None
+
+
+def compiled_dispatch() -> types.ModuleType:
+    """The module holding ``measure(code, ...)``, generated from the compiled types (see :func:`compiled_types`).
+
+    Its source is written once per content to the user's cache folder, so that numba can cache
+    what it compiles from it; without any writable folder it is built in memory.
+    """
+    compiled = compiled_types()
+    if not _frozen_dispatch:
+        _frozen_dispatch.append(compiled)
+    source = _dispatch_source(compiled)
+    digest = hashlib.sha256(source.encode()).hexdigest()[:16]
+    if digest in _dispatch_cache:
+        return _dispatch_cache[digest]
+    module_name = f"uvms_mission.tasks._dispatch_{digest}"
+    directory = _generated_directory()
+    if directory is not None:
+        path = directory / f"dispatch_{digest}.py"
+        if not path.is_file() or path.read_text(encoding="utf-8") != source:
+            staging = path.with_name(f".{path.name}.{os.getpid()}.partial")
+            staging.write_text(source, encoding="utf-8")
+            os.replace(staging, path)
+        spec = importlib.util.spec_from_file_location(module_name, path)
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[module_name] = module
+        spec.loader.exec_module(module)
+    else:
+        module = types.ModuleType(module_name)
+        sys.modules[module_name] = module
+        exec(compile(source, f"<{module_name}>", "exec"), vars(module))
+    _dispatch_cache[digest] = module
+    return module

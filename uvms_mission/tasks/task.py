@@ -1,47 +1,122 @@
-r"""The task abstraction of the iCAT framework.
+r"""The task abstraction of the iCAT framework, and what a task type declares.
 
 A task ``i`` of ``m`` rows is, at every step, four things read from the kinematics snapshot:
 
-- a control variable ``x`` (m rows; reported as one scalar ``value`` for logs and conditions:
-  a norm, an angle, an altitude);
-- a Jacobian ``J`` (m x 13) with ``xdot = J ydot``, columns ``[qdot (7), v (3), omega (3)]``, the
-  vehicle velocities in ``<v>``;
-- a reference rate ``xdot_ref`` (m), usually ``gain * error``, optionally saturated uniformly so
-  that its largest component is at most ``max_speed``;
-- an internal activation ``A`` (m, the diagonal of a diagonal matrix) from the control variable:
-  ``1`` for an equality, ``bell_increasing(x, x_max - buffer, x_max)`` for an upper bound,
-  ``bell_decreasing(x, x_min, x_min + buffer)`` for a lower bound, the sum of both for two sides.
+- a control variable ``x`` (reported as one scalar ``value`` for logs and conditions: a norm, an
+  angle, an altitude);
+- a Jacobian ``J`` (m x (n + 6)) with ``xdot = J ydot``, columns ``[qdot (n), v (3), omega (3)]``,
+  the vehicle velocities in ``<v>``;
+- a reference rate ``xdot_ref`` (m): ``gain * error`` for most types, a given velocity for the
+  velocity tasks; saturated uniformly so that its largest component is at most ``max_speed``;
+- an internal activation ``A`` (m, the diagonal of a diagonal matrix) from the bounded quantity:
+  ``1`` for an equality, ``bell_increasing(x, maximum - buffer, maximum)`` for an upper bound,
+  ``bell_decreasing(x, minimum, minimum + buffer)`` for a lower bound, the sum of both for two
+  sides.
 
-The simulator multiplies ``A`` by the phase activation of the task and hands the rows to the iCAT
-chain at the task's priority level.
+A task type supplies the first two and the error (or the reference) in :meth:`Task.measure`; the
+base applies the gain, the saturation and the activation rule, once, for every type
+(:func:`finish_rows`). The step loop then multiplies ``A`` by the task's phase activation.
+
+A task type is one class in one module. Its class attributes are its declaration:
+
+``name``
+    the YAML ``type``;
+``summary``
+    one line for ``uvms tasks``;
+``unit``
+    the unit of its value (the ``x.<id>`` column);
+``Parameters``
+    a frozen dataclass of its own parameters (see :mod:`uvms_mission.tasks.parameters`);
+``kinds`` and ``defaults``
+    the activation kinds it accepts and its defaults for the common parameters
+    (:class:`CommonParameters`);
+``uses_gain``
+    ``False`` when :meth:`Task.measure` gives the reference itself;
+``needs``
+    the parts of the snapshot it reads beyond the frames (``NEEDS_*`` of :mod:`uvms_mission.kinematics`);
+``rate_frame``
+    how its Jacobian relates to :meth:`Task.control_variable`: ``"world"`` (``J ydot`` is the rate
+    of the control variable), ``"vehicle"`` (the same rate expressed in ``<v>``) or ``"velocity"``
+    (``J ydot`` is the controlled velocity itself);
+``compiled``
+    its measurement as a kernel (:mod:`uvms_mission.jit`) ``(snapshot, parameters, integers, J,
+    out, bounded) -> (value, active)``, which the compiled step loop calls; ``None`` for a type
+    written in Python only (its :meth:`Task.measure` runs on the Python path).
+
+and its methods build it from its parameters (:meth:`Task.build`), pack it for the compiled
+measurement (:meth:`Task.pack`), describe it for drawings (:meth:`Task.scene`) and give a typical
+instance for the checks every type must pass (:meth:`Task.example`).
 """
 
 from __future__ import annotations
 
 import abc
+import inspect
+import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, ClassVar, Literal, NamedTuple
+from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, NamedTuple, Protocol
 
 import numpy as np
-from numpy.typing import NDArray
+from annotated_types import Ge, Gt
+from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.geometry import saturate
-from uvms_mission.icat import _bell_array, _bell_decreasing, _bell_increasing
+from uvms_mission.errors import UvmsMissionError
+from uvms_mission.icat import _bell_decreasing, _bell_increasing
+from uvms_mission.jit import kernel
+from uvms_mission.tasks.parameters import ActivationKind, GoalRef, NoParameters, PointRef, parameter
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics
+    from uvms_mission.robot import Robot
 
 FloatArray = NDArray[np.float64]
-ActivationKind = Literal["equality", "upper", "lower", "two_sided"]
+IntArray = NDArray[np.int64]
+NO_INTEGERS = np.zeros(0, dtype=np.int64)
+KIND_CODES: dict[str, int] = {"equality": 0, "upper": 1, "lower": 2, "two_sided": 3}
+EQUALITY, UPPER, LOWER, TWO_SIDED = 0, 1, 2, 3
+
+
+class TaskArgumentError(UvmsMissionError, ValueError):
+    """A task was constructed with an argument it cannot take (a negative gain, a 2-vector for a 3-vector...)."""
 
 
 class TaskState(NamedTuple):
     """What a task contributes to one step."""
 
-    jacobian: FloatArray  # J, (m, 13)
+    jacobian: FloatArray  # J, (m, n + 6)
     reference: FloatArray  # xdot_ref, (m,)
     activation: FloatArray  # internal activation diagonal, (m,)
     value: float  # the control variable as one scalar, for logs and conditions
+
+
+def vector(value: ArrayLike, size: int, name: str) -> FloatArray:
+    """``value`` as a finite float64 vector of ``size`` entries.
+
+    Raises:
+        TaskArgumentError: another shape, or a non-finite entry.
+    """
+    array = np.array(value, dtype=np.float64)
+    if array.shape != (size,):
+        raise TaskArgumentError(f"{name} must have {size} entries, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        raise TaskArgumentError(f"{name} must be finite, got {array.tolist()}")
+    return array
+
+
+def transform_matrix(value: ArrayLike, name: str) -> FloatArray:
+    """``value`` as a finite 4x4 rigid transform.
+
+    Raises:
+        TaskArgumentError: another shape, a non-finite entry or a rotation block that is not one.
+    """
+    array = np.array(value, dtype=np.float64)
+    if array.shape != (4, 4) or not np.all(np.isfinite(array)):
+        raise TaskArgumentError(f"{name} must be a finite 4x4 transform, got shape {array.shape}")
+    rotation = array[:3, :3]
+    if not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9) or not np.allclose(array[3], [0, 0, 0, 1]):
+        raise TaskArgumentError(f"{name} is not a rigid transform")
+    return array
 
 
 @dataclass(frozen=True)
@@ -53,6 +128,10 @@ class Activation:
         lower: the lower bound (scalar or per row).
         upper: the upper bound (scalar or per row).
         buffer: width of the bell below ``upper`` / above ``lower`` (scalar or per row).
+
+    Raises:
+        TaskArgumentError: an unknown kind, a missing bound, a negative buffer, or two-sided bounds
+            out of order.
     """
 
     kind: ActivationKind = "equality"
@@ -61,87 +140,284 @@ class Activation:
     buffer: float | FloatArray = 0.0
 
     def __post_init__(self) -> None:
-        scalar = all(np.ndim(v) == 0 for v in (self.buffer, self.lower, self.upper))  # type: ignore[arg-type]
-        object.__setattr__(self, "_scalar_bounds", scalar)
-        object.__setattr__(self, "_row_bounds", {})
+        if self.kind not in KIND_CODES:
+            raise TaskArgumentError(f"unknown activation kind {self.kind!r}; valid choices: {', '.join(KIND_CODES)}")
+        if self.kind in ("upper", "two_sided") and self.upper is None:
+            raise TaskArgumentError(f"kind {self.kind} needs 'maximum'")
+        if self.kind in ("lower", "two_sided") and self.lower is None:
+            raise TaskArgumentError(f"kind {self.kind} needs 'minimum'")
+        buffer = np.asarray(self.buffer, dtype=np.float64)
+        if not np.all(np.isfinite(buffer)) or np.any(buffer < 0):
+            raise TaskArgumentError(f"buffer must be finite and non-negative, got {self.buffer}")
+        if self.kind == "two_sided" and not np.all(np.asarray(self.lower) < np.asarray(self.upper)):
+            raise TaskArgumentError("minimum must be below maximum")
 
-    def _bounds(self, rows: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-        """Per-row ``(upper - buffer, upper, lower, lower + buffer)``, built once per row count."""
-        cached = self._row_bounds.get(rows)  # type: ignore[attr-defined]
-        if cached is None:
-            buffer = np.broadcast_to(np.asarray(self.buffer, dtype=np.float64), (rows,))
-            nan = np.full(rows, np.nan)
-            upper = nan if self.upper is None else np.broadcast_to(np.asarray(self.upper, dtype=np.float64), (rows,))
-            lower = nan if self.lower is None else np.broadcast_to(np.asarray(self.lower, dtype=np.float64), (rows,))
-            cached = tuple(np.ascontiguousarray(a) for a in (upper - buffer, upper, lower, lower + buffer))
-            self._row_bounds[rows] = cached  # type: ignore[attr-defined]
-        return cached
+    @property
+    def code(self) -> int:
+        """The kind as the compiled core reads it."""
+        return KIND_CODES[self.kind]
+
+    def bounds(self, rows: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Per-row ``(upper - buffer, upper, lower, lower + buffer)`` (NaN where there is no bound)."""
+        buffer = np.broadcast_to(np.asarray(self.buffer, dtype=np.float64), (rows,))
+        nan = np.full(rows, np.nan)
+        upper = nan if self.upper is None else np.broadcast_to(np.asarray(self.upper, dtype=np.float64), (rows,))
+        lower = nan if self.lower is None else np.broadcast_to(np.asarray(self.lower, dtype=np.float64), (rows,))
+        bounds = (upper - buffer, upper, lower, lower + buffer)
+        return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in bounds)  # type: ignore[return-value]
 
     def diagonal(self, x: float | FloatArray, rows: int) -> FloatArray:
         """Activation diagonal for the bounded quantity ``x`` (scalar: the same for every row)."""
-        if self.kind == "equality":
-            return np.ones(rows)
-        if self._scalar_bounds and isinstance(x, float | int):  # type: ignore[attr-defined]
-            value = 0.0
-            buffer = float(self.buffer)  # type: ignore[arg-type]
-            if self.kind in ("upper", "two_sided"):
-                upper = float(self.upper)  # type: ignore[arg-type]
-                value += _bell_increasing(float(x), upper - buffer, upper, 0.0, 1.0)
-            if self.kind in ("lower", "two_sided"):
-                lower = float(self.lower)  # type: ignore[arg-type]
-                value += _bell_decreasing(float(x), lower, lower + buffer, 0.0, 1.0)
-            return np.full(rows, value)
-        x_rows = np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (rows,)))
-        upper_start, upper_rows, lower_rows, lower_end = self._bounds(rows)
-        zeros, ones = np.zeros(rows), np.ones(rows)
-        result = np.zeros(rows)
-        if self.kind in ("upper", "two_sided"):
-            result += _bell_array(x_rows, upper_start, upper_rows, zeros, ones, True)
-        if self.kind in ("lower", "two_sided"):
-            result += _bell_array(x_rows, lower_rows, lower_end, zeros, ones, False)
-        return result
+        bounded = np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=np.float64), (rows,)))
+        out = np.empty(rows)
+        activation_into(self.code, bounded, *self.bounds(rows), out)
+        return out
+
+
+@kernel
+def activation_into(
+    kind: int,
+    bounded: FloatArray,
+    upper_start: FloatArray,
+    upper: FloatArray,
+    lower: FloatArray,
+    lower_end: FloatArray,
+    out: FloatArray,
+) -> None:
+    """The internal activation rule (see the module docstring), row by row, into ``out``."""
+    for row in range(out.size):
+        if kind == EQUALITY:
+            out[row] = 1.0
+            continue
+        value = 0.0
+        if kind in (UPPER, TWO_SIDED):
+            value += _bell_increasing(bounded[row], upper_start[row], upper[row], 0.0, 1.0)
+        if kind in (LOWER, TWO_SIDED):
+            value += _bell_decreasing(bounded[row], lower[row], lower_end[row], 0.0, 1.0)
+        out[row] = value
+
+
+@kernel
+def finish_rows(
+    kind: int,
+    gain: float,
+    max_speed: float,
+    uses_gain: bool,
+    active: bool,
+    out: FloatArray,
+    bounded: FloatArray,
+    upper_start: FloatArray,
+    upper: FloatArray,
+    lower: FloatArray,
+    lower_end: FloatArray,
+    reference: FloatArray,
+    activation: FloatArray,
+) -> None:
+    """The work every task type shares: ``reference = Sat(gain * out, max_speed)`` and the activation.
+
+    ``out`` is the error (``uses_gain``) or the reference itself; ``max_speed`` is inf for no
+    saturation. An inactive measurement (no altitude reading, a degenerate direction) gives a zero
+    reference and a zero activation.
+    """
+    rows = out.size
+    if not active:
+        for row in range(rows):
+            reference[row] = 0.0
+            activation[row] = 0.0
+        return
+    peak = 0.0
+    for row in range(rows):
+        reference[row] = gain * out[row] if uses_gain else out[row]
+        peak = max(peak, abs(reference[row]))
+    if peak > max_speed:
+        ratio = max_speed / peak
+        for row in range(rows):
+            reference[row] = reference[row] * ratio
+    activation_into(kind, bounded, upper_start, upper, lower, lower_end, activation)
+
+
+@dataclass(frozen=True)
+class CommonParameters:
+    """The parameters every task type has; a type may change their defaults (``Task.defaults``)."""
+
+    description: str = parameter("free text for plots and tables", "")
+    gain: Annotated[float, Ge(0)] = parameter("reference gain [1/s]", 0.5)
+    max_speed: Annotated[float, Gt(0)] | None = parameter(
+        "saturation of the reference (its largest component), in the unit of the value per second", None
+    )
+    kind: ActivationKind = parameter("equality, or an inequality: upper / lower bound (two_sided: both)", "equality")
+    minimum: float | None = parameter("lower bound (kind lower or two_sided)", None)
+    maximum: float | None = parameter("upper bound (kind upper or two_sided)", None)
+    buffer: Annotated[float, Ge(0)] = parameter("width of the activation ramp inside the bound", 0.0)
+
+
+ALL_COMMON_FIELDS = ("description", "gain", "max_speed", "kind", "minimum", "maximum", "buffer")
+# The common fields of a task whose measurement gives the reference itself (no gain).
+REFERENCE_FIELDS = ("description", "max_speed", "kind", "minimum", "maximum", "buffer")
+
+
+def common_problems(task: type[Task], common: CommonParameters) -> list[str]:
+    """What is wrong with the common parameters of a task of type ``task`` (empty: nothing)."""
+    if common.kind not in task.kinds:
+        return [f"kind {common.kind!r} is not available for this task; valid choices: {', '.join(task.kinds)}"]
+    if task.bounds_from_task:
+        return []
+    try:
+        Activation(common.kind, common.minimum, common.maximum, common.buffer)
+    except TaskArgumentError as error:
+        return [str(error)]
+    return []
+
+
+class BuildContext(Protocol):
+    """What building a task from its parameters may ask of the mission being compiled."""
+
+    @property
+    def robot(self) -> Robot:
+        """The mission's robot."""
+        ...
+
+    def point(self, ref: PointRef, field: str) -> FloatArray:
+        """A world point given as coordinates or a site point name (problems are recorded)."""
+        ...
+
+    def frame(self, goal: GoalRef, field: str) -> FloatArray:
+        """A goal frame (4x4, in the world) given by site frame name or position and rpy."""
+        ...
+
+    def problem(self, field: str, message: str) -> None:
+        """Record a problem with one of the task's parameters."""
+        ...
 
 
 class Task(abc.ABC):
-    """Base of every task type; see the module docstring for the math.
-
-    Subclasses set ``type_name`` (the YAML ``type``), ``rows`` and ``summary`` (one line for
-    ``uvms tasks``) and implement :meth:`evaluate`.
+    """Base of every task type; see the module docstring for the declaration and the math.
 
     Attributes:
         gain: reference gain [1/s].
         max_speed: saturation of the reference (largest component), ``None`` for none.
         activation: the internal activation rule.
+        rows: number of rows.
     """
 
-    type_name: ClassVar[str]
+    name: ClassVar[str]
     summary: ClassVar[str]
+    unit: ClassVar[str]
+    Parameters: ClassVar[type] = NoParameters
+    kinds: ClassVar[tuple[ActivationKind, ...]] = ("equality", "upper")
+    defaults: ClassVar[Mapping[str, Any]] = {}
+    uses_gain: ClassVar[bool] = True
+    bounds_from_task: ClassVar[bool] = False
+    needs: ClassVar[int] = 0
+    rate_frame: ClassVar[Literal["world", "vehicle", "velocity"]] = "world"
+    compiled: ClassVar[Any] = None
+    common_fields: ClassVar[tuple[str, ...]] = ALL_COMMON_FIELDS
+    # iCAT parameters of a level holding only tasks of this type, when not the defaults.
+    level_parameters: ClassVar[Mapping[str, float]] = {}
+
     rows: int
 
-    def __init__(self, *, gain: float, max_speed: float | None = None, activation: Activation | None = None) -> None:
+    def __init__(self, *, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None):
+        if not (math.isfinite(gain) and gain >= 0):
+            raise TaskArgumentError(f"gain must be finite and non-negative, got {gain}")
+        if max_speed is not None and not (math.isfinite(max_speed) and max_speed > 0):
+            raise TaskArgumentError(f"max_speed must be positive and finite, got {max_speed}")
         self.gain = float(gain)
-        self.max_speed = max_speed
+        self.max_speed = None if max_speed is None else float(max_speed)
         self.activation = activation or Activation()
+        if self.activation.kind not in self.kinds:
+            choices = ", ".join(self.kinds)
+            raise TaskArgumentError(
+                f"kind {self.activation.kind!r} is not available for {self.name}; valid choices: {choices}"
+            )
 
-    def saturated(self, reference: FloatArray) -> FloatArray:
-        """The reference, rescaled into ``max_speed`` when one is set."""
-        return reference if self.max_speed is None else saturate(reference, self.max_speed)
+    # ------------------------------------------------------------------------- declaration hooks
+
+    @classmethod
+    @abc.abstractmethod
+    def build(cls, parameters: Any, common: CommonParameters, context: BuildContext) -> Task:
+        """The task from its validated parameters (its own, and the common ones)."""
+
+    @classmethod
+    @abc.abstractmethod
+    def example(cls, robot: Robot) -> Task:
+        """A typical instance (no saturation) for the checks every registered type must pass."""
+
+    def pack(self) -> tuple[FloatArray, IntArray]:
+        """The numbers and integers the compiled measurement reads (``parameters``, ``integers``)."""
+        return np.zeros(0), NO_INTEGERS
+
+    def measure(
+        self, kinematics: Kinematics, J: FloatArray, out: FloatArray, bounded: FloatArray
+    ) -> tuple[float, bool]:
+        """Fill ``J`` (zeroed rows), ``out`` (the error, or the reference) and ``bounded``; return ``(value, active)``.
+
+        The default runs the compiled measurement; a type written in Python overrides this.
+        """
+        if self.compiled is None:
+            raise NotImplementedError(f"task type {self.name} declares neither a compiled nor a Python measurement")
+        parameters, integers = self.pack()
+        value, active = type(self).compiled(kinematics.snapshot, parameters, integers, J, out, bounded)
+        return float(value), bool(active)
 
     @abc.abstractmethod
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """The quantity whose rate ``J ydot`` is (a vector, or a 3x3 rotation; see ``rate_frame``)."""
+
+    def scene(self) -> dict[str, Any]:
+        """What drawings need besides the bounds (targets, goals), JSON-ready."""
+        return {}
+
+    @classmethod
+    def common_arguments(cls, common: CommonParameters) -> dict[str, Any]:
+        """The constructor arguments the common parameters give (gain, max_speed, activation)."""
+        arguments: dict[str, Any] = {}
+        if "gain" in cls.common_fields:
+            arguments["gain"] = common.gain
+        if "max_speed" in cls.common_fields:
+            arguments["max_speed"] = common.max_speed
+        if not cls.bounds_from_task:
+            arguments["activation"] = activation_from(common)
+        return arguments
+
+    # ------------------------------------------------------------------------- shared work
+
+    def max_speed_or_inf(self) -> float:
+        """``max_speed``, inf for no saturation (as the compiled core reads it)."""
+        return math.inf if self.max_speed is None else self.max_speed
+
     def evaluate(self, kinematics: Kinematics) -> TaskState:
         """Jacobian, reference, internal activation and scalar value at this snapshot."""
+        columns = kinematics.robot.control_size
+        J, out, bounded = np.zeros((self.rows, columns)), np.zeros(self.rows), np.zeros(self.rows)
+        value, active = self.measure(kinematics, J, out, bounded)
+        reference, activation = np.empty(self.rows), np.empty(self.rows)
+        finish_rows(
+            self.activation.code,
+            self.gain,
+            self.max_speed_or_inf(),
+            self.uses_gain,
+            active,
+            out,
+            bounded,
+            *self.activation.bounds(self.rows),
+            reference,
+            activation,
+        )
+        return TaskState(J, reference, activation, value)
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(gain={self.gain}, max_speed={self.max_speed}, activation={self.activation})"
+        names = [name for name in inspect.signature(type(self).__init__).parameters if name != "self"]
+        shown = ", ".join(f"{name}={_short(getattr(self, name, None))}" for name in names)
+        return f"{type(self).__name__}({shown})"
 
 
-def vehicle_block(
-    rows: int, linear: FloatArray | None = None, angular: FloatArray | None = None, joints: int = 7
-) -> FloatArray:
-    """Jacobian with zero arm columns and the given linear / angular vehicle blocks."""
-    J = np.zeros((rows, joints + 6))
-    if linear is not None:
-        J[:, joints : joints + 3] = linear
-    if angular is not None:
-        J[:, joints + 3 :] = angular
-    return J
+def _short(value: Any) -> str:
+    if isinstance(value, np.ndarray):
+        return np.array2string(value, precision=6, separator=", ", max_line_width=10_000).replace("\n", "")
+    return repr(value)
+
+
+def activation_from(common: CommonParameters) -> Activation:
+    """The activation rule the common parameters describe."""
+    return Activation(common.kind, common.minimum, common.maximum, common.buffer)

@@ -4,21 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-TASK_VALUE_UNITS: dict[str, str] = {
-    "vehicle_position": "m",
-    "vehicle_orientation": "rad",
-    "horizontal_attitude": "rad",
-    "minimum_altitude": "m",
-    "altitude": "m",
-    "alignment": "rad",
-    "tool_position": "m",
-    "tool_orientation": "rad",
-    "vehicle_null_velocity": "m/s, rad/s",
-    "vehicle_velocity": "m/s, rad/s",
-    "joint_limits": "rad",
-    "manipulability": "-",
-    "preferred_shape": "rad",
-}
+from uvms_mission.tasks.registry import task_types
+
 COLUMN_UNITS: dict[str, str] = {
     "t": "s",
     "x": "m",
@@ -55,6 +42,12 @@ METRIC_UNITS: dict[str, str] = {
 }
 
 
+def task_value_unit(task_type: str) -> str:
+    """The unit of a task type's value, from its declaration ("" for a type not installed here)."""
+    cls = task_types().get(task_type)
+    return "" if cls is None else cls.unit
+
+
 def column_unit(column: str, task_types: Mapping[str, str]) -> str:
     """Unit of a ``results.csv`` column ("" when unknown)."""
     if column in COLUMN_UNITS:
@@ -63,7 +56,7 @@ def column_unit(column: str, task_types: Mapping[str, str]) -> str:
     if prefix == "A":
         return "-"
     if prefix == "x":
-        return TASK_VALUE_UNITS.get(task_types.get(rest, ""), "")
+        return task_value_unit(task_types.get(rest, ""))
     if column.startswith("qdot"):
         return "rad/s"
     if column.startswith("q"):

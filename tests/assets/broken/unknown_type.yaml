@@ -1,4 +1,4 @@
-# expect: 8:3: tasks.position: Input tag 'vehicle_positon' found using 'type' does not match any of the expected tags: 'vehicle_position', 'vehicle_orientation', 'horizontal_attitude', 'minimum_altitude', 'altitude', 'alignment', 'tool_position', 'tool_orientation', 'vehicle_null_velocity', 'vehicle_velocity', 'joint_limits', 'manipulability', 'preferred_shape'
+# expect: 8:14: tasks.position.type: unknown task type 'vehicle_positon'; valid choices: {task_types}
 name: unknown_type
 robot: robust
 environment: robust_site

@@ -1,0 +1,160 @@
+"""Adding task types: a module registered in code, and a plug-in distribution with an entry point.
+
+The plug-in used here is the README's own example (its ``pyproject.toml`` entry point and its
+module are read from the README), so the documentation is exercised as written.
+"""
+
+import importlib
+import json
+import os
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests import test_tasks
+from uvms_mission import api
+from uvms_mission.mission.schema import mission_json_schema
+from uvms_mission.tasks import TaskDeclarationError, register, registered, task_class
+from uvms_mission.tasks.registry import unregister
+
+REPO = Path(__file__).parent.parent
+README = (REPO / "README.md").read_text(encoding="utf-8")
+
+MISSION = """\
+name: depth_hold
+robot: robust
+environment: robust_site
+simulation: {duration: 20}
+initial_state: {pose: [8.5, 38.5, -36, 0, 0, 0]}
+tasks:
+  horizontal: {type: horizontal_attitude}
+  depth: {type: depth, depth: -34.0, gain: 0.5, max_speed: 0.3}
+  heading: {type: vehicle_orientation, target: [0, 0, 0.5]}
+hierarchy: [horizontal, depth, heading]
+actions: {hold: [horizontal, depth, heading]}
+phases:
+  - {name: hold, action: hold, until: {error_below: {task: depth, value: 0.01}}}
+"""
+
+
+def readme_block(marker: str) -> str:
+    """The fenced code block that follows ``<!-- marker -->`` in the README."""
+    match = re.search(rf"<!-- {marker} -->\s*```\w*\n(.*?)```", README, re.S)
+    assert match, f"README has no block marked {marker}"
+    return match.group(1)
+
+
+@pytest.fixture
+def depth_module(tmp_path, monkeypatch):
+    """The README's plug-in module, importable from a temporary folder."""
+    (tmp_path / "uvms_depth.py").write_text(readme_block("plugin-module"), encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("uvms_depth")
+    yield module
+    unregister("depth")
+    sys.modules.pop("uvms_depth", None)
+
+
+def test_a_type_registered_in_code_runs_a_mission_and_passes_the_generated_checks(depth_module, tmp_path):
+    register(depth_module.Depth)
+    assert task_class("depth") is depth_module.Depth
+    for check in (
+        test_tasks.test_declaration_is_complete,
+        test_tasks.test_jacobian_is_the_rate_of_the_control_variable,
+        test_tasks.test_reference_drives_the_task_to_its_goal,
+        test_tasks.test_constructor_checks_its_arguments_and_repr_shows_them,
+    ):
+        check("depth")
+    mission = tmp_path / "depth.yaml"
+    mission.write_text(MISSION, encoding="utf-8")
+    result = api.run(mission)
+    assert result.summary["engine"] == "python"
+    assert result.summary["completed"]
+    assert result.summary["final"]["depth"] < 0.01
+    assert result.column("z")[-1] == pytest.approx(-34.0, abs=0.01)
+    # The mission schema now knows the type, and editors are told its parameters.
+    schema = json.dumps(mission_json_schema())
+    assert '"DepthSpec"' in schema and "world z to hold" in schema
+    assert '"DepthSpec"' not in json.dumps(mission_json_schema(include_plugins=False))
+
+
+def test_a_name_taken_by_another_type_is_refused(depth_module):
+    clash = type("Clash", (depth_module.Depth,), {"name": "altitude"})
+    with pytest.raises(TaskDeclarationError, match="'altitude' is already registered by uvms-mission"):
+        register(clash)
+    incomplete = type("Incomplete", (depth_module.Depth,), {"name": "incomplete", "unit": ""})
+    with pytest.raises(TaskDeclarationError, match="unit"):
+        register(incomplete)
+
+
+def _distribution(site: Path, name: str, entry_points: str, modules: dict[str, str]) -> None:
+    """A minimal installed distribution: a dist-info folder with an entry-point file, and its modules."""
+    info = site / f"{name.replace('-', '_')}-1.0.dist-info"
+    info.mkdir(parents=True)
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 1.0\n", encoding="utf-8")
+    (info / "entry_points.txt").write_text(entry_points, encoding="utf-8")
+    for module, text in modules.items():
+        (site / f"{module}.py").write_text(text, encoding="utf-8")
+
+
+def _uvms(arguments: list[str], site: Path, cwd: Path) -> subprocess.CompletedProcess[str]:
+    environment = {**os.environ, "PYTHONPATH": str(site)}
+    command = [sys.executable, "-m", "uvms_mission", *arguments]
+    return subprocess.run(command, cwd=cwd, env=environment, capture_output=True, text=True, timeout=600)
+
+
+def test_an_installed_plugin_is_listed_validated_and_run(tmp_path):
+    pyproject = readme_block("plugin-pyproject")
+    entry_point = re.search(r'\[project\.entry-points\."uvms_mission\.tasks"\]\s*\n(\w+) = "([\w.:]+)"', pyproject)
+    assert entry_point, "the README's pyproject.toml declares the entry point"
+    site = tmp_path / "site"
+    _distribution(
+        site,
+        "uvms-depth",
+        f"[uvms_mission.tasks]\n{entry_point.group(1)} = {entry_point.group(2)}\n",
+        {"uvms_depth": readme_block("plugin-module")},
+    )
+    (tmp_path / "depth.yaml").write_text(MISSION, encoding="utf-8")
+    listing = _uvms(["tasks"], site, tmp_path)
+    assert listing.returncode == 0, listing.stderr
+    assert re.search(r"depth\s+│\s+uvms-depth", listing.stdout)
+    schema = _uvms(["schema"], site, tmp_path)
+    assert "DepthSpec" in schema.stdout
+    run = _uvms(["run", "depth.yaml", "-o", "out", "-q"], site, tmp_path)
+    assert run.returncode == 0, run.stderr
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["engine"] == "python" and summary["completed"]
+
+
+def test_a_broken_plugin_is_one_line_and_the_rest_works(tmp_path):
+    site = tmp_path / "site"
+    _distribution(
+        site,
+        "uvms-broken",
+        "[uvms_mission.tasks]\nbroken = uvms_broken:Broken\n",
+        {"uvms_broken": "import a_module_that_does_not_exist\n"},
+    )
+    listing = _uvms(["tasks"], site, tmp_path)
+    assert listing.returncode == 0
+    lines = [line for line in listing.stderr.splitlines() if line.strip()]
+    assert lines == ["plug-in broken: ModuleNotFoundError: No module named 'a_module_that_does_not_exist'"]
+    assert "vehicle_position" in listing.stdout
+    (tmp_path / "ok.yaml").write_text(
+        textwrap.dedent(MISSION).replace("depth: {type: depth, depth: -34.0, gain: 0.5, max_speed: 0.3}", "depth: {type: altitude, target: 2.0}"),
+        encoding="utf-8",
+    )
+    validate = _uvms(["validate", "ok.yaml"], site, tmp_path)
+    assert validate.returncode == 0, validate.stderr
+
+
+def test_builtin_types_come_from_uvms_mission():
+    entries = registered(include_plugins=False)
+    assert len(entries) == 13
+    assert {entry.source for entry in entries.values()} == {"uvms-mission"}
+    assert all(entry.cls.compiled is not None for entry in entries.values())
+    assert np.all([entry.builtin for entry in entries.values()])

@@ -1,0 +1,164 @@
+"""Compiled kernels on demand: numba is imported, and kernels compiled or loaded, only when needed.
+
+A *kernel* is a plain Python function written in the subset numba compiles, marked with
+:func:`kernel`. Until the first computation that needs compiled code calls :func:`activate`,
+nothing imports numba: ``uvms validate``, ``uvms tasks``, ``uvms schema`` and ``uvms --help`` stay
+quick, and a kernel called from Python in that state runs as plain Python (the same code).
+:func:`activate` imports numba once per process and replaces every marked function, in every
+module that holds it, by its compiled dispatcher; compilation (or loading from the disk cache)
+then happens at each kernel's first call, so a run loads only the kernels it uses.
+
+Kernels call each other by plain names (``cross3(a, b)``) or through their module; both resolve
+to the dispatchers once active.
+
+The disk cache lives in a directory named after a hash of the sources of every module that holds
+kernels (and of the numba and Python versions): numba's own cache does not notice that a kernel
+called from another file changed, so a change anywhere compiles everything afresh instead of
+running stale code. The directory is the user's cache folder (``$XDG_CACHE_HOME`` or
+``~/.cache``) under ``uvms-mission``, or ``$NUMBA_CACHE_DIR`` when the user set it; where neither
+can be written (a read-only install for a user without a writable home), a temporary folder, and
+failing that no disk cache, each said once on stderr.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar, cast
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+_PACKAGE = __name__.partition(".")[0]
+
+
+class _Kernel:
+    """A marked function: plain Python until :func:`activate`, then its compiled dispatcher."""
+
+    def __init__(self, function: Callable[..., Any]) -> None:
+        self.py_func = function
+        self.compiled: Any = None
+        self.__name__ = function.__name__
+        self.__qualname__ = function.__qualname__
+        self.__module__ = function.__module__
+        self.__doc__ = function.__doc__
+        self.__wrapped__ = function
+
+    def __call__(self, *args: Any) -> Any:
+        if self.compiled is not None:
+            return self.compiled(*args)
+        return self.py_func(*args)
+
+    def __repr__(self) -> str:
+        state = "compiled" if self.compiled is not None else "not compiled"
+        return f"<kernel {self.__module__}.{self.__qualname__} ({state})>"
+
+
+_KERNELS: list[_Kernel] = []
+_state: dict[str, Any] = {"active": False, "cache_dir": None, "note": None}
+
+
+def kernel(function: F) -> F:
+    """Mark a function as a kernel (see the module docstring); returns the marked function."""
+    marked = _Kernel(function)
+    _KERNELS.append(marked)
+    if _state["active"]:
+        _compile(marked)
+    return cast(F, marked)
+
+
+def is_active() -> bool:
+    """Whether numba is loaded and kernels run compiled."""
+    return bool(_state["active"])
+
+
+def cache_dir() -> Path | None:
+    """The disk cache of compiled kernels in use (``None`` before :func:`activate` or without cache)."""
+    return _state["cache_dir"]
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha256()
+    for module_name in sorted({k.__module__ for k in _KERNELS}):
+        module = sys.modules.get(module_name)
+        path = getattr(module, "__file__", None)
+        digest.update(module_name.encode())
+        if path is not None:
+            digest.update(Path(path).read_bytes())
+    digest.update(sys.version.encode())
+    return digest.hexdigest()[:16]
+
+
+def _writable(directory: Path) -> bool:
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=directory, prefix=".probe-"):
+            pass
+    except OSError:
+        return False
+    return True
+
+
+def _choose_cache_dir(source_hash: str) -> tuple[Path | None, str | None]:
+    """Where the compiled kernels are cached, and a note for the user when it is not the usual place."""
+    leaf = f"kernels-{source_hash}"
+    given = os.environ.get("NUMBA_CACHE_DIR")
+    if given:
+        usual = Path(given) / "uvms-mission" / leaf
+    else:
+        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+        usual = base / "uvms-mission" / leaf
+    if _writable(usual):
+        return usual, None
+    temporary = Path(tempfile.gettempdir()) / f"uvms-mission-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / leaf
+    if _writable(temporary):
+        return temporary, f"note: {usual.parent} is not writable; compiled kernels are cached in {temporary}"
+    return None, f"note: no writable cache folder ({usual.parent}, {temporary.parent}); kernels compile in every run"
+
+
+def _compile(marked: _Kernel) -> None:
+    import numba
+
+    # Code built in memory (no source file) cannot be cached on disk.
+    cacheable = _state["cache_dir"] is not None and os.path.isfile(marked.py_func.__code__.co_filename)
+    marked.compiled = numba.njit(cache=cacheable)(marked.py_func)
+
+
+def activate() -> None:
+    """Load numba and switch every kernel to its compiled form (once per process; cheap afterwards)."""
+    if _state["active"]:
+        return
+    # The caller has imported every module whose kernels it uses (the step loop imports the task
+    # registry, which imports the task modules and plug-ins): they are all in the hash.
+    directory, note = _choose_cache_dir(_source_hash())
+    _state["cache_dir"], _state["note"] = directory, note
+    if directory is not None:
+        os.environ["NUMBA_CACHE_DIR"] = str(directory)
+    if note is not None:
+        print(note, file=sys.stderr)
+    for marked in _KERNELS:
+        _compile(marked)
+    compiled = {id(marked): marked.compiled for marked in _KERNELS}
+    # Rebind every name that holds a marked function, so that compiled code calling it by
+    # name (in its own module or after a from-import) finds the dispatcher.
+    holders = {marked.__module__ for marked in _KERNELS}
+    for name, module in list(sys.modules.items()):
+        if module is None or not (name == _PACKAGE or name.startswith(_PACKAGE + ".") or name in holders):
+            continue
+        namespace = vars(module)
+        for attribute, value in list(namespace.items()):
+            if isinstance(value, _Kernel):
+                namespace[attribute] = compiled[id(value)]
+    _state["active"] = True
+
+
+def has_cached(marked: Callable[..., Any]) -> bool:
+    """Whether a kernel's compiled code is already in the disk cache (so its first call loads, not compiles)."""
+    directory = _state["cache_dir"]
+    if directory is None:
+        return False
+    stem = f"{marked.__module__.rpartition('.')[2]}.{marked.__qualname__}"
+    return any(path.name.startswith(stem + "-") and path.suffix == ".nbi" for path in Path(directory).rglob("*.nbi"))

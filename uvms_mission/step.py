@@ -1,0 +1,356 @@
+"""The step loop, compiled: one step of a mission, and stretches of steps, on a laid-out plan.
+
+One step at time ``t = k dt`` (:func:`begin_step`, then the tasks measured in Python if any, then
+:func:`end_step`):
+
+1. the kinematics snapshot of the state (:mod:`uvms_mission.kinematics`);
+2. the phase activations at ``t``; every task that something reads this step is measured: the
+   tasks of the running (or fading) action, those the exit condition reads, and all of them on a
+   logged step. A task whose phase activation is zero and whose value nobody reads is skipped:
+   its activation is exactly zero, so the chain would not use it;
+3. the running phase's exit condition; a switch starts its transition at ``t``; the last phase's
+   condition ends the mission;
+4. total activation = internal x phase; the iCAT chain gives ``ydot``. With parallel coordination
+   a second chain puts ``vehicle_velocity = measured`` on top and the command is
+   ``[qdot of chain 2, nu of chain 1]``;
+5. uniform scaling into the robot's velocity limits;
+6. the logged row (on every ``log_every``-th step, a phase switch and the last step);
+7. the disturbance is added to the vehicle velocity; the state is integrated; the applied vehicle
+   velocity is the next step's measured velocity.
+
+Numeric trouble stops the loop with an error code in ``state.error`` ``(code, step, index)``:
+a task whose rows stopped being finite (index: the task), a command or a state that stopped being
+finite, or an infinite logged value (index: the column). The driver (:mod:`uvms_mission.simulate`)
+turns it into a :class:`~uvms_mission.errors.SimulationError`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from uvms_mission.disturbances import total_disturbance
+from uvms_mission.geometry import rpy_from_rotation
+from uvms_mission.icat import _solve_stacked
+from uvms_mission.integrators import integrate
+from uvms_mission.jit import kernel
+from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
+from uvms_mission.layout import Layout, RunState
+from uvms_mission.phases import condition_holds, phase_activations_into
+from uvms_mission.run_result import (
+    ACTIVATION,
+    ALTITUDE,
+    DISTURBANCE,
+    JOINT,
+    JOINT_RATE,
+    MEASURED,
+    PHASE,
+    POSE,
+    TIME,
+    TOOL_POSITION,
+    TOOL_RPY,
+    TPIK2_ACTIVATION,
+    VALUE,
+    VEHICLE_RATE,
+    VELOCITY_SCALE,
+)
+from uvms_mission.tasks.joint_limits import joint_margin
+from uvms_mission.tasks.task import finish_rows
+
+# The compiled measurement of every task type with one (the registry's generated dispatch):
+# bound by uvms_mission.simulate before the kernels are activated.
+measure_task: Any = None
+
+OK, TASK_NOT_FINITE, COMMAND_NOT_FINITE, STATE_NOT_FINITE, LOG_NOT_FINITE = 0, 1, 2, 3, 4
+
+
+@kernel
+def finish_task(layout: Layout, state: RunState, index: int, active: bool) -> None:
+    """Apply gain, saturation and the activation rule to task ``index``'s measured rows."""
+    start, stop = layout.row_start[index], layout.row_stop[index]
+    finish_rows(
+        layout.kind[index],
+        layout.gain[index],
+        layout.max_speed[index],
+        layout.uses_gain[index],
+        active,
+        state.out[start:stop],
+        state.bounded[start:stop],
+        layout.upper_start[start:stop],
+        layout.upper[start:stop],
+        layout.lower[start:stop],
+        layout.lower_end[start:stop],
+        state.reference[start:stop],
+        state.internal[start:stop],
+    )
+    state.measured[index] = 1
+    for row in range(start, stop):
+        if not (math.isfinite(state.reference[row]) and math.isfinite(state.internal[row])):
+            _fail(state.error, state.step[0], TASK_NOT_FINITE, index)
+        for column in range(state.J.shape[1]):
+            if not math.isfinite(state.J[row, column]):
+                _fail(state.error, state.step[0], TASK_NOT_FINITE, index)
+
+
+@kernel
+def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
+    """Record the first error of the run: ``(code, step, index)``."""
+    if error[0] == OK:
+        error[0] = code
+        error[1] = step
+        error[2] = index
+
+
+@kernel
+def clear_rows(layout: Layout, state: RunState, index: int) -> None:
+    """Zero task ``index``'s rows before it is measured (a measurement writes only what it sets)."""
+    for row in range(layout.row_start[index], layout.row_stop[index]):
+        state.J[row, :] = 0.0
+        state.out[row] = 0.0
+        state.bounded[row] = 0.0
+
+
+@kernel
+def _measure(layout: Layout, state: RunState, snapshot: Snapshot, index: int) -> None:
+    """Measure a task with a compiled measurement (one of type code -1 is left to Python)."""
+    code = layout.task_code[index]
+    if code < 0 or state.measured[index]:
+        return
+    clear_rows(layout, state, index)
+    snapshot_complete(
+        layout.robot, layout.seafloor, snapshot, layout.needs[index], state.reading_given[0] != 0, state.reading[0]
+    )
+    start, stop = layout.row_start[index], layout.row_stop[index]
+    value, active = measure_task(
+        code,
+        snapshot,
+        layout.parameters[layout.parameter_start[index] : layout.parameter_start[index + 1]],
+        layout.integers[layout.integer_start[index] : layout.integer_start[index + 1]],
+        state.J[start:stop],
+        state.out[start:stop],
+        state.bounded[start:stop],
+    )
+    state.values[index] = value
+    finish_task(layout, state, index, active)
+
+
+@kernel
+def begin_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
+    """Steps 1-2 of the module docstring for the step ``state.step``."""
+    step = state.step[0]
+    t = step * layout.dt
+    snapshot_frames(layout.robot, snapshot, state.q, state.pose, state.measured_velocity)
+    snapshot_complete(
+        layout.robot, layout.seafloor, snapshot, layout.always_needs, state.reading_given[0] != 0, state.reading[0]
+    )
+    state.measured[:] = 0
+    phase_activations_into(
+        state.phase_activation,
+        state.start_activation,
+        state.target_activation,
+        state.switched_at[0],
+        layout.transition_time,
+        t,
+    )
+    logged = step % layout.log_every == 0 or step == layout.steps
+    phase = state.phase[0]
+    for index in range(layout.hierarchy_tasks):
+        if logged or state.phase_activation[index] != 0.0 or layout.condition_reads[phase, index]:
+            _measure(layout, state, snapshot, index)
+    if layout.parallel:
+        _measure(layout, state, snapshot, layout.hierarchy_tasks)
+
+
+@kernel
+def _velocity_scale(joint_limit: np.ndarray, linear_limit: float, angular_limit: float, command: np.ndarray) -> float:
+    """Largest factor <= 1 that brings the command into the robot's velocity limits (inf: no limit)."""
+    n = joint_limit.size
+    scale = 1.0
+    for i in range(n):
+        peak = abs(command[i])
+        if peak > joint_limit[i]:
+            scale = min(scale, joint_limit[i] / peak)
+    linear = max(abs(command[n]), abs(command[n + 1]), abs(command[n + 2]))
+    if linear > linear_limit:
+        scale = min(scale, linear_limit / linear)
+    angular = max(abs(command[n + 3]), abs(command[n + 4]), abs(command[n + 5]))
+    if angular > angular_limit:
+        scale = min(scale, angular_limit / angular)
+    return scale
+
+
+@kernel
+def _largest(values: np.ndarray, start: int, stop: int) -> float:
+    largest = -np.inf
+    for row in range(start, stop):
+        largest = max(largest, values[row])
+    return largest
+
+
+@kernel
+def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, altitude: float) -> None:
+    """Write the logged row of this step (column sources: :mod:`uvms_mission.run_result`)."""
+    n = snapshot.q.size
+    row = state.log[state.log_count[0]]
+    rpy = rpy_from_rotation(snapshot.wTt)
+    for column in range(layout.column_source.size):
+        source, index = layout.column_source[column], layout.column_index[column]
+        if source == TIME:
+            value = t
+        elif source == PHASE:
+            value = float(state.phase[0])
+        elif source == POSE:
+            value = snapshot.pose[index]
+        elif source == JOINT:
+            value = snapshot.q[index]
+        elif source == JOINT_RATE:
+            value = state.command[index]
+        elif source == VEHICLE_RATE:
+            value = state.command[n + index]
+        elif source == ALTITUDE:
+            value = altitude
+        elif source == TOOL_POSITION:
+            value = snapshot.wTt[index, 3]
+        elif source == TOOL_RPY:
+            value = rpy[index]
+        elif source == VELOCITY_SCALE:
+            value = state.scale[0]
+        elif source == DISTURBANCE:
+            value = state.disturbance[index]
+        elif source == MEASURED:
+            value = snapshot.measured_velocity[index]
+        elif source == ACTIVATION:
+            value = _largest(state.activation, layout.row_start[index], layout.row_stop[index])
+        elif source == VALUE:
+            value = state.values[index]
+        elif source == TPIK2_ACTIVATION:
+            top = layout.hierarchy_tasks
+            value = _largest(state.activation, layout.row_start[top], layout.row_stop[top])
+        else:
+            value = math.nan
+        row[column] = value
+        # A missing altitude or task value (no reading) is NaN by design; nothing else may be.
+        if math.isinf(value) or (math.isnan(value) and source != ALTITUDE and source != VALUE):
+            _fail(state.error, state.step[0], LOG_NOT_FINITE, column)
+    state.log_count[0] += 1
+
+
+@kernel
+def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
+    """Steps 3-7 of the module docstring; the measurements of the step are in ``state``."""
+    robot = layout.robot
+    n = robot.dh_d.size
+    step = state.step[0]
+    t = step * layout.dt
+    has_sensor = not math.isnan(robot.altitude_range)
+    altitude = snapshot.altitude[0] if has_sensor else math.nan
+    if has_sensor:
+        if math.isnan(altitude):
+            state.altitude_lost[0] += 1
+        else:
+            state.min_altitude[0] = min(state.min_altitude[0], altitude)
+    state.min_margin[0] = min(state.min_margin[0], joint_margin(snapshot.q, robot.joint_min, robot.joint_max))
+
+    finished = step == layout.steps
+    switched = False
+    phase = state.phase[0]
+    if condition_holds(layout.conditions, phase, state.values, altitude, t - state.switched_at[0]):
+        if phase == layout.members.shape[0] - 1:
+            state.completed[0] = 1
+            finished = True
+        else:
+            state.start_activation[:] = state.phase_activation
+            phase += 1
+            state.phase[0] = phase
+            state.switched_at[0] = t
+            state.entered_at[phase] = t
+            state.target_activation[:] = layout.members[phase]
+            switched = True
+            phase_activations_into(
+                state.phase_activation, state.start_activation, state.target_activation, t, layout.transition_time, t
+            )
+    logged = step % layout.log_every == 0 or finished or switched
+    for index in range(layout.hierarchy_tasks):
+        if logged or state.phase_activation[index] != 0.0:
+            _measure(layout, state, snapshot, index)
+    for row in range(state.activation.size):
+        task = layout.row_task[row]
+        if task >= layout.hierarchy_tasks:
+            state.activation[row] = state.internal[row]
+        elif state.measured[task]:
+            state.activation[row] = state.internal[row] * state.phase_activation[task]
+        else:
+            state.activation[row] = 0.0
+    if state.error[0] != OK:
+        return
+
+    state.command[:] = 0.0
+    state.disturbance[:] = 0.0
+    state.scale[0] = 1.0
+    if not finished:
+        first = layout.first_row
+        state.command[:] = _solve_stacked(
+            state.J[first:],
+            state.activation[first:],
+            state.reference[first:],
+            layout.level_starts,
+            layout.lambdas,
+            layout.thresholds,
+            layout.weights,
+        )
+        if layout.parallel:
+            arm = _solve_stacked(
+                state.J,
+                state.activation,
+                state.reference,
+                layout.level_starts_2,
+                layout.lambdas_2,
+                layout.thresholds_2,
+                layout.weights_2,
+            )
+            state.command[:n] = arm[:n]
+        for i in range(state.command.size):
+            if not math.isfinite(state.command[i]):
+                _fail(state.error, state.step[0], COMMAND_NOT_FINITE, -1)
+                return
+        scale = _velocity_scale(
+            robot.joint_speed_limit, robot.linear_speed_limit, robot.angular_speed_limit, state.command
+        )
+        if scale < 1.0:
+            state.command[:] = state.command * scale
+            state.limited_steps[0] += 1
+        state.scale[0] = scale
+        state.disturbance[:] = total_disturbance(layout.disturbances, t, snapshot.vRw)
+    if logged:
+        _log_row(layout, state, snapshot, t, altitude)
+    if finished:
+        state.finished[0] = 1
+        return
+
+    applied = state.command[n:] + state.disturbance
+    q_next = state.q + layout.dt * state.command[:n]
+    pose_next = integrate(layout.integrator, state.pose, applied, layout.dt)
+    for i in range(n):
+        if not math.isfinite(q_next[i]):
+            _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
+    for i in range(6):
+        if not math.isfinite(pose_next[i]):
+            _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
+    if state.error[0] != OK:
+        return
+    state.q[:] = q_next
+    state.pose[:] = pose_next
+    state.measured_velocity[:] = applied
+    state.step[0] = step + 1
+
+
+@kernel
+def run_steps(layout: Layout, state: RunState, snapshot: Snapshot, last_step: int) -> None:
+    """Run steps up to ``last_step`` (included), or until the mission ends or an error stops it."""
+    while state.step[0] <= last_step:
+        begin_step(layout, state, snapshot)
+        end_step(layout, state, snapshot)
+        if state.error[0] != OK or state.finished[0]:
+            return

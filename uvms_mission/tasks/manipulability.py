@@ -1,0 +1,99 @@
+"""``manipulability``: keep the arm's manipulability above a minimum (a lower bound).
+
+Control variable ``mu = sqrt(det(bJe bJe^T))``, a measure of how far the arm is from a singular
+configuration (0 at a singularity). Jacobian ``J = [dmu/dq, 0]``; reference
+``gain (target - mu)``; activation ``bell_decreasing(mu, minimum, minimum + buffer)``. The gradient
+is small, so a level holding only this task defaults to finer regularization
+(``lambda`` 1e-6, ``threshold`` 1e-4).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from uvms_mission.jit import kernel
+from uvms_mission.kinematics import NEEDS_MANIPULABILITY
+from uvms_mission.tasks.parameters import parameter
+from uvms_mission.tasks.task import (
+    NO_INTEGERS,
+    Activation,
+    BuildContext,
+    CommonParameters,
+    FloatArray,
+    IntArray,
+    Task,
+    TaskArgumentError,
+)
+
+if TYPE_CHECKING:
+    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.robot import Robot
+
+
+@dataclass(frozen=True)
+class ManipulabilityParameters:
+    """Parameters of ``manipulability``."""
+
+    target: float = parameter("manipulability the reference drives towards [-]", 0.12)
+
+
+@kernel
+def measure(
+    snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
+) -> tuple[float, bool]:
+    """See the module docstring; ``parameters`` = target."""
+    n = snapshot.q.size
+    mu = snapshot.manipulability[0]
+    for j in range(n):
+        J[0, j] = snapshot.manipulability_gradient[j]
+    out[0] = parameters[0] - mu
+    bounded[0] = mu
+    return mu, True
+
+
+class Manipulability(Task):
+    """Arm manipulability above a minimum (see the module docstring)."""
+
+    name = "manipulability"
+    summary = "arm manipulability above a minimum (1 row, lower bound)"
+    unit = "-"
+    Parameters = ManipulabilityParameters
+    kinds = ("lower",)
+    defaults: ClassVar[Mapping[str, Any]] = {"kind": "lower", "minimum": 0.02, "buffer": 0.03, "gain": 0.1}
+    needs = NEEDS_MANIPULABILITY
+    level_parameters: ClassVar[Mapping[str, float]] = {"lambda_": 1e-6, "threshold": 1e-4}
+    compiled = measure
+    rows = 1
+
+    def __init__(self, *, target: float, activation: Activation, gain: float = 0.1, max_speed: float | None = None):
+        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
+        if not math.isfinite(target):
+            raise TaskArgumentError(f"target must be finite, got {target}")
+        self.target = float(target)
+
+    @classmethod
+    def build(cls, parameters: ManipulabilityParameters, common: CommonParameters, context: BuildContext) -> Task:
+        """See :meth:`Task.build`."""
+        return cls(target=parameters.target, **cls.common_arguments(common))
+
+    @classmethod
+    def example(cls, robot: Robot) -> Task:
+        """See :meth:`Task.example`."""
+        return cls(target=0.12, gain=0.1, activation=Activation("lower", lower=0.02, buffer=0.03))
+
+    def pack(self) -> tuple[FloatArray, IntArray]:
+        """See :meth:`Task.pack`."""
+        return np.array([self.target]), NO_INTEGERS
+
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """``mu`` [-]."""
+        return np.array([kinematics.manipulability[0]])
+
+    def scene(self) -> dict[str, Any]:
+        """See :meth:`Task.scene`."""
+        return {"target": self.target}

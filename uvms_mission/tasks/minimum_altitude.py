@@ -1,0 +1,94 @@
+"""``minimum_altitude``: stay at least ``minimum`` [m] above the seafloor (a lower bound).
+
+Control variable: the altitude ``h`` of the snapshot (the ray along ``-z_v``). Jacobian
+``J = [0, (vRw k)^T, 0]``, the world vertical speed of the vehicle. Activation
+``bell_decreasing(h, minimum, minimum + buffer)``; reference ``gain (minimum + buffer - h)``: the
+target is the top of the buffer, so the task never pushes down while it is active. Without a
+reading (no hit within the sensor range) the task is inactive for that step and its value is NaN.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from uvms_mission.jit import kernel
+from uvms_mission.kinematics import NEEDS_ALTITUDE
+from uvms_mission.tasks.parameters import NoParameters
+from uvms_mission.tasks.task import (
+    Activation,
+    BuildContext,
+    CommonParameters,
+    FloatArray,
+    IntArray,
+    Task,
+    TaskArgumentError,
+)
+
+if TYPE_CHECKING:
+    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.robot import Robot
+
+
+@kernel
+def vertical_rows(vRw: FloatArray, J: FloatArray) -> None:
+    """``J = [0, (vRw k)^T, 0]``: the world vertical speed of the vehicle origin."""
+    n = J.shape[1] - 6
+    for j in range(3):
+        J[0, n + j] = vRw[j, 2]
+
+
+@kernel
+def measure(
+    snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
+) -> tuple[float, bool]:
+    """See the module docstring; ``parameters`` = top of the buffer [m]."""
+    vertical_rows(snapshot.vRw, J)
+    h = snapshot.altitude[0]
+    if math.isnan(h):
+        return math.nan, False
+    out[0] = parameters[0] - h
+    bounded[0] = h
+    return h, True
+
+
+class MinimumAltitude(Task):
+    """Altitude above a minimum (see the module docstring)."""
+
+    name = "minimum_altitude"
+    summary = "altitude above a minimum (1 row, lower bound)"
+    unit = "m"
+    Parameters = NoParameters
+    kinds = ("lower",)
+    defaults: ClassVar[Mapping[str, Any]] = {"kind": "lower", "buffer": 0.5}
+    needs = NEEDS_ALTITUDE
+    compiled = measure
+    rows = 1
+
+    def __init__(self, *, activation: Activation, gain: float = 0.5, max_speed: float | None = None) -> None:
+        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
+        if np.ndim(np.asarray(activation.lower)) != 0 or np.ndim(np.asarray(activation.buffer)) != 0:
+            raise TaskArgumentError("minimum_altitude takes a scalar minimum and buffer")
+        self.top_of_buffer = float(activation.lower) + float(activation.buffer)  # type: ignore[arg-type]
+
+    @classmethod
+    def build(cls, parameters: NoParameters, common: CommonParameters, context: BuildContext) -> Task:
+        """See :meth:`Task.build`."""
+        return cls(**cls.common_arguments(common))
+
+    @classmethod
+    def example(cls, robot: Robot) -> Task:
+        """See :meth:`Task.example`."""
+        return cls(activation=Activation("lower", lower=2.0, buffer=1.0), gain=0.5)
+
+    def pack(self) -> tuple[FloatArray, IntArray]:
+        """See :meth:`Task.pack`."""
+        return np.array([self.top_of_buffer]), np.zeros(0, dtype=np.int64)
+
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """The altitude ``h`` [m] (NaN without a reading)."""
+        h = kinematics.altitude
+        return np.array([math.nan if h is None else h])

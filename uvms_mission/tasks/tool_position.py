@@ -1,0 +1,137 @@
+"""``tool_position``: bring the tool origin to a goal point.
+
+The goal frame ``wTg`` (a site frame, or a position and roll-pitch-yaw) is seen from the vehicle,
+``vTg = (wTv)^-1 wTg``; the error is the position part of the frame difference between the goal
+and the tool, both in ``<v>``: ``lin = o_g - o_t`` [m]. Jacobian: the linear rows of the tool
+Jacobian ``Jt`` (rows ``[omega_t; v_t]`` in ``<v>``, arm and vehicle columns: the vehicle moves the
+tool too). Reference ``gain lin``; value ``|lin|`` [m].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from uvms_mission.geometry import cartesian_error, invert_transform, norm3, rpy_from_rotation
+from uvms_mission.jit import kernel
+from uvms_mission.kinematics import NEEDS_TOOL_JACOBIAN
+from uvms_mission.tasks.parameters import GoalRef, parameter
+from uvms_mission.tasks.task import (
+    NO_INTEGERS,
+    Activation,
+    BuildContext,
+    CommonParameters,
+    FloatArray,
+    IntArray,
+    Task,
+    transform_matrix,
+)
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.robot import Robot
+
+
+@dataclass(frozen=True)
+class ToolGoalParameters:
+    """Parameters of the tool tasks."""
+
+    goal: GoalRef = parameter("a site frame name, or {position, rpy} in the world")
+
+
+@kernel
+def tool_error(wTv: FloatArray, vTt: FloatArray, wTg: FloatArray, angular: bool) -> FloatArray:
+    """The angular (rotation vector) or linear part of the goal-minus-tool frame error, in ``<v>``."""
+    vTg = invert_transform(wTv) @ wTg
+    rotation_error, position_error = cartesian_error(vTg, vTt)
+    return rotation_error if angular else position_error
+
+
+@kernel
+def measure_tool(
+    wTv: FloatArray,
+    vTt: FloatArray,
+    tool_jacobian: FloatArray,
+    wTg: FloatArray,
+    angular: bool,
+    J: FloatArray,
+    out: FloatArray,
+    bounded: FloatArray,
+) -> tuple[float, bool]:
+    """``J`` = the angular or the linear rows of ``Jt``; ``out`` the matching error (see the module docstring)."""
+    error = tool_error(wTv, vTt, wTg, angular)
+    first = 0 if angular else 3
+    for i in range(3):
+        out[i] = error[i]
+        for j in range(J.shape[1]):
+            J[i, j] = tool_jacobian[first + i, j]
+    value = norm3(error)
+    bounded[:] = value
+    return value, True
+
+
+@kernel
+def measure(
+    snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
+) -> tuple[float, bool]:
+    """See the module docstring; ``parameters`` = wTg (16, row by row)."""
+    s = snapshot
+    return measure_tool(s.wTv, s.vTt, s.tool_jacobian, parameters.reshape((4, 4)), False, J, out, bounded)
+
+
+class ToolPosition(Task):
+    """Tool origin to a goal point (see the module docstring)."""
+
+    name = "tool_position"
+    summary = "tool origin to a goal point (3 rows)"
+    unit = "m"
+    Parameters = ToolGoalParameters
+    needs = NEEDS_TOOL_JACOBIAN
+    rate_frame = "vehicle"
+    compiled = measure
+    rows = 3
+
+    def __init__(
+        self, *, wTg: ArrayLike, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None
+    ) -> None:
+        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
+        self.wTg = transform_matrix(wTg, "wTg")
+
+    @classmethod
+    def build(cls, parameters: ToolGoalParameters, common: CommonParameters, context: BuildContext) -> Task:
+        """See :meth:`Task.build`."""
+        return cls(wTg=context.frame(parameters.goal, "goal"), **cls.common_arguments(common))
+
+    @classmethod
+    def example(cls, robot: Robot) -> Task:
+        """See :meth:`Task.example`."""
+        return cls(wTg=example_goal(), gain=0.5)
+
+    def pack(self) -> tuple[FloatArray, IntArray]:
+        """See :meth:`Task.pack`."""
+        return np.ascontiguousarray(self.wTg.ravel()), NO_INTEGERS
+
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """The tool origin in ``<w>`` [m] (``J ydot`` is its rate, expressed in ``<v>``)."""
+        return np.array(kinematics.wTt[:3, 3])
+
+    def scene(self) -> dict[str, Any]:
+        """See :meth:`Task.scene`."""
+        return goal_scene(self.wTg)
+
+
+def goal_scene(wTg: FloatArray) -> dict[str, Any]:
+    """The goal of a tool task for drawings: position and roll-pitch-yaw in the world."""
+    return {"goal_position": wTg[:3, 3].tolist(), "goal_rpy": rpy_from_rotation(np.ascontiguousarray(wTg)).tolist()}
+
+
+def example_goal() -> FloatArray:
+    """A goal frame for the tool tasks' examples: 1 m left, 2 m ahead, tool pointing down."""
+    goal = np.eye(4)
+    goal[:3, :3] = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]
+    goal[:3, 3] = [1.0, 2.0, -38.0]
+    return goal

@@ -1,0 +1,99 @@
+"""``vehicle_position``: drive the vehicle origin to a world point.
+
+Control variable: the vehicle origin ``o_v`` in ``<w>``; error ``e = target - o_v`` [m].
+Jacobian ``J = [0, wRv, 0]``: the world velocity of ``o_v`` from the body velocity ``v``.
+Reference ``gain e``; value ``|e|`` [m]. As an inequality, an upper bound on ``|e|`` (every row
+gets the same activation): the vehicle only has to come within ``maximum`` of the target.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from uvms_mission.geometry import norm3
+from uvms_mission.jit import kernel
+from uvms_mission.tasks.parameters import PointRef, parameter
+from uvms_mission.tasks.task import (
+    NO_INTEGERS,
+    Activation,
+    BuildContext,
+    CommonParameters,
+    FloatArray,
+    IntArray,
+    Task,
+    vector,
+)
+
+if TYPE_CHECKING:
+    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.robot import Robot
+
+
+@dataclass(frozen=True)
+class VehiclePositionParameters:
+    """Parameters of ``vehicle_position``."""
+
+    target: PointRef = parameter("world point [m]: coordinates or a site point name")
+
+
+@kernel
+def measure(
+    snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
+) -> tuple[float, bool]:
+    """See the module docstring; ``parameters`` = target (3)."""
+    n = snapshot.q.size
+    for i in range(3):
+        out[i] = parameters[i] - snapshot.position_vehicle_in_world[i]
+        for j in range(3):
+            J[i, n + j] = snapshot.wRv[i, j]
+    value = norm3(out)
+    bounded[:] = value
+    return value, True
+
+
+class VehiclePosition(Task):
+    """Vehicle origin to a world point (see the module docstring)."""
+
+    name = "vehicle_position"
+    summary = "vehicle origin to a world point (3 rows)"
+    unit = "m"
+    Parameters = VehiclePositionParameters
+    compiled = measure
+    rows = 3
+
+    def __init__(
+        self,
+        *,
+        target: ArrayLike,
+        gain: float = 0.5,
+        max_speed: float | None = None,
+        activation: Activation | None = None,
+    ) -> None:
+        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
+        self.target = vector(target, 3, "target")  # [m] in <w>
+
+    @classmethod
+    def build(cls, parameters: VehiclePositionParameters, common: CommonParameters, context: BuildContext) -> Task:
+        """See :meth:`Task.build`."""
+        return cls(target=context.point(parameters.target, "target"), **cls.common_arguments(common))
+
+    @classmethod
+    def example(cls, robot: Robot) -> Task:
+        """See :meth:`Task.example`."""
+        return cls(target=[3.0, -1.0, -36.0], gain=0.5)
+
+    def pack(self) -> tuple[FloatArray, IntArray]:
+        """See :meth:`Task.pack`."""
+        return self.target, NO_INTEGERS
+
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """``o_v`` in ``<w>`` [m]."""
+        return np.array(kinematics.position_vehicle_in_world)
+
+    def scene(self) -> dict[str, Any]:
+        """See :meth:`Task.scene`."""
+        return {"target": self.target.tolist()}

@@ -145,7 +145,9 @@ def test_a_broken_plugin_is_one_line_and_the_rest_works(tmp_path):
     assert lines == ["plug-in broken: ModuleNotFoundError: No module named 'a_module_that_does_not_exist'"]
     assert "vehicle_position" in listing.stdout
     (tmp_path / "ok.yaml").write_text(
-        textwrap.dedent(MISSION).replace("depth: {type: depth, depth: -34.0, gain: 0.5, max_speed: 0.3}", "depth: {type: altitude, target: 2.0}"),
+        textwrap.dedent(MISSION).replace(
+            "depth: {type: depth, depth: -34.0, gain: 0.5, max_speed: 0.3}", "depth: {type: altitude, target: 2.0}"
+        ),
         encoding="utf-8",
     )
     validate = _uvms(["validate", "ok.yaml"], site, tmp_path)

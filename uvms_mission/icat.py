@@ -26,7 +26,9 @@ and ``X = Jq^T A Jq + weight (I - Q)^T (I - Q)``, symmetric positive semi-defini
 eigendecomposition replaces the SVD (``|eigenvalue|`` is the singular value). For ``P2``, ``X`` has
 rank at most m, and ``X# Jq^T A A = M^T U diag(e / (e^2 + p(e))) U^T A^(3/2)`` with ``M = A^(1/2) Jq``
 and ``M M^T = U diag(e) U^T``: an m x m problem instead of n x n. ``rho_new = rho + Q P2 W (xdot - J rho)``.
-A level whose activation is exactly zero leaves ``Q`` and ``rho`` unchanged and is skipped. The
+A level whose activation is exactly zero leaves ``Q`` and ``rho`` unchanged and is skipped, and so
+is a row of zero activation inside a level. The closing task's ``X1`` is positive definite with
+eigenvalues of at least 10/11, so its regularized inverse is the plain one (Cholesky). The
 kernels are compiled with numba on first use (:mod:`uvms_mission.jit`; cached on disk, so only the
 first run after install compiles).
 """
@@ -168,7 +170,7 @@ def _damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray
 
 
 @kernel
-def _icat_task(
+def _icat_level(
     a: FloatArray,
     J: FloatArray,
     Q: FloatArray,
@@ -177,7 +179,8 @@ def _icat_task(
     lambda_: float,
     threshold: float,
     weight: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """One level: ``(Q_new, rho_new, QP2, W)`` (see the module docstring)."""
     n = J.shape[1]
     JQ = J @ Q
     root_a = np.sqrt(a)
@@ -200,7 +203,125 @@ def _icat_task(
     Q_new = Q - QP2 @ JQ
     W = JQ @ P1
     rho_new = rho + QP2 @ (W @ (xdot - J @ rho))
+    return Q_new, rho_new, QP2, W
+
+
+@kernel
+def _icat_task(
+    a: FloatArray,
+    J: FloatArray,
+    Q: FloatArray,
+    rho: FloatArray,
+    xdot: FloatArray,
+    lambda_: float,
+    threshold: float,
+    weight: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    Q_new, rho_new, _, W = _icat_level(a, J, Q, rho, xdot, lambda_, threshold, weight)
     return Q_new, rho_new, W
+
+
+@kernel
+def _inverse_if_well_conditioned(X: FloatArray, threshold: float) -> tuple[bool, FloatArray]:
+    """``(True, X^-1)`` when every eigenvalue of the symmetric ``X`` is at least ``threshold``.
+
+    Then the regularized inverse has no damping and is the plain inverse: a Cholesky
+    factorisation gives it without an eigendecomposition. The test
+    ``lambda_min(X) >= 1 / |X^-1|_F`` is a lower bound, so ``True`` is always exact.
+    """
+    n = X.shape[0]
+    L = np.zeros((n, n))
+    for j in range(n):
+        total = X[j, j]
+        for k in range(j):
+            total -= L[j, k] * L[j, k]
+        if total <= 0.0:
+            return False, L
+        L[j, j] = math.sqrt(total)
+        for i in range(j + 1, n):
+            total = X[i, j]
+            for k in range(j):
+                total -= L[i, k] * L[j, k]
+            L[i, j] = total / L[j, j]
+    L_inverse = np.zeros((n, n))
+    for j in range(n):
+        L_inverse[j, j] = 1.0 / L[j, j]
+        for i in range(j + 1, n):
+            total = 0.0
+            for k in range(j, i):
+                total -= L[i, k] * L_inverse[k, j]
+            L_inverse[i, j] = total / L[i, i]
+    inverse = L_inverse.T @ L_inverse
+    if 1.0 / math.sqrt(np.sum(inverse * inverse)) >= threshold:
+        return True, inverse
+    return False, inverse
+
+
+@kernel
+def _close_chain(Q: FloatArray, rho: FloatArray) -> FloatArray:
+    """The closing minimum-velocity task ``A = I, J = I, xdot = 0`` at ``(1e-4, 1e-2, 10)``.
+
+    Its ``X1 = Q^T Q + 10 (I - Q)^T (I - Q)`` is positive definite with every eigenvalue at least
+    10/11 (``|Qx| + |(I - Q)x| >= |x|``), far above the threshold: its regularized inverse is the
+    plain inverse, computed by Cholesky (the general level's path serves if that ever fails).
+    """
+    n = Q.shape[0]
+    I_minus_Q = np.eye(n) - Q
+    X1 = Q.T @ Q + DEFAULT_WEIGHT * (I_minus_Q.T @ I_minus_Q)
+    ok, X1_inverse = _inverse_if_well_conditioned(X1, DEFAULT_THRESHOLD)
+    if not ok:
+        _, rho_new, _, _ = _icat_level(
+            np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
+        )
+        return rho_new
+    e_small, U_small = np.linalg.eigh(Q @ Q.T)
+    gains_small = _damped_gains(e_small, DEFAULT_LAMBDA, DEFAULT_THRESHOLD)
+    QP2 = Q @ (Q.T @ ((U_small * gains_small) @ U_small.T))
+    W = Q @ (X1_inverse @ Q.T)
+    return rho + QP2 @ (W @ (-rho))
+
+
+@kernel
+def _chain(
+    J_all: FloatArray,
+    a_all: FloatArray,
+    xdot_all: FloatArray,
+    level_starts: NDArray[np.int64],
+    lambdas: FloatArray,
+    thresholds: FloatArray,
+    weights: FloatArray,
+    Q: FloatArray,
+    rho: FloatArray,
+) -> FloatArray:
+    """Run the levels from ``(Q, rho)`` and close the chain; the commanded velocity.
+
+    A level whose activation is exactly zero is skipped, and so are the rows with zero
+    activation inside a level: they change neither ``Q`` nor ``rho`` (their rows of ``sqrt(A) J Q``
+    and their columns of ``P2`` and ``W`` are exactly zero).
+    """
+    n = J_all.shape[1]
+    for level in range(level_starts.size - 1):
+        start = level_starts[level]
+        stop = level_starts[level + 1]
+        active = 0
+        for row in range(start, stop):
+            if a_all[row] != 0.0:
+                active += 1
+        if active == 0:
+            continue
+        if active == stop - start:
+            J = np.ascontiguousarray(J_all[start:stop])
+            a, xdot = a_all[start:stop], xdot_all[start:stop]
+        else:
+            J, a, xdot = np.empty((active, n)), np.empty(active), np.empty(active)
+            kept = 0
+            for row in range(start, stop):
+                if a_all[row] != 0.0:
+                    J[kept] = J_all[row]
+                    a[kept], xdot[kept] = a_all[row], xdot_all[row]
+                    kept += 1
+        Q, rho, _, _ = _icat_level(a, J, Q, rho, xdot, lambdas[level], thresholds[level], weights[level])
+    return _close_chain(Q, rho)
 
 
 @kernel
@@ -214,27 +335,7 @@ def _solve_stacked(
     weights: FloatArray,
 ) -> FloatArray:
     n = J_all.shape[1]
-    Q = np.eye(n)
-    rho = np.zeros(n)
-    for level in range(level_starts.size - 1):
-        start = level_starts[level]
-        stop = level_starts[level + 1]
-        if not np.any(a_all[start:stop] != 0.0):
-            continue
-        Q, rho, _ = _icat_task(
-            a_all[start:stop],
-            np.ascontiguousarray(J_all[start:stop]),
-            Q,
-            rho,
-            xdot_all[start:stop],
-            lambdas[level],
-            thresholds[level],
-            weights[level],
-        )
-    _, rho, _ = _icat_task(
-        np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
-    )
-    return rho
+    return _chain(J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n))
 
 
 def _activation_diagonal(A: ArrayLike, rows: int) -> FloatArray:

@@ -70,6 +70,13 @@ def kernel(function: F) -> F:
     return cast(F, marked)
 
 
+def compiled_form(function: Any) -> Any:
+    """A kernel's compiled dispatcher once the core is active (compiled code can call it); else itself."""
+    if isinstance(function, _Kernel) and function.compiled is not None:
+        return function.compiled
+    return function
+
+
 def is_active() -> bool:
     """Whether numba is loaded and kernels run compiled."""
     return bool(_state["active"])

@@ -117,6 +117,11 @@ class RunState(NamedTuple):
     reading_given: IntArray  # 1: use `reading` as this step's altitude (a live link)
     reading: FloatArray  # [m] NaN: no reading
     error: IntArray  # (3,) error code, step, task (see uvms_mission.step)
+    # TPIK 2's top level (parallel coordination) is the same every step: computed once.
+    top_ready: IntArray
+    top_Q: FloatArray  # (n + 6, n + 6)
+    top_QP2: FloatArray  # (n + 6, 6)
+    top_W: FloatArray  # (6, 6)
 
 
 def _stacked(tasks: list[Task], starts: list[int]) -> dict[str, np.ndarray]:
@@ -244,4 +249,8 @@ def new_run_state(plan: Plan, layout: Layout) -> RunState:
         reading_given=np.zeros(1, dtype=np.int64),
         reading=np.full(1, math.nan),
         error=np.zeros(3, dtype=np.int64),
+        top_ready=np.zeros(1, dtype=np.int64),
+        top_Q=np.eye(n + 6),
+        top_QP2=np.zeros((n + 6, 6)),
+        top_W=np.zeros((6, 6)),
     )

@@ -37,7 +37,8 @@ def _bind_kernels(notice: NoticeCallback | None) -> float:
     """Bind the task dispatch, activate the kernels and load (or compile) the step; its duration [s]."""
     started = time.perf_counter()
     if step.measure_task is None:
-        step.measure_task = registry.compiled_dispatch().measure
+        # Bound before activation when possible, so that the dispatch's source is in the cache key.
+        step.measure_task = jit.compiled_form(registry.compiled_dispatch().measure)
     fresh = not jit.is_active()
     jit.activate()
     if fresh and notice is not None and not jit.has_cached(step.run_steps):
@@ -53,7 +54,6 @@ def _warm_up(layout: Layout, state: RunState, snapshot: Snapshot, stepwise: bool
         step.begin_step(layout, scratch, snapshot)
         step.end_step(layout, scratch, snapshot)
         step.finish_task(layout, scratch, 0, False)
-        step.clear_rows(layout, scratch, 0)
 
 
 class _PythonTasks:
@@ -80,7 +80,8 @@ class _PythonTasks:
         )
         for index, task in zip(self.indices, self.tasks, strict=True):
             start, stop = int(layout.row_start[index]), int(layout.row_stop[index])
-            step.clear_rows(layout, state, index)
+            for part in (state.J, state.out, state.bounded):
+                part[start:stop] = 0.0
             value, active = task.measure(
                 kinematics, state.J[start:stop], state.out[start:stop], state.bounded[start:stop]
             )

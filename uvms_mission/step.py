@@ -33,7 +33,7 @@ import numpy as np
 
 from uvms_mission.disturbances import total_disturbance
 from uvms_mission.geometry import rpy_from_rotation
-from uvms_mission.icat import _solve_stacked
+from uvms_mission.icat import _chain, _icat_level, _solve_stacked
 from uvms_mission.integrators import integrate
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
@@ -104,21 +104,16 @@ def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
 
 
 @kernel
-def clear_rows(layout: Layout, state: RunState, index: int) -> None:
-    """Zero task ``index``'s rows before it is measured (a measurement writes only what it sets)."""
-    for row in range(layout.row_start[index], layout.row_stop[index]):
-        state.J[row, :] = 0.0
-        state.out[row] = 0.0
-        state.bounded[row] = 0.0
-
-
-@kernel
 def _measure(layout: Layout, state: RunState, snapshot: Snapshot, index: int) -> None:
     """Measure a task with a compiled measurement (one of type code -1 is left to Python)."""
     code = layout.task_code[index]
     if code < 0 or state.measured[index]:
         return
-    clear_rows(layout, state, index)
+    # A measurement writes only what it sets: its rows start from zero.
+    for row in range(layout.row_start[index], layout.row_stop[index]):
+        state.J[row, :] = 0.0
+        state.out[row] = 0.0
+        state.bounded[row] = 0.0
     snapshot_complete(
         layout.robot, layout.seafloor, snapshot, layout.needs[index], state.reading_given[0] != 0, state.reading[0]
     )
@@ -238,6 +233,46 @@ def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, alti
 
 
 @kernel
+def _second_chain(layout: Layout, state: RunState) -> np.ndarray:
+    """TPIK 2: ``vehicle_velocity = measured`` on top, then the hierarchy, on the same rows.
+
+    The top level's ``A``, ``J``, ``Q = I`` and ``rho = 0`` never change, so its ``Q_new``, ``Q P2``
+    and ``W`` are computed once; each step only applies them to the measured velocity (the same
+    arithmetic as recomputing the level: ``rho_new = 0 + Q P2 (W (xdot - J 0))``).
+    """
+    top = layout.hierarchy_tasks
+    start, stop = layout.row_start[top], layout.row_stop[top]
+    size = state.J.shape[1]
+    if not state.top_ready[0]:
+        Q_top, _, QP2, W = _icat_level(
+            state.activation[start:stop],
+            np.ascontiguousarray(state.J[start:stop]),
+            np.eye(size),
+            np.zeros(size),
+            state.reference[start:stop],
+            layout.lambdas_2[0],
+            layout.thresholds_2[0],
+            layout.weights_2[0],
+        )
+        state.top_Q[:, :] = Q_top
+        state.top_QP2[:, :] = QP2
+        state.top_W[:, :] = W
+        state.top_ready[0] = 1
+    rho = state.top_QP2 @ (state.top_W @ state.reference[start:stop])
+    return _chain(
+        state.J,
+        state.activation,
+        state.reference,
+        layout.level_starts_2[1:],
+        layout.lambdas_2[1:],
+        layout.thresholds_2[1:],
+        layout.weights_2[1:],
+        state.top_Q.copy(),
+        rho,
+    )
+
+
+@kernel
 def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
     """Steps 3-7 of the module docstring; the measurements of the step are in ``state``."""
     robot = layout.robot
@@ -301,16 +336,7 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
             layout.weights,
         )
         if layout.parallel:
-            arm = _solve_stacked(
-                state.J,
-                state.activation,
-                state.reference,
-                layout.level_starts_2,
-                layout.lambdas_2,
-                layout.thresholds_2,
-                layout.weights_2,
-            )
-            state.command[:n] = arm[:n]
+            state.command[:n] = _second_chain(layout, state)[:n]
         for i in range(state.command.size):
             if not math.isfinite(state.command[i]):
                 _fail(state.error, state.step[0], COMMAND_NOT_FINITE, -1)

@@ -146,4 +146,5 @@ def scene_description(plan: Plan, result: RunResult) -> dict[str, Any]:
             for phase in plan.phases
         ],
         "coordination": plan.coordination,
+        "altitude_source": result.summary.get("altitude_source"),  # "site", "viewer", or None without a sensor
     }

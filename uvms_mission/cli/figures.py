@@ -9,6 +9,14 @@ from typing import Annotated
 import typer
 
 from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.cli.viewer import (
+    LiveOptions,
+    RealtimeOption,
+    ViewerCommand,
+    ViewerOption,
+    ViewerPortsOption,
+    stream_replay,
+)
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.sweep.runner import TABLE_FILE
 from uvms_mission.viz import (
@@ -54,14 +62,24 @@ def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[
         raise fail(error) from None
 
 
-@app.command()
+@app.command(cls=ViewerCommand)
 def replay(
     run_dir: Annotated[Path, typer.Argument(help="run directory")],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/replay.html)")
     ] = None,
+    viewer: ViewerOption = None,
+    viewer_ports: ViewerPortsOption = None,
+    realtime: RealtimeOption = None,
 ) -> None:
-    """Write a self-contained 3D replay (HTML, works offline) of a run."""
+    """Write a self-contained 3D replay (HTML, works offline) of a run, or stream it to the Unity viewer."""
+    live = LiveOptions(viewer, viewer_ports, realtime)
+    if live.given:
+        try:
+            console.print(stream_replay(run_dir, live, output), highlight=False)
+        except UvmsMissionError as error:
+            raise fail(error) from None
+        return
     path = _write_page(run_dir, output, "replay.html", write_replay)
     console.print(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)", highlight=False)
 

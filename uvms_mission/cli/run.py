@@ -11,6 +11,19 @@ from rich.table import Table
 
 from uvms_mission import api
 from uvms_mission.cli.app import app, console, fail
+from uvms_mission.cli.viewer import (
+    LiveOptions,
+    RealtimeOption,
+    ViewerAltitudeOption,
+    ViewerCommand,
+    ViewerOption,
+    ViewerPortsOption,
+    ViewerTimeoutOption,
+    live_link,
+    show_status,
+    status_columns,
+    summary_text,
+)
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.mission.loader import load_mission
 
@@ -44,8 +57,9 @@ def _final_table(summary: dict) -> Table:
     return table
 
 
-@app.command()
+@app.command(cls=ViewerCommand)
 def run(
+    ctx: typer.Context,
     file: Annotated[Path, typer.Argument(help="mission file")],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", help="run directory (default runs/<mission name>)")
@@ -53,29 +67,39 @@ def run(
     set_: Annotated[list[str] | None, typer.Option("--set", help="override: dotted.path=value (repeatable)")] = None,
     force: Annotated[bool, typer.Option("--force", help="replace an existing run directory")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no tables")] = False,
+    viewer: ViewerOption = None,
+    viewer_ports: ViewerPortsOption = None,
+    realtime: RealtimeOption = None,
+    viewer_altitude: ViewerAltitudeOption = False,
+    viewer_timeout: ViewerTimeoutOption = None,
 ) -> None:
     """Run a mission and write results.csv, summary.json and mission.yaml."""
+    live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
     try:
         mission = load_mission(file, set_ or [])
+        link = live_link(ctx, live, mission)
         run_dir = output or Path("runs") / mission.spec.name
         duration = mission.spec.simulation.duration
         if quiet:
-            result = api.run(mission, output=run_dir, force=force)
+            result = api.run(mission, output=run_dir, force=force, link=link)
         else:
             with Progress(
                 TextColumn("[bold]{task.fields[phase]}"),
                 BarColumn(),
                 TextColumn("t = {task.completed:.1f} / {task.total:.1f} s"),
                 TimeElapsedColumn(),
+                *status_columns(link),
                 console=console,
                 transient=True,
             ) as bar:
                 job = bar.add_task("run", total=duration, phase="")
+                show_status(link, bar, job)
                 result = api.run(
                     mission,
                     output=run_dir,
                     force=force,
                     progress=lambda t, phase: bar.update(job, completed=t, phase=phase),
+                    link=link,
                 )
     except UvmsMissionError as error:
         raise fail(error) from None
@@ -90,3 +114,5 @@ def run(
             f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
             f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {run_dir}"
         )
+        if (viewer_line := summary_text(link)) is not None:
+            console.print(viewer_line, highlight=False)

@@ -1,4 +1,7 @@
-"""Figures of a sweep directory: each metric against each swept parameter, or a heat map for two."""
+"""Figures of a sweep directory: each metric against each swept parameter, or a heat map for two.
+
+Metrics equal at every point go into one table instead of flat lines.
+"""
 
 from __future__ import annotations
 
@@ -15,10 +18,13 @@ from uvms_mission.errors import InputError, Problem
 from uvms_mission.sweep.metrics import MACHINE_METRICS
 from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
 from uvms_mission.viz.matplotlib_backend import pyplot
+from uvms_mission.viz.run_figures import LOG_SPAN
 from uvms_mission.viz.units import labelled, metric_unit
 
 Figure = Any
 TRAILING_COLUMNS = ("error", "run_dir", "reused")
+CONSTANT_FIGURE = "constant_metrics"  # the table of the metrics equal at every point
+SAME_VALUE = 1e-9  # relative spread under which a metric is the same at every point (rounding)
 
 
 def _number(text: str) -> float:
@@ -76,51 +82,126 @@ def _task_types(sweep_dir: Path, rows: list[dict[str, str]]) -> dict[str, str]:
     return {task["id"]: task["type"] for task in json.loads(scene.read_text(encoding="utf-8")).get("tasks", [])}
 
 
+def _is_constant(rows: list[dict[str, str]], metric: str) -> bool:
+    """The same text at every point, or numbers equal to a relative ``SAME_VALUE``."""
+    if len(rows) < 2:
+        return False
+    texts = {row[metric] for row in rows}
+    values = np.array([_number(text) for text in texts])
+    if len(texts) == 1:
+        return True
+    return bool(np.all(np.isfinite(values)) and np.ptp(values) <= SAME_VALUE * np.max(np.abs(values)))
+
+
+def _cell(rows: list[dict[str, str]], metric: str) -> str:
+    text = rows[0][metric]
+    values = np.array([_number(row[metric]) for row in rows])
+    if text in ("true", "false") or np.any(np.isnan(values)):
+        return text
+    spread = float(np.ptp(values))
+    return f"{values[0]:.4g}" + (f" (spread {spread:.1g})" if spread else "")
+
+
+def _constant_table(name: str, metrics: list[str], rows: list[dict[str, str]], task_types: dict[str, str]) -> Figure:
+    """The metrics that are the same at every point, as a table (a line at one value says nothing)."""
+    plt = pyplot()
+    figure, axis = plt.subplots(figsize=(7, 0.9 + 0.3 * len(metrics)), layout="constrained")
+    axis.axis("off")
+    cells = [
+        [metric, _cell(rows, metric), "-" if rows[0][metric] in ("true", "false") else metric_unit(metric, task_types)]
+        for metric in metrics
+    ]
+    table = axis.table(
+        cellText=cells, colLabels=["metric", "value at every point", "unit"], loc="center", cellLoc="left"
+    )
+    table.auto_set_font_size(False)
+    table.set_fontsize(9)
+    table.scale(1.0, 1.25)
+    figure.suptitle(f"sweep {name}: the same at all {len(rows)} points")
+    return figure
+
+
+def _spans_decades(values: np.ndarray) -> bool:
+    """Positive values whose largest and smallest differ by two decades or more (drawn on a log scale)."""
+    finite = values[np.isfinite(values)]
+    return bool(finite.size and np.all(finite > 0) and finite.max() >= LOG_SPAN * finite.min())
+
+
+def _heat_map(axis: Any, parameters: list[str], rows: list[dict[str, str]], values: np.ndarray) -> Any:
+    from matplotlib.colors import LogNorm, Normalize
+
+    x, x_labels = _axis_values(rows, parameters[0])
+    y, y_labels = _axis_values(rows, parameters[1])
+    xs, ys = np.unique(x), np.unique(y)
+    cells = np.full((ys.size, xs.size), np.nan)
+    for xv, yv, value in zip(x, y, values, strict=True):
+        cells[np.searchsorted(ys, yv), np.searchsorted(xs, xv)] = value
+    finite = cells[np.isfinite(cells)]
+    norm = (
+        LogNorm(finite.min(), finite.max())
+        if _spans_decades(finite)
+        else Normalize(finite.min(), finite.max() if finite.max() > finite.min() else finite.min() + 1.0)
+    )
+    image = axis.imshow(cells, origin="lower", aspect="auto", cmap="viridis", norm=norm)
+    for (j, i), value in np.ndenumerate(cells):
+        if not math.isnan(value):
+            # Dark text on the bright end of viridis, light text on the dark end.
+            colour = "k" if norm(value) > 0.6 else "w"
+            axis.text(i, j, f"{value:.3g}", ha="center", va="center", color=colour, fontsize=8)
+    axis.set_xticks(range(xs.size), [_short(x_labels[int(v)]) if x_labels else f"{v:g}" for v in xs])
+    axis.set_yticks(range(ys.size), [_short(y_labels[int(v)]) if y_labels else f"{v:g}" for v in ys])
+    axis.set_xlabel(parameters[0])
+    axis.set_ylabel(parameters[1])
+    return image
+
+
 def sweep_figures(sweep_dir: Path) -> dict[str, Figure]:
-    """One figure per numeric metric (the machine-dependent wall time included), by metric name."""
+    """One figure per numeric metric that varies (the machine-dependent wall time included), by metric name.
+
+    A metric with the same value at every point (``completed`` when every run completed) is not a
+    line at one value: those are one table, the figure ``constant_metrics``. A positive metric
+    spanning two decades or more is drawn on a log scale (a log colour scale in a heat map).
+    """
     plt = pyplot()
     parameters, metrics, rows = read_sweep_table(sweep_dir)
     figures: dict[str, Figure] = {}
     if not rows:
         return figures
     task_types = _task_types(sweep_dir, rows)
+    name = sweep_dir.resolve().name
     grid = len(parameters) == 2
+    constant = [metric for metric in metrics if _is_constant(rows, metric)]
     for metric in metrics:
+        if metric in constant:
+            continue
         label = labelled(metric, metric_unit(metric, task_types))
         values = np.array([_number(row[metric]) for row in rows])
         if np.all(np.isnan(values)):
             continue
+        logarithmic = _spans_decades(values)
         if grid:
-            figure, axis = plt.subplots(figsize=(7, 5))
-            x, x_labels = _axis_values(rows, parameters[0])
-            y, y_labels = _axis_values(rows, parameters[1])
-            xs, ys = np.unique(x), np.unique(y)
-            cells = np.full((ys.size, xs.size), np.nan)
-            for xv, yv, value in zip(x, y, values, strict=True):
-                cells[np.searchsorted(ys, yv), np.searchsorted(xs, xv)] = value
-            image = axis.imshow(cells, origin="lower", aspect="auto", cmap="viridis")
-            for (j, i), value in np.ndenumerate(cells):
-                if not math.isnan(value):
-                    axis.text(i, j, f"{value:.3g}", ha="center", va="center", color="w", fontsize=8)
-            axis.set_xticks(range(xs.size), [_short(x_labels[int(v)]) if x_labels else f"{v:g}" for v in xs])
-            axis.set_yticks(range(ys.size), [_short(y_labels[int(v)]) if y_labels else f"{v:g}" for v in ys])
-            axis.set_xlabel(parameters[0])
-            axis.set_ylabel(parameters[1])
-            figure.colorbar(image, ax=axis, label=label)
+            figure, axis = plt.subplots(figsize=(7, 5), layout="constrained")
+            image = _heat_map(axis, parameters, rows, values)
+            figure.colorbar(image, ax=axis, label=label + (" (log scale)" if logarithmic else ""))
         else:
-            figure, axes = plt.subplots(len(parameters), 1, figsize=(7, 1.5 + 2.8 * len(parameters)), squeeze=False)
+            figure, axes = plt.subplots(
+                len(parameters), 1, figsize=(7, 1.5 + 2.8 * len(parameters)), squeeze=False, layout="constrained"
+            )
             for axis, parameter in zip(axes[:, 0], parameters, strict=True):
                 x, labels = _axis_values(rows, parameter)
                 order = np.argsort(x, kind="stable")
-                axis.plot(x[order], values[order], "o-" if len(parameters) == 1 else "o", label=metric)
+                axis.plot(x[order], values[order], "o-" if len(parameters) == 1 else "o")
                 if labels:
                     axis.set_xticks(range(len(labels)), [_short(label) for label in labels])
+                if logarithmic:
+                    axis.set_yscale("log")
+                if all(row[metric] in ("true", "false") for row in rows):
+                    axis.set_yticks([0, 1], ["false", "true"])
                 axis.set_xlabel(parameter)
                 axis.set_ylabel(label)
                 axis.grid(True, alpha=0.3)
-                axis.legend(fontsize=8)
-        name = sweep_dir.resolve().name
         figure.suptitle(f"sweep {name}: {metric}" + (" (depends on the machine)" if metric in MACHINE_METRICS else ""))
-        figure.tight_layout()
         figures[metric.replace("/", "_").replace("@", "_at_").replace("+", "_plus_")] = figure
+    if constant:
+        figures[CONSTANT_FIGURE] = _constant_table(name, constant, rows, task_types)
     return figures

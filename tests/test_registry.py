@@ -103,7 +103,7 @@ def _distribution(site: Path, name: str, entry_points: str, modules: dict[str, s
 
 
 def _uvms(arguments: list[str], site: Path, cwd: Path) -> subprocess.CompletedProcess[str]:
-    environment = {**os.environ, "PYTHONPATH": str(site)}
+    environment = {**os.environ, "PYTHONPATH": str(site), "COLUMNS": "200"}
     command = [sys.executable, "-m", "uvms_mission", *arguments]
     return subprocess.run(command, cwd=cwd, env=environment, capture_output=True, text=True, timeout=600)
 

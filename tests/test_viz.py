@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.viz import RunData, read_run_data, replay_html, report_html, run_figures, save_figures, sweep_figures
+from uvms_mission.viz import RunData, read_run_data, replay_html, run_figures, save_figures, sweep_figures
 from uvms_mission.viz.replay import MAX_FRAMES, replay_data
 from uvms_mission.viz.run_figures import joints as joints_figure
 from uvms_mission.viz.run_figures import tool as tool_figure
@@ -254,7 +254,7 @@ def test_replay_of_a_run_without_scene_is_refused(ex3_run, tmp_path):
 def test_missing_matplotlib_says_what_to_install(monkeypatch, ex3_run):
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     with pytest.raises(UvmsMissionError, match=r"pip install 'uvms-mission\[plot\]'"):
-        report_html(read_run_data(ex3_run))
+        run_figures(read_run_data(ex3_run))
 
 
 @pytest.mark.skipif(chromium() is None and not os.environ.get("CI"), reason="no Chromium here (CI installs it)")

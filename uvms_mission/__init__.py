@@ -2,11 +2,11 @@
 
 from uvms_mission.api import compile, load, run
 from uvms_mission.errors import InputError, UvmsMissionError
+from uvms_mission.frames import read_run, read_sweep
 from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.run_result import RunResult
-
-__version__ = "0.1.0"
+from uvms_mission.version import __version__
 
 __all__ = [
     "InputError",
@@ -17,5 +17,7 @@ __all__ = [
     "compile",
     "load",
     "load_robot",
+    "read_run",
+    "read_sweep",
     "run",
 ]

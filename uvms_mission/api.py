@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +19,7 @@ from uvms_mission.live import LiveLink
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
+from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.results import SCENE_FILE, check_writable, write_run
 from uvms_mission.run_result import RunResult
 from uvms_mission.scene import scene_description
@@ -60,12 +62,26 @@ def write_run_directory(
     result: RunResult,
     force: bool = False,
     extra: dict[str, Any] | None = None,
+    started_at: datetime | None = None,
 ) -> Path:
-    """Write a run directory: results, summary, effective mission and scene, atomically.
+    """Write a run directory: results, summary (with its provenance), effective mission and scene, atomically.
+
+    Args:
+        run_dir: where the run goes.
+        plan: the compiled mission.
+        mission: the validated mission.
+        result: the run.
+        force: replace an existing run directory.
+        extra: more files to write, name -> text.
+        started_at: when the run started (default: now less the run's wall time, for runs that
+            come back from a worker); ignored when the summary already has its provenance.
 
     Raises:
         OutputExistsError: ``run_dir`` exists and ``force`` is false.
     """
+    if PROVENANCE_KEY not in result.summary:
+        started_at = started_at or utc_now() - timedelta(seconds=round(result.summary.get("wall_time_s", 0.0)))
+        result.summary[PROVENANCE_KEY] = provenance(mission, started_at)
     scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
     return write_run(
         Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}
@@ -91,7 +107,7 @@ def run(
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
 
     Returns:
-        The run's table and summary.
+        The run's table and summary (with its provenance under ``summary["provenance"]``).
 
     Raises:
         InputError: invalid mission or overrides.
@@ -101,8 +117,10 @@ def run(
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
     if output is not None:
         check_writable(Path(output), force)
+    started_at = utc_now()
     plan = compile_mission(loaded)
     result = simulate(plan, progress=progress, link=link)
+    result.summary[PROVENANCE_KEY] = provenance(loaded, started_at)
     if output is not None:
         write_run_directory(output, plan, loaded, result, force=force)
     return result

@@ -2,20 +2,35 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Annotated, Any
 
 import typer
-from rich.console import Console
-from typer.core import TyperGroup
 
+from uvms_mission.cli.help import ReadableCommand, ReadableGroup
+from uvms_mission.cli.output import PipeConsole
 from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.sweep.metrics import metric_text
+from uvms_mission.version import __version__
 
-# The order of `uvms --help`: the workflow first (check, run, vary, look), then the reference.
-COMMAND_ORDER = ("validate", "run", "sweep", "plot", "replay", "report", "tasks", "schema")
+# The order of `uvms --help`: start (examples, new), the workflow (check, run, vary, look back,
+# look), then the reference.
+COMMAND_ORDER = (
+    "examples",
+    "new",
+    "validate",
+    "run",
+    "sweep",
+    "runs",
+    "compare",
+    "plot",
+    "replay",
+    "report",
+    "tasks",
+    "schema",
+)
 
 
-class _Commands(TyperGroup):
+class _Commands(ReadableGroup):
     """Lists the commands in :data:`COMMAND_ORDER` (then any other), not in import order."""
 
     def list_commands(self, ctx: Any) -> list[str]:
@@ -23,14 +38,25 @@ class _Commands(TyperGroup):
         return sorted(names, key=lambda name: COMMAND_ORDER.index(name) if name in COMMAND_ORDER else len(names))
 
 
-app = typer.Typer(
+class _App(typer.Typer):
+    """The typer app whose commands show readable help (:mod:`uvms_mission.cli.help`)."""
+
+    def command(self, name: str | None = None, *, cls: type[typer.core.TyperCommand] | None = None, **kwargs: Any):  # type: ignore[override]
+        """Register a command; its class is (or is made) a :class:`ReadableCommand`."""
+        if cls is None:
+            cls = ReadableCommand
+        elif not issubclass(cls, ReadableCommand):
+            cls = type(cls.__name__, (ReadableCommand, cls), {"__doc__": cls.__doc__})
+        return super().command(name, cls=cls, **kwargs)
+
+
+app = _App(
     cls=_Commands,
-    add_completion=False,
     no_args_is_help=True,
     help="Run UVMS missions under iCAT task-priority control.",
 )
-console = Console()
-errors = Console(stderr=True)
+console = PipeConsole()
+errors = PipeConsole(stderr=True)
 
 EXIT_INPUT = 2
 EXIT_FAILURE = 1
@@ -58,6 +84,22 @@ def cell(value: object) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
     return metric_text(value)
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        typer.echo(f"uvms-mission {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", "-V", callback=_print_version, is_eager=True, help="Print the version and exit."),
+    ] = False,
+) -> None:
+    """Run UVMS missions under iCAT task-priority control."""
 
 
 def main() -> None:

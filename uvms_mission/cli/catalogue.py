@@ -37,7 +37,7 @@ def tasks() -> None:
 
 @app.command()
 def schema(
-    kind: Annotated[str, typer.Argument(help="mission or sweep")] = "mission",
+    kind: Annotated[str, typer.Argument(metavar="KIND", help="mission or sweep")] = "mission",
 ) -> None:
     """Print the JSON Schema of mission files (or of sweep files)."""
     models: dict[str, type[BaseModel]] = {"mission": MissionSpec, "sweep": SweepSpec}

@@ -28,16 +28,19 @@ from uvms_mission.viz import (
     write_replay,
     write_report,
 )
+from uvms_mission.viz.report import FIGURES_NEED_PLOT, figures_available
 from uvms_mission.viz.run_figures import FORMATS
 
 
 @app.command()
 def plot(
-    directory: Annotated[Path, typer.Argument(help="run directory (uvms run) or sweep directory (uvms sweep)")],
+    directory: Annotated[
+        Path, typer.Argument(metavar="DIR", help="run directory (uvms run) or sweep directory (uvms sweep)")
+    ],
     output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="where the figures go (default DIRECTORY/figures)")
+        Path | None, typer.Option("--output", "-o", metavar="OUT", help="where the figures go (default DIR/figures)")
     ] = None,
-    fmt: Annotated[str, typer.Option("--format", "-f", help="png, svg or pdf")] = "png",
+    fmt: Annotated[str, typer.Option("--format", "-f", metavar="FORMAT", help="png, svg or pdf")] = "png",
 ) -> None:
     """Draw the figures of a run (activations, pose, altitude, joints, tool, current) or of a sweep."""
     if fmt not in FORMATS:
@@ -64,9 +67,9 @@ def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[
 
 @app.command(cls=ViewerCommand)
 def replay(
-    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
     output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/replay.html)")
+        Path | None, typer.Option("--output", "-o", metavar="FILE", help="HTML file (default RUN_DIR/replay.html)")
     ] = None,
     viewer: ViewerOption = None,
     viewer_ports: ViewerPortsOption = None,
@@ -86,11 +89,13 @@ def replay(
 
 @app.command()
 def report(
-    run_dir: Annotated[Path, typer.Argument(help="run directory")],
+    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
     output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="HTML file (default RUN_DIR/report.html)")
+        Path | None, typer.Option("--output", "-o", metavar="FILE", help="HTML file (default RUN_DIR/report.html)")
     ] = None,
 ) -> None:
-    """Write one HTML page with the run's summary tables and every figure, for sharing."""
+    """Write one HTML page with what ran, the run's summary tables and every figure, for sharing."""
     path = _write_page(run_dir, output, "report.html", write_report)
     console.print(f"wrote {path}", highlight=False)
+    if not figures_available():
+        errors.print(f"without figures: {FIGURES_NEED_PLOT}", markup=False, highlight=False)

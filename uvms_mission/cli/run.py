@@ -11,6 +11,8 @@ from rich.table import Table
 
 from uvms_mission import api
 from uvms_mission.cli.app import app, console, fail
+from uvms_mission.cli.examples import resolve_or_note
+from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
@@ -60,11 +62,16 @@ def _final_table(summary: dict) -> Table:
 @app.command(cls=ViewerCommand)
 def run(
     ctx: typer.Context,
-    file: Annotated[Path, typer.Argument(help="mission file")],
+    file: Annotated[
+        Path, typer.Argument(metavar="MISSION", help="mission file, or the name of a shipped example (uvms examples)")
+    ],
     output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="run directory (default runs/<mission name>)")
+        Path | None, typer.Option("--output", "-o", metavar="DIR", help="run directory (default runs/<mission name>)")
     ] = None,
-    set_: Annotated[list[str] | None, typer.Option("--set", help="override: dotted.path=value (repeatable)")] = None,
+    set_: Annotated[
+        list[str] | None,
+        typer.Option("--set", metavar="KEY=VALUE", help="override a field: dotted.path=value (repeatable)"),
+    ] = None,
     force: Annotated[bool, typer.Option("--force", help="replace an existing run directory")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no tables")] = False,
     viewer: ViewerOption = None,
@@ -72,11 +79,15 @@ def run(
     realtime: RealtimeOption = None,
     viewer_altitude: ViewerAltitudeOption = False,
     viewer_timeout: ViewerTimeoutOption = None,
+    json_: Annotated[
+        bool, typer.Option("--json", help="print one JSON document (the summary and the run directory), nothing else")
+    ] = False,
 ) -> None:
     """Run a mission and write results.csv, summary.json and mission.yaml."""
+    quiet = quiet or json_
     live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
     try:
-        mission = load_mission(file, set_ or [])
+        mission = load_mission(resolve_or_note(file), set_ or [])
         link = live_link(ctx, live, mission)
         run_dir = output or Path("runs") / mission.spec.name
         duration = mission.spec.simulation.duration
@@ -102,8 +113,12 @@ def run(
                     link=link,
                 )
     except UvmsMissionError as error:
+        if json_:
+            print_json(error_document(error))
         raise fail(error) from None
     summary = result.summary
+    if json_:
+        print_json({"ok": True, "run_dir": str(run_dir), "summary": summary})
     if not quiet:
         console.print(_phase_table(summary))
         console.print(_final_table(summary))

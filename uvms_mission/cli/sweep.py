@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from uvms_mission.cli.app import EXIT_INTERRUPTED, MAX_FAILED_EXIT, app, cell, console, errors, fail
+from uvms_mission.cli.examples import resolve_or_note
+from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.sweep import SweepReport, load_sweep, make_executor, run_sweep
+from uvms_mission.sweep import SweepReport, SweepRow, load_sweep, make_executor, run_sweep
+from uvms_mission.sweep.runner import TABLE_FILE
 
 
 def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str]) -> Table:
@@ -32,18 +35,35 @@ def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str])
     return table
 
 
+def _row_document(row: SweepRow, parameters: list[str], metrics: list[str]) -> dict[str, Any]:
+    """A row with the columns of sweep.csv, values typed (numbers, booleans, lists, null)."""
+    return {
+        "index": row.index,
+        "status": row.status,
+        **{name: row.parameters[name] for name in parameters},
+        **{name: row.metrics.get(name) for name in metrics},
+        "error": row.error,
+        "run_dir": row.run_dir,
+        "reused": row.reused,
+    }
+
+
 @app.command()
 def sweep(
-    file: Annotated[Path, typer.Argument(help="sweep file")],
+    file: Annotated[
+        Path, typer.Argument(metavar="SWEEP", help="sweep file, or the name of a shipped sweep (uvms examples)")
+    ],
     output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="sweep directory (default runs/<sweep name>)")
+        Path | None, typer.Option("--output", "-o", metavar="DIR", help="sweep directory (default runs/<sweep name>)")
     ] = None,
     workers: Annotated[
-        int | None, typer.Option("--workers", "-w", min=1, help="worker processes (default: one per core)")
+        int | None, typer.Option("--workers", "-w", min=1, metavar="N", help="worker processes (default: one per core)")
     ] = None,
     dask: Annotated[
         str | None,
-        typer.Option("--dask", help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster"),
+        typer.Option(
+            "--dask", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster"
+        ),
     ] = None,
     resume: Annotated[
         bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")
@@ -51,14 +71,23 @@ def sweep(
     force: Annotated[bool, typer.Option("--force", help="redo an existing sweep directory from scratch")] = False,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="validate and list the points; run nothing")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no table")] = False,
+    json_: Annotated[
+        bool, typer.Option("--json", help="print one JSON document (the rows and where the table is), nothing else")
+    ] = False,
 ) -> None:
     """Run every variant of a mission that a sweep file describes; write DIR/sweep.csv and DIR/runs/.
 
     The exit code is the number of failed runs (at most 100); 2 for an invalid sweep file.
     """
+    quiet = quiet or json_
+    sweep_dir: Path | None = None
     try:
-        loaded = load_sweep(file)
+        loaded = load_sweep(resolve_or_note(file, missions=False))
         parameters = list(loaded.spec.parameters)
+        if dry_run and json_:
+            points = [{"index": index, **point} for index, point in enumerate(loaded.points)]
+            print_json({"ok": True, "sweep": loaded.spec.name, "mission": str(loaded.mission_path), "points": points})
+            return
         if dry_run and quiet:
             console.print(f"[green]ok[/green] {file}: {len(loaded.points)} runs")
             return
@@ -93,12 +122,32 @@ def sweep(
 
                     report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance)
     except UvmsMissionError as error:
+        if json_:
+            print_json(error_document(error))
         raise fail(error) from None
     except KeyboardInterrupt:
+        if json_:
+            table_path = None if sweep_dir is None else str(sweep_dir / TABLE_FILE)
+            print_json({"ok": False, "interrupted": True, "table": table_path})
         errors.print("interrupted: sweep.csv holds the finished runs; --resume continues", markup=False)
         raise typer.Exit(EXIT_INTERRUPTED) from None
+    metric_names = [m.name for m in loaded.metrics]
+    if json_:
+        print_json(
+            {
+                "ok": report.failed == 0,
+                "sweep": loaded.spec.name,
+                "directory": str(sweep_dir),
+                "table": str(report.table),
+                "executor": report.executor,
+                "failed": report.failed,
+                "reused": report.reused,
+                "columns": ["index", "status", *parameters, *metric_names, "error", "run_dir", "reused"],
+                "rows": [_row_document(row, parameters, metric_names) for row in report.rows],
+            }
+        )
     if not quiet:
-        console.print(_sweep_table(report, parameters, [m.name for m in loaded.metrics]))
+        console.print(_sweep_table(report, parameters, metric_names))
         console.print(
             f"{len(report.rows) - report.failed} ok ({report.reused} reused), {report.failed} failed; "
             f"table in {report.table}"

@@ -15,7 +15,6 @@ effective mission (defaults filled in, overrides applied) and the package versio
 from __future__ import annotations
 
 import csv
-import hashlib
 import io
 import json
 import shutil
@@ -24,12 +23,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from uvms_mission import __version__
 from uvms_mission.api import write_run_directory
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
+from uvms_mission.provenance import mission_hash
 from uvms_mission.results import read_run, write_text_atomic
 from uvms_mission.run_result import RunResult
 from uvms_mission.sweep.executors import Executor
@@ -136,14 +135,6 @@ def load_sweep(path: str | Path) -> LoadedSweep:
     if problems:
         raise InputError(problems)
     return LoadedSweep(spec, path, mission_path, expand(spec), metrics, path.read_text(encoding="utf-8"))
-
-
-def mission_hash(mission: LoadedMission) -> str:
-    """Content hash of a point: its effective mission and the package version."""
-    content = json.dumps(
-        {"mission": mission.spec.model_dump(mode="json", by_alias=True), "version": __version__}, sort_keys=True
-    )
-    return hashlib.sha256(content.encode()).hexdigest()
 
 
 def _columns(result: RunResult) -> Columns:

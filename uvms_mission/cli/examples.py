@@ -1,0 +1,55 @@
+"""``uvms examples`` and ``uvms new``: the shipped example missions, and a new mission from one."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.table import Table
+
+from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.errors import UnknownNameError, UvmsMissionError
+from uvms_mission.examples import examples, resolve_input, write_new_mission
+
+
+@app.command(name="examples")
+def list_examples() -> None:
+    """List the example missions and sweeps shipped with the package (uvms run NAME runs one)."""
+    table = Table(title="shipped examples: uvms run NAME, uvms sweep NAME, uvms new FILE --from NAME")
+    table.add_column("name")
+    table.add_column("kind")
+    table.add_column("description")
+    for example in examples():
+        table.add_row(example.name, example.kind, example.description)
+    console.print(table)
+
+
+@app.command()
+def new(
+    name: Annotated[Path, typer.Argument(metavar="NAME", help="the new mission file (NAME.yaml); its name")],
+    template: Annotated[
+        str, typer.Option("--from", metavar="EXAMPLE", help="the shipped mission to start from (uvms examples)")
+    ] = "ex3",
+) -> None:
+    """Write NAME.yaml, a commented mission to start from, copied from a shipped example; never overwrites."""
+    try:
+        path = write_new_mission(name, template)
+    except UnknownNameError as error:
+        errors.print(f"--from: {error}", markup=False, highlight=False)
+        raise typer.Exit(EXIT_INPUT) from None
+    except UvmsMissionError as error:
+        raise fail(error) from None
+    console.print(f"wrote {path} from the example {template}: uvms validate {path}; uvms run {path}", highlight=False)
+
+
+def resolve_or_note(argument: Path, missions: bool = True) -> Path:
+    """The file ``argument`` names; says on stderr when it is a shipped example rather than a path."""
+    path, example = resolve_input(argument, missions)
+    if example is not None:
+        errors.print(
+            f"{argument}: no such file here; using the shipped example {example.name} ({example.path})",
+            markup=False,
+            highlight=False,
+        )
+    return path

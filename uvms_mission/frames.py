@@ -1,0 +1,97 @@
+"""Runs and sweeps as pandas DataFrames (pandas is the ``pandas`` extra).
+
+>>> import uvms_mission
+>>> frame = uvms_mission.read_run("runs/ex3")                      # doctest: +SKIP
+>>> frame["x.alignment"].groupby(frame["phase"], observed=True).last()  # doctest: +SKIP
+>>> frame.attrs["summary"]["completed"]                             # doctest: +SKIP
+>>> uvms_mission.read_sweep("runs/ex3_alignment_gain").sort_values("final.alignment")  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import yaml
+
+from uvms_mission.errors import InputError, Problem, UvmsMissionError
+from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
+from uvms_mission.viz.run_data import read_run_data
+
+PANDAS_MISSING = "pandas is not installed; install the extra: pip install 'uvms-mission[pandas]'"
+
+
+def _pandas() -> ModuleType:
+    try:
+        import pandas
+    except ImportError:
+        raise UvmsMissionError(PANDAS_MISSING) from None
+    return pandas
+
+
+def read_run(run_dir: str | Path) -> Any:
+    """A run folder's ``results.csv`` as a DataFrame.
+
+    Args:
+        run_dir: a folder written by ``uvms run`` (or a sweep point's).
+
+    Returns:
+        A ``pandas.DataFrame`` indexed by time ``t`` [s], with ``phase`` as a categorical column
+        (categories in mission order) and every other column as float (empty cells NaN);
+        ``attrs`` holds ``summary`` (``summary.json``), ``scene`` (``scene.json``, empty when
+        absent) and ``path``.
+
+    Raises:
+        InputError: not a run folder.
+        UvmsMissionError: pandas is missing.
+    """
+    pd = _pandas()
+    run = read_run_data(run_dir)
+    columns = dict(run.columns)
+    time = columns.pop("t")
+    phase_names = [phase["name"] for phase in run.summary.get("phases", [])]
+    phase_names += [name for name in dict.fromkeys(run.phases) if name not in phase_names]
+    frame = pd.DataFrame(columns, index=pd.Index(time, name="t"))
+    frame.insert(0, "phase", pd.Categorical(run.phases, categories=phase_names))
+    frame.attrs = {"summary": run.summary, "scene": run.scene, "path": str(run.path)}
+    return frame
+
+
+def read_sweep(sweep_dir: str | Path) -> Any:
+    """A sweep folder's ``sweep.csv`` as a DataFrame.
+
+    Args:
+        sweep_dir: a folder written by ``uvms sweep``.
+
+    Returns:
+        A ``pandas.DataFrame`` with one row per run, indexed by the point's ``index``, with the
+        columns of ``sweep.csv`` (``status``, the parameters, the metrics, ``error``, ``run_dir``,
+        ``reused``): numbers as numbers, ``true``/``false`` as booleans, missing values as NaN,
+        vectors as their JSON text; ``attrs`` holds ``sweep`` (the sweep file as data) and ``path``.
+
+    Raises:
+        InputError: not a sweep folder.
+        UvmsMissionError: pandas is missing.
+    """
+    pd = _pandas()
+    path = Path(sweep_dir)
+    table = path / TABLE_FILE
+    if not table.is_file():
+        raise InputError([Problem(str(path), 0, 0, "", f"not a sweep directory (needs {TABLE_FILE})")])
+    frame = pd.read_csv(
+        table,
+        index_col="index",
+        true_values=["true"],
+        false_values=["false"],
+        keep_default_na=False,
+        na_values=[""],
+        float_precision="round_trip",
+    )
+    frame["error"] = frame["error"].fillna("").astype(str)
+    copy = path / SWEEP_COPY
+    frame.attrs = {
+        "sweep": yaml.safe_load(copy.read_text(encoding="utf-8")) if copy.is_file() else {},
+        "path": str(path),
+    }
+    return frame

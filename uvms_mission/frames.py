@@ -9,6 +9,7 @@
 
 from __future__ import annotations
 
+import csv
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -19,6 +20,7 @@ from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
 from uvms_mission.viz.run_data import read_run_data
 
+TEXT_COLUMNS = ("status", "error", "run_dir")  # sweep.csv columns that stay text, empty or not
 PANDAS_MISSING = "pandas is not installed; install the extra: pip install 'uvms-mission[pandas]'"
 
 
@@ -79,16 +81,20 @@ def read_sweep(sweep_dir: str | Path) -> Any:
     table = path / TABLE_FILE
     if not table.is_file():
         raise InputError([Problem(str(path), 0, 0, "", f"not a sweep directory (needs {TABLE_FILE})")])
+    with table.open(newline="", encoding="utf-8") as handle:
+        header = next(csv.reader(handle))
+    # pandas 3 reads floats back exactly by default; pandas 2 needs to be asked.
+    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
     frame = pd.read_csv(
         table,
         index_col="index",
         true_values=["true"],
         false_values=["false"],
         keep_default_na=False,
-        na_values=[""],
-        float_precision="round_trip",
+        na_values={name: [""] for name in header if name not in TEXT_COLUMNS},
+        dtype=dict.fromkeys(TEXT_COLUMNS, str),
+        **exact,
     )
-    frame["error"] = frame["error"].fillna("").astype(str)
     copy = path / SWEEP_COPY
     frame.attrs = {
         "sweep": yaml.safe_load(copy.read_text(encoding="utf-8")) if copy.is_file() else {},

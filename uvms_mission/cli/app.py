@@ -93,7 +93,7 @@ def _print_version(value: bool) -> None:
 
 
 @app.callback()
-def _root(
+def uvms(
     version: Annotated[
         bool,
         typer.Option("--version", "-V", callback=_print_version, is_eager=True, help="Print the version and exit."),

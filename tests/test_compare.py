@@ -1,0 +1,110 @@
+import json
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from uvms_mission import api
+from uvms_mission.cli import app
+from uvms_mission.compare import compare_runs, compare_summaries
+from uvms_mission.errors import InputError
+from uvms_mission.viz import read_run_data
+from uvms_mission.viz.overlay_figures import overlay_figures
+
+ASSETS = Path(__file__).parent / "assets"
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def two_runs(tmp_path_factory):
+    root = tmp_path_factory.mktemp("compare")
+    fast, slow = root / "fast", root / "slow"
+    common = ["simulation.duration=4"]
+    api.run(ASSETS / "small.yaml", overrides=common, output=fast)
+    api.run(ASSETS / "small.yaml", overrides=[*common, "tasks.position.gain=0.3"], output=slow)
+    return fast, slow
+
+
+def summaries(*run_dirs: Path) -> list[dict]:
+    return [json.loads((run_dir / "summary.json").read_text()) for run_dir in run_dirs]
+
+
+def test_comparison_sets_values_side_by_side_and_finds_the_differences(two_runs):
+    fast, slow = two_runs
+    comparison = compare_runs([fast, slow])
+    values = {value.name: value for value in comparison.values}
+    a, b = summaries(fast, slow)
+    position = values["final.position"]
+    assert position.values == [a["final"]["position"], b["final"]["position"]]
+    assert position.differs and position.difference == pytest.approx(b["final"]["position"] - a["final"]["position"])
+    assert values["provenance.overrides"].differs and values["provenance.mission_hash"].differs
+    assert not values["mission"].differs and not values["steps"].differs and values["steps"].difference == 0
+    assert values["completed"].difference is None  # booleans are not numbers to subtract
+    differing = {value.name for value in comparison.differing()}
+    assert "final.position" in differing and "mission" not in differing and "end_time" not in differing
+    assert [name for name in values if name.startswith("entered.")] == ["entered.go", "entered.stop"]
+
+
+def test_runs_of_different_missions_compare_on_the_union_of_their_values():
+    first = {"mission": "a", "final": {"x": 1.0}, "phases": [{"name": "go", "entered_at": 0.0}]}
+    second = {"mission": "b", "final": {"y": 2.0}, "phases": []}
+    values = {value.name: value.values for value in compare_summaries([first, second])}
+    assert values["final.x"] == [1.0, None] and values["final.y"] == [None, 2.0]
+    assert values["entered.go"] == [0.0, None] and values["provenance.overrides"] == [None, None]
+
+
+def test_compare_needs_two_run_directories(two_runs, tmp_path):
+    with pytest.raises(InputError, match="two or more"):
+        compare_runs([two_runs[0]])
+    with pytest.raises(InputError, match="no such run directory"):
+        compare_runs([two_runs[0], tmp_path / "nowhere"])
+
+
+def test_compare_command_prints_the_differences(two_runs):
+    fast, slow = two_runs
+    result = runner.invoke(app, ["compare", str(fast), str(slow)])
+    assert result.exit_code == 0, result.output
+    rows = {line.split("│")[1].strip(): line for line in result.stdout.splitlines() if line.startswith("│")}
+    a, b = summaries(fast, slow)
+    assert f"{a['final']['position']:.4g}" in rows["final.position"]
+    assert f"{b['final']['position'] - a['final']['position']:+.4g}" in rows["final.position"]
+    assert "mission" not in rows and "equal quantities hidden" in result.stdout
+    every = runner.invoke(app, ["compare", str(fast), str(slow), "--all"])
+    assert "│ mission " in every.stdout and "hidden" not in every.stdout
+    document = json.loads(runner.invoke(app, ["compare", str(fast), str(slow), "--json"]).stdout)
+    assert document["runs"] == [str(fast), str(slow)]
+    assert {"name": "steps", "values": [a["steps"], b["steps"]], "differs": False} in document["values"]
+    single = runner.invoke(app, ["compare", str(fast)])
+    assert single.exit_code == 2 and "two or more" in single.output
+
+
+def test_overlay_figures_draw_each_run_per_column(two_runs):
+    runs = [read_run_data(run_dir) for run_dir in two_runs]
+    figures = overlay_figures(runs, ["y", "x.position"], ["fast", "slow"])
+    assert list(figures) == ["overlay_y", "overlay_x.position"]
+    axis = figures["overlay_x.position"].axes[0]
+    assert [line.get_label() for line in axis.get_lines()] == ["fast", "slow"]
+    assert axis.get_ylabel() == "x.position [m]"
+    assert len({line.get_linestyle() for line in axis.get_lines()}) == 2  # coinciding curves both visible
+    with pytest.raises(InputError, match=r"nope: no run has this column; valid choices: x, y, z"):
+        overlay_figures(runs, ["nope"], ["fast", "slow"])
+
+
+def test_compare_command_writes_overlay_figures(two_runs, tmp_path):
+    fast, slow = two_runs
+    out = tmp_path / "figures"
+    result = runner.invoke(app, ["compare", str(fast), str(slow), "--columns", "z,x.position", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert sorted(path.name for path in out.iterdir()) == ["overlay_x.position.png", "overlay_z.png"]
+    assert (out / "overlay_z.png").read_bytes().startswith(b"\x89PNG")
+    bad = runner.invoke(app, ["compare", str(fast), str(slow), "-c", "nope"])
+    assert bad.exit_code == 2 and "--columns: nope: no run has this column" in bad.output
+
+
+def test_compare_without_matplotlib_prints_the_table_and_says_what_to_install(two_runs, tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    fast, slow = two_runs
+    result = runner.invoke(app, ["compare", str(fast), str(slow), "-c", "z", "-o", str(tmp_path / "f")])
+    assert result.exit_code == 1
+    assert "final.position" in result.stdout and "pip install 'uvms-mission[plot]'" in result.stderr

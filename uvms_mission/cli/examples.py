@@ -27,12 +27,12 @@ def list_examples() -> None:
 
 @app.command()
 def new(
-    name: Annotated[Path, typer.Argument(metavar="NAME", help="the new mission file (NAME.yaml); its name")],
+    name: Annotated[Path, typer.Argument(metavar="NAME", help="writes NAME.yaml, a mission named NAME")],
     template: Annotated[
         str, typer.Option("--from", metavar="EXAMPLE", help="the shipped mission to start from (uvms examples)")
     ] = "ex3",
 ) -> None:
-    """Write NAME.yaml, a commented mission to start from, copied from a shipped example; never overwrites."""
+    """Write NAME.yaml, a commented mission to start from, copied from a shipped example (never overwrites)."""
     try:
         path = write_new_mission(name, template)
     except UnknownNameError as error:

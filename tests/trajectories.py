@@ -18,7 +18,7 @@ import numpy as np
 
 REPO = Path(__file__).parent.parent
 DATA = Path(__file__).parent / "data" / "trajectories"
-MACHINE_KEYS = ("wall_time_s", "startup_s")
+MACHINE_KEYS = ("wall_time_s", "startup_s", "provenance")  # provenance: time, host, versions
 
 
 def shipped_missions() -> dict[str, Path]:

@@ -41,7 +41,9 @@ class _Commands(ReadableGroup):
 class _App(typer.Typer):
     """The typer app whose commands show readable help (:mod:`uvms_mission.cli.help`)."""
 
-    def command(self, name: str | None = None, *, cls: type[typer.core.TyperCommand] | None = None, **kwargs: Any):  # type: ignore[override]
+    def command(  # type: ignore[override]
+        self, name: str | None = None, *, cls: type[typer.core.TyperCommand] | None = None, **kwargs: Any
+    ) -> Any:
         """Register a command; its class is (or is made) a :class:`ReadableCommand`."""
         if cls is None:
             cls = ReadableCommand
@@ -99,7 +101,7 @@ def uvms(
         typer.Option("--version", "-V", callback=_print_version, is_eager=True, help="Print the version and exit."),
     ] = False,
 ) -> None:
-    """Run UVMS missions under iCAT task-priority control."""
+    """The options of ``uvms`` itself (the app's help text is given to :data:`app`)."""
 
 
 def main() -> None:

@@ -1,7 +1,7 @@
 """uvms-mission: declarative missions for underwater vehicle-manipulator systems (iCAT control).
 
 The names below are imported on first use, so that importing one part of the package (the step
-loop, the task layer) does not import the others (the file formats, pydantic, YAML).
+loop, the task layer) does not import the others (the file formats, pydantic, YAML, pandas).
 """
 
 from __future__ import annotations
@@ -9,7 +9,7 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING, Any
 
-__version__ = "0.1.0"
+from uvms_mission.version import __version__
 
 # name -> the module that defines it
 _EXPORTS = {
@@ -18,6 +18,8 @@ _EXPORTS = {
     "run": "uvms_mission.api",
     "InputError": "uvms_mission.errors",
     "UvmsMissionError": "uvms_mission.errors",
+    "read_run": "uvms_mission.frames",
+    "read_sweep": "uvms_mission.frames",
     "Robot": "uvms_mission.robot",
     "load_robot": "uvms_mission.robot_file",
     "RunResult": "uvms_mission.run_result",
@@ -32,12 +34,15 @@ __all__ = [
     "compile",
     "load",
     "load_robot",
+    "read_run",
+    "read_sweep",
     "run",
 ]
 
 if TYPE_CHECKING:
     from uvms_mission.api import compile, load, run
     from uvms_mission.errors import InputError, UvmsMissionError
+    from uvms_mission.frames import read_run, read_sweep
     from uvms_mission.robot import Robot
     from uvms_mission.robot_file import load_robot
     from uvms_mission.run_result import RunResult

@@ -14,6 +14,7 @@ from uvms_mission.live import LiveLink
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
+from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.results import check_writable, effective_mission_text, write_run_directory
 from uvms_mission.run_result import RunResult
 from uvms_mission.simulate import ProgressCallback, simulate
@@ -58,7 +59,7 @@ def run(
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
 
     Returns:
-        The run's table and summary.
+        The run's table and summary (with its provenance under ``summary["provenance"]``).
 
     Raises:
         InputError: invalid mission or overrides.
@@ -68,8 +69,10 @@ def run(
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
     if output is not None:
         check_writable(Path(output), force)
+    started_at = utc_now()
     plan = compile_mission(loaded)
     result = simulate(plan, progress=progress, link=link)
+    result.summary[PROVENANCE_KEY] = provenance(loaded, started_at)
     if output is not None:
         write_run_directory(output, plan, loaded, result, force=force)
     return result

@@ -14,6 +14,7 @@ import math
 import os
 import shutil
 import tempfile
+from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +24,7 @@ import yaml
 from uvms_mission.errors import InputError, OutputExistsError, Problem
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.plan import Plan
+from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.run_result import RunResult
 from uvms_mission.scene import scene_description
 
@@ -134,12 +136,26 @@ def write_run_directory(
     result: RunResult,
     force: bool = False,
     extra: dict[str, Any] | None = None,
+    started_at: datetime | None = None,
 ) -> Path:
-    """Write a run directory: results, summary, effective mission and scene, atomically.
+    """Write a run directory: results, summary (with its provenance), effective mission and scene, atomically.
+
+    Args:
+        run_dir: where the run goes.
+        plan: the compiled mission.
+        mission: the validated mission.
+        result: the run.
+        force: replace an existing run directory.
+        extra: more files to write, name -> text.
+        started_at: when the run started (default: now less the run's wall time, for runs that
+            come back from a worker); ignored when the summary already has its provenance.
 
     Raises:
         OutputExistsError: ``run_dir`` exists and ``force`` is false.
     """
+    if PROVENANCE_KEY not in result.summary:
+        started_at = started_at or utc_now() - timedelta(seconds=round(result.summary.get("wall_time_s", 0.0)))
+        result.summary[PROVENANCE_KEY] = provenance(mission, started_at)
     scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
     return write_run(
         Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}

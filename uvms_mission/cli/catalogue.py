@@ -58,7 +58,7 @@ def tasks(
 
 @app.command()
 def schema(
-    kind: Annotated[str, typer.Argument(help="mission or sweep")] = "mission",
+    kind: Annotated[str, typer.Argument(metavar="KIND", help="mission or sweep")] = "mission",
     builtin: Annotated[
         bool, typer.Option("--builtin", help="only the built-in task types (as in the committed schemas/)")
     ] = False,

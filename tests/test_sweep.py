@@ -56,6 +56,7 @@ def test_grid_sweep_writes_one_row_and_one_run_directory_per_point(pool_table):
     for row in rows:
         run_dir = pool_table / row["run_dir"]
         assert {p.name for p in run_dir.iterdir()} == {
+            ".uvms-run",
             "results.csv",
             "summary.json",
             "mission.yaml",
@@ -127,7 +128,8 @@ metrics: [completed, final.position]
     assert rows[1]["final.position"] == "" and rows[1]["run_dir"] == ""
     assert not (tmp_path / "out" / "runs" / "0001").exists()
     result = CliRunner().invoke(app, ["sweep", str(path), "-o", str(tmp_path / "cli"), "-w", "1", "-q"])
-    assert result.exit_code == 2  # two failed runs
+    assert result.exit_code == 1  # some points failed
+    assert "2 of 4 points failed" in result.output
 
 
 def test_random_mode_is_reproducible_from_its_seed():

@@ -7,19 +7,21 @@
 
 from __future__ import annotations
 
-import json
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from contextlib import ExitStack
 from pathlib import Path
-from typing import Any
 
+import numpy as np
 import yaml
 
+from uvms_mission.errors import OutputError
 from uvms_mission.live import LiveLink
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
-from uvms_mission.results import SCENE_FILE, check_writable, write_run
-from uvms_mission.run_result import RunResult
+from uvms_mission.results import MISSION_FILE, SCENE_FILE, json_text, write_run, write_run_files
+from uvms_mission.run_folders import NewRunFolder, stage_run
+from uvms_mission.run_result import RunResult, result_columns
 from uvms_mission.scene import scene_description
 from uvms_mission.simulate import ProgressCallback, simulate
 
@@ -53,40 +55,81 @@ def effective_mission_text(mission: LoadedMission) -> str:
     return header + yaml.safe_dump(data, sort_keys=False)
 
 
+def _scene_text(plan: Plan, result: RunResult) -> str:
+    try:
+        return json_text(scene_description(plan, result), indent=None)
+    except (TypeError, ValueError, RecursionError) as error:
+        raise OutputError(f"the run's {SCENE_FILE} cannot be written: {error}") from None
+
+
+def _initial_state(plan: Plan) -> RunResult:
+    """A one-row run at the initial state: what the scene can be drawn from before simulating."""
+    columns = result_columns(plan)
+    row = np.full(len(columns), np.nan)
+    row[columns.index("t")] = 0.0
+    row[columns.index("phase")] = 0.0
+    for name, value in zip(("x", "y", "z", "roll", "pitch", "yaw"), plan.initial_pose, strict=True):
+        row[columns.index(name)] = value
+    for index, value in enumerate(plan.initial_joints):
+        row[columns.index(f"q{index + 1}")] = value
+    return RunResult(columns, row[np.newaxis, :], [phase.name for phase in plan.phases], {})
+
+
+def _mission_text_checked(plan: Plan, mission: LoadedMission) -> str:
+    """The effective mission's text, once the run's files are known to be writable (before simulating).
+
+    Raises:
+        OutputError: ``mission.yaml`` or ``scene.json`` could not be written after the run.
+    """
+    try:
+        text = effective_mission_text(mission)
+        text.encode("utf-8")
+    except (RecursionError, yaml.YAMLError, UnicodeError) as error:
+        raise OutputError(f"the run's {MISSION_FILE} cannot be written: {error}") from None
+    _scene_text(plan, _initial_state(plan))
+    return text
+
+
 def write_run_directory(
-    run_dir: str | Path,
+    run_dir: str | Path | NewRunFolder,
     plan: Plan,
     mission: LoadedMission,
     result: RunResult,
     force: bool = False,
-    extra: dict[str, Any] | None = None,
+    extra: Mapping[str, str] | None = None,
 ) -> Path:
-    """Write a run directory: results, summary, effective mission and scene, atomically.
+    """Write a run folder: results, summary, effective mission and scene, swapped in when complete.
 
     Raises:
-        OutputExistsError: ``run_dir`` exists and ``force`` is false.
+        OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
+            ``force`` may not replace.
+        OutputError: the place is refused or cannot be written.
     """
-    scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
-    return write_run(
-        Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}
-    )
+    files = {SCENE_FILE: _scene_text(plan, result), **(extra or {})}
+    destination = run_dir if isinstance(run_dir, NewRunFolder) else Path(run_dir)
+    return write_run(destination, result, effective_mission_text(mission), force=force, extra=files)
 
 
 def run(
     mission: str | Path | LoadedMission,
     overrides: Sequence[str] = (),
-    output: str | Path | None = None,
+    output: str | Path | NewRunFolder | None = None,
     force: bool = False,
     progress: ProgressCallback | None = None,
     link: LiveLink | None = None,
 ) -> RunResult:
-    """Load (if needed), compile and simulate a mission; optionally write its run directory.
+    """Load (if needed), compile and simulate a mission; optionally write its run folder.
+
+    The output place is checked (refusals, writable) and its staging folder made before the
+    simulation starts, so a run never fails at the end for a reason known at the start.
 
     Args:
         mission: a mission file or an already loaded mission.
         overrides: ``dotted.path=value`` overrides (only with a file).
-        output: run directory to write (``results.csv``, ``summary.json``, ``mission.yaml``).
-        force: replace an existing run directory.
+        output: run folder to write (``results.csv``, ``summary.json``, ``mission.yaml``,
+            ``scene.json``), or a :class:`~uvms_mission.run_folders.NewRunFolder` (its ``path``
+            says where the run went).
+        force: replace an existing run folder (only one this program wrote).
         progress: ``progress(t, phase)`` callback.
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
 
@@ -95,14 +138,21 @@ def run(
 
     Raises:
         InputError: invalid mission or overrides.
-        OutputExistsError: ``output`` exists and ``force`` is false (checked before simulating).
+        OutputExistsError: ``output`` holds something and ``force`` is false, or holds what
+            ``force`` may not replace (checked before simulating).
+        OutputError: ``output`` is a refused place or cannot be written (checked before simulating).
         SimulationError: the simulation diverged.
     """
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
-    if output is not None:
-        check_writable(Path(output), force)
-    plan = compile_mission(loaded)
-    result = simulate(plan, progress=progress, link=link)
-    if output is not None:
-        write_run_directory(output, plan, loaded, result, force=force)
+    with ExitStack() as stack:
+        staged = None
+        if output is not None:
+            destination = output if isinstance(output, NewRunFolder) else Path(output)
+            staged = stack.enter_context(stage_run(destination, force))
+        plan = compile_mission(loaded)
+        mission_text = _mission_text_checked(plan, loaded) if staged is not None else None
+        result = simulate(plan, progress=progress, link=link)
+        if staged is not None:
+            write_run_files(staged, result, mission_text, extra={SCENE_FILE: _scene_text(plan, result)})
+            staged.commit()
     return result

@@ -46,8 +46,12 @@ class UnknownNameError(UvmsMissionError, KeyError):
         return str(self.args[0])
 
 
-class OutputExistsError(UvmsMissionError):
-    """A run directory already holds results and overwriting was not asked for."""
+class OutputError(UvmsMissionError):
+    """An output folder cannot be written: refused (not ours, a dangerous place), read-only, or full."""
+
+
+class OutputExistsError(OutputError):
+    """An output folder already holds results and replacing them was not asked for (or is not allowed)."""
 
 
 class SimulationError(UvmsMissionError):

@@ -1,8 +1,8 @@
-"""Result files of a run: ``results.csv`` and ``summary.json``, written atomically, and read back.
+"""Result files of a run: ``results.csv`` and ``summary.json``, written as one run folder, and read back.
 
-A run directory is written under a temporary name next to its final place and renamed when
-complete, so a directory named like a run is always a whole run; an existing run is replaced
-only when asked (``force``).
+A run folder is written aside and swapped into place when complete (see :mod:`uvms_mission.run_folders`),
+so a folder named like a run is always a whole run; an existing run is replaced only when asked
+(``force``) and only if this program wrote it.
 """
 
 from __future__ import annotations
@@ -12,14 +12,14 @@ import io
 import json
 import math
 import os
-import shutil
-import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from uvms_mission.errors import InputError, OutputExistsError, Problem
+from uvms_mission.errors import InputError, Problem
+from uvms_mission.run_folders import NewRunFolder, StagedRun, stage_run
 from uvms_mission.run_result import RunResult
 
 RESULTS_FILE = "results.csv"
@@ -57,59 +57,70 @@ def write_text_atomic(path: Path, text: str) -> Path:
     return path
 
 
-def check_writable(run_dir: Path, force: bool) -> None:
-    """Refuse early to overwrite an existing, non-empty run directory.
+def _json_ready(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(key): _json_ready(item) for key, item in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_json_ready(item) for item in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def json_text(data: Any, indent: int | None = 2) -> str:
+    """``data`` as JSON, every non-finite number written as ``null`` (JSON has no NaN or infinity).
 
     Raises:
-        OutputExistsError: it exists and ``force`` is false.
+        TypeError: a value JSON cannot hold (neither a number, string, list nor mapping).
     """
-    if run_dir.exists() and (not run_dir.is_dir() or any(run_dir.iterdir())) and not force:
-        raise OutputExistsError(f"{run_dir} already exists; choose another directory or pass --force to replace it")
+    return json.dumps(_json_ready(data), indent=indent, allow_nan=False) + "\n"
+
+
+def write_run_files(
+    staged: StagedRun, result: RunResult, mission_text: str | None = None, extra: Mapping[str, str] | None = None
+) -> None:
+    """Write the files of a run into its staging folder: results, summary, mission, and ``extra``.
+
+    Raises:
+        OutputError: a file cannot be written.
+    """
+    staged.write_text(RESULTS_FILE, results_csv_text(result))
+    staged.write_text(SUMMARY_FILE, json_text(result.summary))
+    if mission_text is not None:
+        staged.write_text(MISSION_FILE, mission_text)
+    for name, text in (extra or {}).items():
+        staged.write_text(name, text)
 
 
 def write_run(
-    run_dir: Path,
+    run_dir: Path | NewRunFolder,
     result: RunResult,
     mission_text: str | None = None,
     force: bool = False,
-    extra: dict[str, Any] | None = None,
+    extra: Mapping[str, str] | None = None,
 ) -> Path:
-    """Write a run directory atomically.
+    """Write a run folder: aside, then swapped into place when complete.
 
     Args:
-        run_dir: where the run goes.
+        run_dir: where the run goes, or a :class:`~uvms_mission.run_folders.NewRunFolder`.
         result: the run.
         mission_text: the effective mission (copied as ``mission.yaml``), if given.
-        force: replace an existing run directory.
+        force: replace an existing run folder (one this program wrote).
         extra: more files to write, name -> text.
 
     Returns:
-        ``run_dir``.
+        The run folder.
 
     Raises:
-        OutputExistsError: ``run_dir`` exists and ``force`` is false.
+        OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
+            ``force`` may not replace.
+        OutputError: the place is refused or cannot be written.
     """
-    run_dir = Path(run_dir)
-    check_writable(run_dir, force)
-    run_dir.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{run_dir.name}.partial-", dir=run_dir.parent))
-    try:
-        (staging / RESULTS_FILE).write_text(results_csv_text(result), encoding="utf-8")
-        (staging / SUMMARY_FILE).write_text(
-            json.dumps(result.summary, indent=2, allow_nan=False) + "\n", encoding="utf-8"
-        )
-        if mission_text is not None:
-            (staging / MISSION_FILE).write_text(mission_text, encoding="utf-8")
-        for name, text in (extra or {}).items():
-            (staging / name).write_text(text, encoding="utf-8")
-        os.chmod(staging, 0o755)
-        if run_dir.exists():
-            shutil.rmtree(run_dir) if run_dir.is_dir() else run_dir.unlink()
-        os.replace(staging, run_dir)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return run_dir
+    with stage_run(run_dir, force) as staged:
+        write_run_files(staged, result, mission_text, extra)
+        return staged.commit()
 
 
 def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, Any]]:

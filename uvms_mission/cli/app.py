@@ -35,7 +35,6 @@ errors = Console(stderr=True)
 EXIT_INPUT = 2
 EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
-MAX_FAILED_EXIT = 100
 
 
 def report_input_error(error: InputError) -> None:
@@ -49,7 +48,7 @@ def fail(error: UvmsMissionError) -> typer.Exit:
     if isinstance(error, InputError):
         report_input_error(error)
         return typer.Exit(EXIT_INPUT)
-    errors.print(f"error: {error}", markup=False, highlight=False)
+    errors.print(f"error: {error}", markup=False, highlight=False, soft_wrap=True)
     return typer.Exit(EXIT_FAILURE)
 
 

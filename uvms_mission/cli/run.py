@@ -1,4 +1,4 @@
-"""``uvms run``: run one mission, write its run directory, print its phases and final values."""
+"""``uvms run``: run one mission, write its run folder, print its phases and final values."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from uvms_mission import api
-from uvms_mission.cli.app import app, console, fail
+from uvms_mission.cli.app import EXIT_INTERRUPTED, app, console, errors, fail
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
@@ -26,6 +26,7 @@ from uvms_mission.cli.viewer import (
 )
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.mission.loader import load_mission
+from uvms_mission.run_folders import NewRunFolder, default_folder
 
 
 def _phase_table(summary: dict) -> Table:
@@ -62,10 +63,13 @@ def run(
     ctx: typer.Context,
     file: Annotated[Path, typer.Argument(help="mission file")],
     output: Annotated[
-        Path | None, typer.Option("--output", "-o", help="run directory (default runs/<mission name>)")
+        Path | None,
+        typer.Option("--output", "-o", help="run folder (default: a new runs/<mission name>/<UTC start time>)"),
     ] = None,
     set_: Annotated[list[str] | None, typer.Option("--set", help="override: dotted.path=value (repeatable)")] = None,
-    force: Annotated[bool, typer.Option("--force", help="replace an existing run directory")] = False,
+    force: Annotated[
+        bool, typer.Option("--force", help="replace an existing run folder (only one this program wrote)")
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no tables")] = False,
     viewer: ViewerOption = None,
     viewer_ports: ViewerPortsOption = None,
@@ -73,12 +77,17 @@ def run(
     viewer_altitude: ViewerAltitudeOption = False,
     viewer_timeout: ViewerTimeoutOption = None,
 ) -> None:
-    """Run a mission and write results.csv, summary.json and mission.yaml."""
+    """Run a mission and write its run folder: results.csv, summary.json, mission.yaml, scene.json.
+
+    Without -o, every run gets a new folder runs/<mission name>/<UTC start time> and
+    runs/<mission name>/latest points at the newest. Exit codes: 0 done, 1 output refused or run
+    failed, 2 invalid input, 130 interrupted (nothing is written).
+    """
     live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
     try:
         mission = load_mission(file, set_ or [])
         link = live_link(ctx, live, mission)
-        run_dir = output or Path("runs") / mission.spec.name
+        run_dir: Path | NewRunFolder = output if output is not None else NewRunFolder(default_folder(mission.spec.name))
         duration = mission.spec.simulation.duration
         if quiet:
             result = api.run(mission, output=run_dir, force=force, link=link)
@@ -103,6 +112,10 @@ def run(
                 )
     except UvmsMissionError as error:
         raise fail(error) from None
+    except KeyboardInterrupt:
+        errors.print("interrupted: no run folder was written", markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(EXIT_INTERRUPTED) from None
+    where = run_dir.path if isinstance(run_dir, NewRunFolder) else run_dir
     summary = result.summary
     if not quiet:
         console.print(_phase_table(summary))
@@ -112,7 +125,7 @@ def run(
             f"{'completed' if summary['completed'] else 'timed out'} at t = {summary['end_time']:.3f} s, "
             f"{summary['steps']} steps in {summary['wall_time_s']:.2f} s "
             f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
-            f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {run_dir}"
+            f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {where}"
         )
         if (viewer_line := summary_text(link)) is not None:
             console.print(viewer_line, highlight=False)

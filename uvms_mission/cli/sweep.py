@@ -2,16 +2,25 @@
 
 from __future__ import annotations
 
+import signal
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from types import FrameType
 from typing import Annotated
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INTERRUPTED, MAX_FAILED_EXIT, app, cell, console, errors, fail
+from uvms_mission.cli.app import EXIT_FAILURE, EXIT_INTERRUPTED, app, cell, console, errors, fail
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.sweep import SweepReport, load_sweep, make_executor, run_sweep
+from uvms_mission.run_folders import default_folder
+from uvms_mission.sweep import SweepReport, SweepRow, load_sweep, make_executor, run_sweep
+from uvms_mission.sweep.runner import TABLE_FILE
+
+DEFAULT_POINT_TIMEOUT_S = 3600.0
 
 
 def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str]) -> Table:
@@ -32,6 +41,25 @@ def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str])
     return table
 
 
+@contextmanager
+def _interrupt_acknowledged() -> Iterator[None]:
+    """Ctrl-C says at once that the sweep is stopping; a second one is ignored while it stops."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def acknowledge(number: int, frame: FrameType | None) -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        errors.print("interrupted: stopping the workers...", markup=False, highlight=False, soft_wrap=True)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, acknowledge)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 @app.command()
 def sweep(
     file: Annotated[Path, typer.Argument(help="sweep file")],
@@ -48,14 +76,28 @@ def sweep(
     resume: Annotated[
         bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")
     ] = False,
-    force: Annotated[bool, typer.Option("--force", help="redo an existing sweep directory from scratch")] = False,
+    force: Annotated[
+        bool, typer.Option("--force", help="redo an existing sweep from scratch (replaces only the sweep's own runs)")
+    ] = False,
+    point_timeout: Annotated[
+        float,
+        typer.Option(
+            "--point-timeout",
+            min=0,
+            help="time limit of one point [s]; a point over it fails, the sweep goes on; 0: none",
+        ),
+    ] = DEFAULT_POINT_TIMEOUT_S,
     dry_run: Annotated[bool, typer.Option("--dry-run", help="validate and list the points; run nothing")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no table")] = False,
 ) -> None:
     """Run every variant of a mission that a sweep file describes; write DIR/sweep.csv and DIR/runs/.
 
-    The exit code is the number of failed runs (at most 100); 2 for an invalid sweep file.
+    Exit codes: 0 every point ok, 1 some points failed (the count is printed) or the output folder
+    was refused, 2 invalid input (sweep file, mission, overrides), 130 interrupted (sweep.csv then
+    holds the finished points; --resume continues).
     """
+    sweep_dir: Path | None = None
+    finished = 0
     try:
         loaded = load_sweep(file)
         parameters = list(loaded.spec.parameters)
@@ -70,10 +112,15 @@ def sweep(
                 table.add_row(str(index), *(cell(point[p]) for p in parameters))
             console.print(table)
             return
-        sweep_dir = output or Path("runs") / loaded.spec.name
-        with make_executor(workers, dask) as executor:
+        sweep_dir = output if output is not None else default_folder(loaded.spec.name)
+
+        def count(row: SweepRow) -> None:
+            nonlocal finished
+            finished += 1
+
+        with _interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
             if quiet:
-                report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force)
+                report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=count)
             else:
                 with Progress(
                     TextColumn("[bold]runs"),
@@ -86,16 +133,26 @@ def sweep(
                     job = bar.add_task("sweep", total=len(loaded.points), failed=0)
                     failed = 0
 
-                    def advance(row: object) -> None:
+                    def advance(row: SweepRow) -> None:
                         nonlocal failed
-                        failed += getattr(row, "status", "") == "failed"
+                        count(row)
+                        failed += row.status == "failed"
                         bar.update(job, advance=1, failed=failed)
 
                     report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance)
     except UvmsMissionError as error:
         raise fail(error) from None
     except KeyboardInterrupt:
-        errors.print("interrupted: sweep.csv holds the finished runs; --resume continues", markup=False)
+        if sweep_dir is None:
+            errors.print("interrupted: nothing was run", markup=False, highlight=False, soft_wrap=True)
+            raise typer.Exit(EXIT_INTERRUPTED) from None
+        errors.print(
+            f"interrupted: {sweep_dir / TABLE_FILE} holds the {finished} finished points"
+            f"{' (header only)' if finished == 0 else ''}; run it again with --resume to continue",
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
         raise typer.Exit(EXIT_INTERRUPTED) from None
     if not quiet:
         console.print(_sweep_table(report, parameters, [m.name for m in loaded.metrics]))
@@ -104,4 +161,7 @@ def sweep(
             f"table in {report.table}"
         )
     if report.failed:
-        raise typer.Exit(min(report.failed, MAX_FAILED_EXIT))
+        errors.print(
+            f"{report.failed} of {len(report.rows)} points failed", markup=False, highlight=False, soft_wrap=True
+        )
+        raise typer.Exit(EXIT_FAILURE)

@@ -3,15 +3,28 @@
 Every executor takes ``(key, plan)`` jobs and yields ``(key, outcome)`` as runs finish, in any
 order; the simulation is deterministic, so the numbers do not depend on the executor or the
 number of workers. Plans are compiled (and validated) by the caller; only the simulation travels.
+
+A per-point time limit (``point_timeout`` [s]) makes a run that takes longer a failed point
+("timed out after N s") and the sweep goes on. Every executor checks it between simulation steps;
+the local pool also kills a worker that does not answer shortly after the limit (stuck inside
+one step) and starts another. Local pool workers are spawned in this process's group, ignore
+Ctrl-C (this process stops them) and exit by themselves when this process dies, even by kill -9.
 """
 
 from __future__ import annotations
 
 import abc
 import multiprocessing
-from collections.abc import Iterable, Iterator
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+import os
+import signal
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager, suppress
 from dataclasses import dataclass
+from multiprocessing.connection import Connection, wait
+from multiprocessing.process import BaseProcess
 from types import TracebackType
 from typing import Any
 
@@ -21,6 +34,12 @@ from uvms_mission.run_result import RunResult
 from uvms_mission.simulate import simulate
 
 DASK_MISSING = "Dask is not installed; install the extra: pip install 'uvms-mission[dask]'"
+PARENT_POLL_S = 0.25  # how often a worker checks that the process that started it is alive [s]
+KILL_GRACE_S = 5.0  # after the time limit, before a worker that does not answer is killed [s]
+MAIN_GUARD_HINT = (
+    'put the code that starts the sweep under `if __name__ == "__main__":` '
+    "(worker processes import the main script again and must not start a sweep themselves)"
+)
 
 
 @dataclass(frozen=True)
@@ -31,12 +50,48 @@ class Outcome:
     error: str | None = None
 
 
-def simulate_plan(plan: Plan) -> Outcome:
-    """Run one plan, turning a numeric failure into an :class:`Outcome` (runs on the workers)."""
+class _TimeLimitError(Exception):
+    pass
+
+
+def timed_out_message(seconds: float) -> str:
+    """The reason recorded for a point that exceeded its time limit."""
+    return f"timed out after {seconds:g} s"
+
+
+def simulate_plan(plan: Plan, timeout: float | None = None) -> Outcome:
+    """Run one plan, turning a numeric failure or an exceeded time limit into an :class:`Outcome`.
+
+    Args:
+        plan: the compiled point.
+        timeout: time limit [s] (wall clock), checked between simulation steps; None for none.
+    """
+    deadline = None if timeout is None else time.monotonic() + timeout
+
+    def check_deadline(t: float, phase: str) -> None:
+        if deadline is not None and time.monotonic() > deadline:
+            raise _TimeLimitError
+
     try:
-        return Outcome(simulate(plan))
+        return Outcome(simulate(plan, progress=check_deadline if deadline is not None else None))
+    except _TimeLimitError:
+        return Outcome(None, timed_out_message(timeout or 0.0))
     except (SimulationError, FloatingPointError, ValueError, ArithmeticError) as error:
-        return Outcome(None, f"{type(error).__name__}: {error}".replace("\n", " "))
+        return Outcome(None, _one_line(error))
+
+
+def _one_line(error: BaseException) -> str:
+    return f"{type(error).__name__}: {error}".replace("\n", " ")
+
+
+def _simulate_job(job: tuple[Plan, float | None]) -> Outcome:
+    return simulate_plan(*job)
+
+
+def _refuse_worker_bootstrap() -> None:
+    """Stop a worker process that is starting a sweep while it imports the user's script again."""
+    if getattr(multiprocessing.current_process(), "_inheriting", False):
+        raise SystemExit(f"uvms_mission: a worker process was asked to start a sweep; {MAIN_GUARD_HINT}")
 
 
 class Executor(abc.ABC):
@@ -44,6 +99,7 @@ class Executor(abc.ABC):
 
     workers: int
     description: str
+    point_timeout: float | None = None
 
     @abc.abstractmethod
     def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
@@ -60,51 +116,222 @@ class Executor(abc.ABC):
 
 
 class InProcessExecutor(Executor):
-    """One run after the other in this process (``--workers 1``): no start-up cost."""
+    """One run after the other in this process (``--workers 1``): no start-up cost.
 
-    def __init__(self) -> None:
+    The time limit is checked between simulation steps (a run stuck inside one step is not stopped).
+    """
+
+    def __init__(self, point_timeout: float | None = None) -> None:
         self.workers = 1
+        self.point_timeout = point_timeout
         self.description = "this process"
 
     def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
         """See :class:`Executor`."""
         for key, plan in jobs:
-            yield key, simulate_plan(plan)
+            yield key, simulate_plan(plan, self.point_timeout)
+
+
+def _exit_with_parent(parent_pid: int) -> None:
+    # A worker whose parent died (even by kill -9) is reparented: then nobody waits for its result.
+    while True:
+        time.sleep(PARENT_POLL_S)
+        if os.getppid() != parent_pid:
+            os._exit(1)
+
+
+def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], Any]) -> None:
+    """A worker's life: tell the pool it is ready, then run jobs until told to stop or orphaned."""
+    threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
+    connection.send(_READY)
+    while True:
+        try:
+            job = connection.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        key, payload = job
+        try:
+            connection.send((key, function(payload), None))
+        except Exception as error:  # a point's failure is the point's, never the sweep's
+            connection.send((key, None, _one_line(error)))
+
+
+_READY = "ready"
+
+
+@contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """Ctrl-C ignored while a worker is spawned: it starts (and stays) deaf to it; the pool stops it."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _exit_text(code: int | None) -> str:
+    if code is not None and code < 0:
+        with suppress(ValueError):
+            return f"killed by {signal.Signals(-code).name}"
+    return f"exit code {code}"
+
+
+@dataclass
+class _Worker:
+    process: BaseProcess
+    connection: Connection
+    ready: bool = False
+    busy: bool = False
+    key: Any = None
+    deadline: float = 0.0  # time.monotonic() after which the worker is killed
+
+
+class WorkerPool:
+    """Spawned worker processes running ``function(payload)``, each replaceable on its own.
+
+    Unlike :class:`concurrent.futures.ProcessPoolExecutor`, a worker that exceeds the time limit
+    or dies is replaced without breaking the other jobs, and every worker exits with this process.
+
+    Args:
+        workers: number of worker processes (started at the first :meth:`map`).
+        function: module-level function of one argument, run in the workers.
+        timeout: time limit per job [s]; a job without an answer by then (plus ``grace``) is
+            reported as timed out and its worker killed. None for none.
+        grace: extra time given to a job that enforces the limit itself [s].
+    """
+
+    def __init__(
+        self, workers: int, function: Callable[[Any], Any], timeout: float | None = None, grace: float = 0.0
+    ) -> None:
+        self.size = workers
+        self.timeout = timeout
+        self.grace = grace
+        self._function = function
+        self._context = multiprocessing.get_context("spawn")
+        self._workers: list[_Worker] = []
+
+    def _start(self) -> None:
+        parent_end, child_end = self._context.Pipe()
+        process = self._context.Process(
+            target=_serve, args=(child_end, os.getpid(), self._function), daemon=True, name="uvms-worker"
+        )
+        with _sigint_ignored():
+            process.start()
+        child_end.close()
+        self._workers.append(_Worker(process, parent_end))
+
+    def _drop(self, worker: _Worker, kill: bool = False) -> None:
+        if kill and worker.process.is_alive():
+            worker.process.kill()
+        worker.process.join(timeout=5)
+        worker.connection.close()
+        self._workers.remove(worker)
+
+    def map(self, jobs: Iterable[tuple[Any, Any]]) -> Iterator[tuple[Any, Any, str | None]]:
+        """Run every ``(key, payload)`` job; yield ``(key, value, error)`` as they finish.
+
+        ``error`` is None for a job that returned, else why it failed: the time limit, the
+        worker's death, or the exception ``function`` raised.
+
+        Raises:
+            UvmsMissionError: a worker process exited while starting (its error is printed).
+        """
+        queue = deque(jobs)
+        while len(self._workers) < min(self.size, len(queue)):
+            self._start()
+        while queue or any(worker.busy for worker in self._workers):
+            if not self._workers:
+                self._start()
+            for worker in self._workers:
+                if worker.ready and not worker.busy and queue:
+                    worker.key, payload = queue.popleft()
+                    worker.connection.send((worker.key, payload))
+                    worker.busy = True
+                    worker.deadline = time.monotonic() + (self.timeout or 0.0) + self.grace
+            deadlines = [worker.deadline for worker in self._workers if worker.busy and self.timeout is not None]
+            wait_s = max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
+            waited = [worker.connection for worker in self._workers]
+            events = set(wait(waited + [worker.process.sentinel for worker in self._workers], wait_s))
+            for worker in list(self._workers):
+                message = None
+                if worker.connection in events:
+                    try:
+                        message = worker.connection.recv()
+                    except (EOFError, OSError):
+                        worker.process.join(timeout=1)
+                if message == _READY:
+                    worker.ready = True
+                elif message is not None:
+                    worker.busy = False
+                    key, value, error = message
+                    yield key, value, error
+                elif not worker.process.is_alive():
+                    self._drop(worker)
+                    if not worker.ready:
+                        raise UvmsMissionError(
+                            f"a worker process exited while starting ({_exit_text(worker.process.exitcode)}; "
+                            f"its error is printed above); if the sweep is started from a script, {MAIN_GUARD_HINT}"
+                        )
+                    if worker.busy:
+                        yield worker.key, None, f"the worker process died ({_exit_text(worker.process.exitcode)})"
+                    if len(self._workers) < min(self.size, len(queue) + sum(w.busy for w in self._workers)):
+                        self._start()
+                elif worker.busy and self.timeout is not None and time.monotonic() > worker.deadline:
+                    self._drop(worker, kill=True)
+                    yield worker.key, None, timed_out_message(self.timeout)
+                    if len(self._workers) < min(self.size, len(queue) + sum(w.busy for w in self._workers)):
+                        self._start()
+
+    def close(self) -> None:
+        """Stop every worker: idle ones are told to exit, busy or starting ones are terminated."""
+        for worker in self._workers:
+            if worker.ready and not worker.busy:
+                with suppress(OSError):
+                    worker.connection.send(None)
+            else:
+                worker.process.terminate()
+        for worker in list(self._workers):
+            worker.process.join(timeout=2)
+            self._drop(worker, kill=True)
 
 
 class LocalPoolExecutor(Executor):
     """A pool of worker processes on this machine (spawned: no state inherited from the caller)."""
 
-    def __init__(self, workers: int) -> None:
+    def __init__(self, workers: int, point_timeout: float | None = None) -> None:
+        _refuse_worker_bootstrap()
         self.workers = workers
+        self.point_timeout = point_timeout
         self.description = f"local process pool, {workers} workers"
-        self._pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+        self._pool = WorkerPool(workers, _simulate_job, timeout=point_timeout, grace=KILL_GRACE_S)
 
     def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
         """See :class:`Executor`."""
-        pending: dict[Future[Outcome], int] = {self._pool.submit(simulate_plan, plan): key for key, plan in jobs}
-        try:
-            while pending:
-                done, _ = wait(pending, return_when=FIRST_COMPLETED)
-                for future in done:
-                    yield pending.pop(future), future.result()
-        finally:
-            for future in pending:
-                future.cancel()
+        timeout = self.point_timeout
+        for key, value, error in self._pool.map((key, (plan, timeout)) for key, plan in jobs):
+            yield key, value if error is None else Outcome(None, error)
 
     def close(self) -> None:
         """See :class:`Executor`."""
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        self._pool.close()
 
 
 class DaskExecutor(Executor):
     """A ``dask.distributed`` cluster: a running scheduler's address, or ``local`` for a LocalCluster.
 
     Workers of a remote cluster need ``uvms-mission`` installed; they receive compiled plans and
-    return results, so they need no access to the mission files or the output directory.
+    return results, so they need no access to the mission files or the output directory. The time
+    limit is checked between simulation steps, on the worker.
     """
 
-    def __init__(self, address: str, workers: int) -> None:
+    def __init__(self, address: str, workers: int, point_timeout: float | None = None) -> None:
+        _refuse_worker_bootstrap()
+        self.point_timeout = point_timeout
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError:
@@ -131,7 +358,7 @@ class DaskExecutor(Executor):
         keys: dict[Any, int] = {}
         futures = []
         for key, plan in jobs:
-            future = self._client.submit(simulate_plan, plan, pure=False)
+            future = self._client.submit(simulate_plan, plan, self.point_timeout, pure=False)
             keys[future.key] = key
             futures.append(future)
         try:
@@ -148,17 +375,18 @@ class DaskExecutor(Executor):
             self._cluster.close()
 
 
-def make_executor(workers: int | None = None, dask: str | None = None) -> Executor:
+def make_executor(workers: int | None = None, dask: str | None = None, point_timeout: float | None = None) -> Executor:
     """The executor for the CLI options: Dask when ``dask`` is given, else a local pool.
 
     Args:
         workers: worker processes (default: one per core); 1 runs in this process.
         dask: a scheduler address, or ``local`` for a LocalCluster.
+        point_timeout: time limit of one point [s]; None for none.
 
     Raises:
         UvmsMissionError: Dask requested but not installed, or its scheduler unreachable.
     """
     count = workers if workers is not None else max(1, multiprocessing.cpu_count())
     if dask is not None:
-        return DaskExecutor(dask, count)
-    return InProcessExecutor() if count == 1 else LocalPoolExecutor(count)
+        return DaskExecutor(dask, count, point_timeout)
+    return InProcessExecutor(point_timeout) if count == 1 else LocalPoolExecutor(count, point_timeout)

@@ -18,7 +18,6 @@ import csv
 import hashlib
 import io
 import json
-import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,12 +25,12 @@ from typing import Any
 
 from uvms_mission import __version__
 from uvms_mission.api import write_run_directory
-from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
+from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
-from uvms_mission.results import read_run, write_text_atomic
-from uvms_mission.run_result import RunResult
+from uvms_mission.results import json_text, read_run, write_text_atomic
+from uvms_mission.run_folders import open_sweep_folder, remove_run_folder
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.metrics import Columns, Metric, default_metric_names, metric_text, resolve_metric
 from uvms_mission.sweep.points import Point, expand
@@ -146,10 +145,6 @@ def mission_hash(mission: LoadedMission) -> str:
     return hashlib.sha256(content.encode()).hexdigest()
 
 
-def _columns(result: RunResult) -> Columns:
-    return {name: result.column(name) for name in result.columns if name != "phase"}
-
-
 def _metrics(sweep: LoadedSweep, columns: Columns, phases: list[str], summary: dict[str, Any]) -> dict[str, Any]:
     return {metric.name: metric.compute(columns, phases, summary) for metric in sweep.metrics}
 
@@ -196,72 +191,92 @@ def run_sweep(
 ) -> SweepReport:
     """Run every point of a sweep and write its table.
 
+    The folder is checked before anything runs: a new or empty folder, or (with ``resume`` or
+    ``force``) a sweep folder this program wrote, and no folder of others where a point's run
+    goes. ``sweep.csv`` is valid at every instant: header only at the start (unless resuming),
+    rewritten after every finished point and when the sweep stops, interrupted or not.
+
     Args:
         sweep: the validated sweep.
-        output: the sweep directory.
+        output: the sweep folder.
         executor: where the simulations run.
         resume: reuse runs whose content hash matches.
-        force: start over in an existing sweep directory.
+        force: start over: the sweep's own runs (``runs/NNNN`` with a run marker) are removed,
+            anything else in the folder stays.
         on_row: called with every finished row (progress).
 
     Returns:
         The rows and where the table is.
 
     Raises:
-        OutputExistsError: the directory holds a sweep and neither ``resume`` nor ``force`` is set.
+        OutputExistsError: the folder holds a sweep and neither ``resume`` nor ``force`` is set,
+            holds something that is not a sweep of this program, or ``runs/`` holds folders of
+            others where points go.
+        OutputError: a refused place, another sweep writing there, or not writable.
     """
     output = Path(output)
     table = output / TABLE_FILE
-    if output.exists() and any(output.iterdir()) and not (resume or force):
-        raise OutputExistsError(f"{output} already holds a sweep; pass --resume to continue it or --force to redo it")
-    if force and not resume and (output / RUNS_DIR).is_dir():
-        shutil.rmtree(output / RUNS_DIR)
-    (output / RUNS_DIR).mkdir(parents=True, exist_ok=True)
-    write_text_atomic(output / SWEEP_COPY, sweep.text)
     width = max(4, len(str(len(sweep.points) - 1)))
+    names = [f"{index:0{width}d}" for index in range(len(sweep.points))]
     rows: list[SweepRow] = []
+
+    def write_table() -> None:
+        write_text_atomic(table, table_text(sweep, rows))
 
     def finish(row: SweepRow) -> None:
         rows.append(row)
-        write_text_atomic(table, table_text(sweep, rows))
+        write_table()
         if on_row is not None:
             on_row(row)
 
-    jobs: list[tuple[int, Plan]] = []
-    pending: dict[int, tuple[LoadedMission, Plan, str, Path]] = {}
-    for index, point in enumerate(sweep.points):
-        run_dir = output / RUNS_DIR / f"{index:0{width}d}"
-        relative = str(run_dir.relative_to(output))
+    with open_sweep_folder(output, names, resume=resume, force=force) as folder:
         try:
-            mission = load_mission(sweep.mission_path, point_overrides(sweep, point))
-            digest = mission_hash(mission)
-            reusable = _reusable(run_dir, digest) if resume else None
-            if reusable is not None:
-                columns, phases, summary = reusable
-                metrics = _metrics(sweep, columns, phases, summary)
-                finish(SweepRow(index, point, "ok", metrics, run_dir=relative, reused=True))
-                continue
-            plan = compile_mission(mission)
-            jobs.append((index, plan))
-            pending[index] = (mission, plan, digest, run_dir)
-        except UvmsMissionError as error:
-            shutil.rmtree(run_dir, ignore_errors=True)
-            finish(SweepRow(index, point, "failed", error=_one_line(error)))
+            if not resume:
+                write_table()  # before the old runs go: the table never lists runs that are not there
+                if force:
+                    folder.remove_runs()
+            write_text_atomic(output / SWEEP_COPY, sweep.text)
+            jobs: list[tuple[int, Plan]] = []
+            pending: dict[int, tuple[LoadedMission, Plan, str, Path]] = {}
+            for index, point in enumerate(sweep.points):
+                run_dir = output / RUNS_DIR / names[index]
+                relative = str(run_dir.relative_to(output))
+                try:
+                    mission = load_mission(sweep.mission_path, point_overrides(sweep, point))
+                    digest = mission_hash(mission)
+                    reusable = _reusable(run_dir, digest) if resume else None
+                    if reusable is not None:
+                        columns, phases, summary = reusable
+                        metrics = _metrics(sweep, columns, phases, summary)
+                        finish(SweepRow(index, point, "ok", metrics, run_dir=relative, reused=True))
+                        continue
+                    plan = compile_mission(mission)
+                    jobs.append((index, plan))
+                    pending[index] = (mission, plan, digest, run_dir)
+                except UvmsMissionError as error:
+                    remove_run_folder(run_dir)
+                    finish(SweepRow(index, point, "failed", error=_one_line(error)))
 
-    for index, outcome in executor.map(jobs):
-        mission, plan, digest, run_dir = pending.pop(index)
-        point = sweep.points[index]
-        if outcome.result is None:
-            shutil.rmtree(run_dir, ignore_errors=True)
-            finish(SweepRow(index, point, "failed", error=outcome.error or "failed"))
-            continue
-        record = json.dumps({"index": index, "parameters": point, "hash": digest}, indent=2) + "\n"
-        write_run_directory(run_dir, plan, mission, outcome.result, force=True, extra={POINT_FILE: record})
-        result = outcome.result
-        metrics = _metrics(sweep, _columns(result), result.phases(), result.summary)
-        finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))
-    if not rows:
-        write_text_atomic(table, table_text(sweep, rows))
+            for index, outcome in executor.map(jobs):
+                mission, plan, digest, run_dir = pending.pop(index)
+                point = sweep.points[index]
+                result = outcome.result
+                if result is None:
+                    remove_run_folder(run_dir)
+                    finish(SweepRow(index, point, "failed", error=outcome.error or "failed"))
+                    continue
+                record = json_text({"index": index, "parameters": point, "hash": digest})
+                try:
+                    write_run_directory(run_dir, plan, mission, result, force=True, extra={POINT_FILE: record})
+                    # From the files, as a resumed sweep computes them: the same digits either way.
+                    metrics = _metrics(sweep, *read_run(run_dir))
+                except UvmsMissionError as error:
+                    finish(SweepRow(index, point, "failed", error=_one_line(error)))
+                    continue
+                finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))
+            folder.mark(complete=True)
+        finally:
+            write_table()
     return SweepReport(sorted(rows, key=lambda r: r.index), table, executor.description)
 
 

@@ -1,0 +1,114 @@
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from uvms_mission.cli import app
+from uvms_mission.mission.compile import compile_mission
+from uvms_mission.mission.loader import load_mission
+from uvms_mission.sweep import InProcessExecutor
+from uvms_mission.sweep.executors import WorkerPool
+
+from .processes import exit_with, kill_myself, sleep_then_pid
+
+ASSETS = Path(__file__).parent / "assets"
+REPO = Path(__file__).parent.parent
+
+
+def outcomes(pool: WorkerPool, jobs) -> dict:
+    try:
+        return {key: (value, error) for key, value, error in pool.map(jobs)}
+    finally:
+        pool.close()
+
+
+def test_a_job_over_the_time_limit_is_killed_and_the_others_go_on():
+    # Unkilled, the first job would return its worker's pid after 30 s instead of the timeout.
+    done = outcomes(WorkerPool(1, sleep_then_pid, timeout=1.0), [(0, 30), (1, 0), (2, 0)])
+    assert done[0] == (None, "timed out after 1 s")
+    assert done[1][1] is None and done[1][0] == done[2][0]  # the replacement worker ran both
+
+
+def test_a_dying_worker_fails_its_job_only_and_is_replaced():
+    done = outcomes(WorkerPool(2, exit_with), [(0, 3), (1, 4), (2, 5)])
+    assert {key: error for key, (_, error) in done.items()} == {
+        key: f"the worker process died (exit code {code})" for key, code in ((0, 3), (1, 4), (2, 5))
+    }
+    killed = outcomes(WorkerPool(1, kill_myself), [(0, None)])
+    assert killed == {0: (None, "the worker process died (killed by SIGKILL)")}
+
+
+def test_an_exception_in_a_job_is_that_jobs_failure():
+    done = outcomes(WorkerPool(1, int), [(0, "12"), (1, "twelve"), (2, "3")])
+    assert done[0] == (12, None) and done[2] == (3, None)
+    assert done[1] == (None, "ValueError: invalid literal for int() with base 10: 'twelve'")
+
+
+def long_plan():
+    # About 120 000 steps: far longer than the time limits below.
+    return compile_mission(load_mission(ASSETS / "small.yaml", ["simulation.dt=0.0001"]))
+
+
+def test_the_in_process_executor_honours_the_time_limit():
+    with InProcessExecutor(point_timeout=0.5) as executor:
+        [(key, outcome)] = list(executor.map([(7, long_plan())]))
+    assert key == 7 and outcome.result is None and outcome.error == "timed out after 0.5 s"
+
+
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_a_point_over_the_time_limit_fails_and_the_sweep_goes_on(tmp_path, workers):
+    (tmp_path / "small.yaml").write_text((ASSETS / "small.yaml").read_text())
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(
+        "name: timed\nmission: small.yaml\nmode: grid\nparameters:\n  simulation.dt: [0.01, 0.00002]\n"
+        "metrics: [completed]\n"
+    )
+    # The second point needs some 600 000 steps, minutes; the first one well under a second.
+    result = CliRunner().invoke(
+        app, ["sweep", str(sweep), "-o", str(tmp_path / "out"), "-w", workers, "--point-timeout", "10", "-q"]
+    )
+    assert result.exit_code == 1, result.output
+    assert "1 of 2 points failed" in result.output
+    table = (tmp_path / "out" / "sweep.csv").read_text().splitlines()
+    assert table[1].startswith("0,ok,0.01,true,") and table[2].startswith("1,failed,2e-05,,timed out after 10 s,")
+
+
+FORGOTTEN_GUARD = """
+from uvms_mission.sweep import load_sweep, make_executor, run_sweep
+
+with make_executor(workers=2) as executor:
+    report = run_sweep(load_sweep({sweep!r}), "out", executor)
+print("rows", len(report.rows))
+"""
+
+
+def test_a_script_without_the_main_guard_gets_an_error_naming_the_fix(tmp_path):
+    script = tmp_path / "forgot.py"
+    script.write_text(FORGOTTEN_GUARD.format(sweep=str(ASSETS / "sweep_small.yaml")))
+    done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 1
+    assert "a worker process was asked to start a sweep" in done.stderr
+    assert 'if __name__ == "__main__":' in done.stderr.splitlines()[-1]
+    assert "--" not in done.stderr.splitlines()[-1]  # API words, no command-line flags
+
+
+def readme_sweep_snippet() -> str:
+    readme = (REPO / "README.md").read_text()
+    blocks = [block.split("```", 1)[0] for block in readme.split("```python\n")[1:]]
+    [snippet] = [block for block in blocks if "run_sweep(" in block]
+    return snippet
+
+
+def test_the_readme_sweep_snippet_runs_as_a_script(tmp_path):
+    snippet = readme_sweep_snippet()
+    assert 'if __name__ == "__main__":' in snippet
+    (tmp_path / "missions").symlink_to(REPO / "missions")
+    script = tmp_path / "sweep_script.py"
+    script.write_text(snippet)
+    done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert len((tmp_path / "runs" / "gains" / "sweep.csv").read_text().splitlines()) == 4
+    assert len(json.loads(done.stdout)) == 3

@@ -92,12 +92,15 @@ def table_rows(path: Path, drop=(*MACHINE_METRICS, "reused")) -> list[dict[str, 
         return [{k: v for k, v in row.items() if k not in drop} for row in csv.DictReader(handle)]
 
 
-def test_ctrl_c_in_a_sweep_stops_the_workers_and_leaves_a_true_table(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_ctrl_c_in_a_sweep_stops_the_workers_and_leaves_a_true_table(tmp_path, workers):
     needs_proc()
-    sweep = start(uvms("sweep", str(sweep_folder(tmp_path)), "-o", "out", "-w", "2"), tmp_path)
+    sweep = start(uvms("sweep", str(sweep_folder(tmp_path)), "-o", "out", "-w", str(workers)), tmp_path)
     try:
-        # The command, two workers and multiprocessing's resource tracker.
-        assert wait_until(lambda: len(group_members(sweep.pid)) >= 4, timeout=60)
+        # The command, its workers and multiprocessing's resource tracker; the table exists from the start.
+        processes = 1 if workers == 1 else workers + 2
+        assert wait_until(lambda: len(group_members(sweep.pid)) >= processes, timeout=60)
+        assert wait_until((tmp_path / "out" / "sweep.csv").is_file, timeout=60)
         os.killpg(sweep.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
         _, stderr = sweep.communicate(timeout=60)
         assert wait_until(lambda: not group_members(sweep.pid), timeout=10), group_members(sweep.pid)

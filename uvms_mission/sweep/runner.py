@@ -2,14 +2,16 @@
 
 Output directory layout::
 
+    DIR/.uvms-sweep         the marker of a sweep folder (JSON; ``complete`` once every point ran)
     DIR/sweep.yaml          copy of the sweep file
     DIR/sweep.csv           one row per finished run: index, status, parameters, metrics, error
-    DIR/runs/NNNN/          the run directory of point NNNN (as ``uvms run`` writes it) plus
+    DIR/runs/NNNN/          the run folder of point NNNN (as ``uvms run`` writes it) plus
                             point.json: its parameters and the content hash of its mission
 
-``sweep.csv`` is rewritten atomically after every finished run, so an interrupted sweep leaves a
-valid table of what finished. ``resume`` reuses a run directory whose hash matches the point's
-effective mission (defaults filled in, overrides applied) and the package version.
+``sweep.csv`` is valid at every instant (rewritten atomically after every finished run and when
+the sweep stops), so an interrupted sweep leaves a valid table of what finished. ``resume``
+reuses a run folder whose hash matches the point's effective mission (defaults filled in,
+overrides applied) and the package version.
 """
 
 from __future__ import annotations

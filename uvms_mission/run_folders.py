@@ -214,6 +214,9 @@ class NewRunFolder:
     base: Path
     path: Path | None = None
 
+    def __post_init__(self) -> None:
+        self.base = Path(self.base)
+
 
 def _alive(pid: int) -> bool:
     if pid == os.getpid():

@@ -132,6 +132,9 @@ class InProcessExecutor(Executor):
             yield key, simulate_plan(plan, self.point_timeout)
 
 
+_READY = "ready"
+
+
 def _exit_with_parent(parent_pid: int) -> None:
     # A worker whose parent died (even by kill -9) is reparented: then nobody waits for its result.
     while True:
@@ -158,16 +161,14 @@ def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], An
             connection.send((key, None, _one_line(error)))
 
 
-_READY = "ready"
-
-
 @contextmanager
 def _sigint_ignored() -> Iterator[None]:
     """Ctrl-C ignored while a worker is spawned: it starts (and stays) deaf to it; the pool stops it."""
-    if threading.current_thread() is not threading.main_thread():
+    previous = signal.getsignal(signal.SIGINT)
+    if threading.current_thread() is not threading.main_thread() or previous is None:
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         yield
     finally:

@@ -8,14 +8,24 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from contextlib import ExitStack
 from pathlib import Path
 
 from uvms_mission.live import LiveLink
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
-from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
-from uvms_mission.results import check_writable, effective_mission_text, write_run_directory
+from uvms_mission.provenance import utc_now
+from uvms_mission.results import (
+    SCENE_FILE,
+    add_provenance,
+    checked_mission_text,
+    effective_mission_text,
+    scene_text,
+    write_run_directory,
+    write_run_files,
+)
+from uvms_mission.run_folders import NewRunFolder, stage_run
 from uvms_mission.run_result import RunResult
 from uvms_mission.simulate import ProgressCallback, simulate
 
@@ -43,36 +53,48 @@ def compile(mission: LoadedMission) -> Plan:
 def run(
     mission: str | Path | LoadedMission,
     overrides: Sequence[str] = (),
-    output: str | Path | None = None,
+    output: str | Path | NewRunFolder | None = None,
     force: bool = False,
     progress: ProgressCallback | None = None,
     link: LiveLink | None = None,
 ) -> RunResult:
-    """Load (if needed), compile and simulate a mission; optionally write its run directory.
+    """Load (if needed), compile and simulate a mission; optionally write its run folder.
+
+    The output place is checked (refusals, writable) and its staging folder made before the
+    simulation starts, so a run never fails at the end for a reason known at the start.
 
     Args:
         mission: a mission file or an already loaded mission.
         overrides: ``dotted.path=value`` overrides (only with a file).
-        output: run directory to write (``results.csv``, ``summary.json``, ``mission.yaml``).
-        force: replace an existing run directory.
+        output: run folder to write (``results.csv``, ``summary.json``, ``mission.yaml``,
+            ``scene.json``), or a :class:`~uvms_mission.run_folders.NewRunFolder` (its ``path``
+            says where the run went).
+        force: replace an existing run folder (only one this program wrote).
         progress: ``progress(t, phase)`` callback.
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
 
     Returns:
-        The run's table and summary (with its provenance under ``summary["provenance"]``).
+        The run's table and summary.
 
     Raises:
         InputError: invalid mission or overrides.
-        OutputExistsError: ``output`` exists and ``force`` is false (checked before simulating).
+        OutputExistsError: ``output`` holds something and ``force`` is false, or holds what
+            ``force`` may not replace (checked before simulating).
+        OutputError: ``output`` is a refused place or cannot be written (checked before simulating).
         SimulationError: the simulation diverged.
     """
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
-    if output is not None:
-        check_writable(Path(output), force)
-    started_at = utc_now()
-    plan = compile_mission(loaded)
-    result = simulate(plan, progress=progress, link=link)
-    result.summary[PROVENANCE_KEY] = provenance(loaded, started_at)
-    if output is not None:
-        write_run_directory(output, plan, loaded, result, force=force)
+    with ExitStack() as stack:
+        staged = None
+        if output is not None:
+            destination = output if isinstance(output, NewRunFolder) else Path(output)
+            staged = stack.enter_context(stage_run(destination, force))
+        plan = compile_mission(loaded)
+        mission_text = checked_mission_text(plan, loaded) if staged is not None else None
+        started_at = utc_now()
+        result = simulate(plan, progress=progress, link=link)
+        add_provenance(result, loaded, started_at)
+        if staged is not None:
+            write_run_files(staged, result, mission_text, extra={SCENE_FILE: scene_text(plan, result)})
+            staged.commit()
     return result

@@ -1,8 +1,8 @@
-"""Result files of a run: ``results.csv`` and ``summary.json``, written atomically, and read back.
+"""Result files of a run: ``results.csv`` and ``summary.json``, written as one run folder, and read back.
 
-A run directory is written under a temporary name next to its final place and renamed when
-complete, so a directory named like a run is always a whole run; an existing run is replaced
-only when asked (``force``).
+A run folder is written aside and swapped into place when complete (see :mod:`uvms_mission.run_folders`),
+so a folder named like a run is always a whole run; an existing run is replaced only when asked
+(``force``) and only if this program wrote it.
 """
 
 from __future__ import annotations
@@ -12,8 +12,7 @@ import io
 import json
 import math
 import os
-import shutil
-import tempfile
+from collections.abc import Mapping
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -21,11 +20,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from uvms_mission.errors import InputError, OutputExistsError, Problem
+from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
-from uvms_mission.run_result import RunResult
+from uvms_mission.run_folders import NewRunFolder, StagedRun, stage_run
+from uvms_mission.run_result import RunResult, result_columns
 from uvms_mission.scene import scene_description
 
 RESULTS_FILE = "results.csv"
@@ -63,59 +63,70 @@ def write_text_atomic(path: Path, text: str) -> Path:
     return path
 
 
-def check_writable(run_dir: Path, force: bool) -> None:
-    """Refuse early to overwrite an existing, non-empty run directory.
+def _json_ready(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(key): _json_ready(item) for key, item in value.items()}
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_json_ready(item) for item in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def json_text(data: Any, indent: int | None = 2) -> str:
+    """``data`` as JSON, every non-finite number written as ``null`` (JSON has no NaN or infinity).
 
     Raises:
-        OutputExistsError: it exists and ``force`` is false.
+        TypeError: a value JSON cannot hold (neither a number, string, list nor mapping).
     """
-    if run_dir.exists() and (not run_dir.is_dir() or any(run_dir.iterdir())) and not force:
-        raise OutputExistsError(f"{run_dir} already exists; choose another directory or pass --force to replace it")
+    return json.dumps(_json_ready(data), indent=indent, allow_nan=False) + "\n"
+
+
+def write_run_files(
+    staged: StagedRun, result: RunResult, mission_text: str | None = None, extra: Mapping[str, str] | None = None
+) -> None:
+    """Write the files of a run into its staging folder: results, summary, mission, and ``extra``.
+
+    Raises:
+        OutputError: a file cannot be written.
+    """
+    staged.write_text(RESULTS_FILE, results_csv_text(result))
+    staged.write_text(SUMMARY_FILE, json_text(result.summary))
+    if mission_text is not None:
+        staged.write_text(MISSION_FILE, mission_text)
+    for name, text in (extra or {}).items():
+        staged.write_text(name, text)
 
 
 def write_run(
-    run_dir: Path,
+    run_dir: Path | NewRunFolder,
     result: RunResult,
     mission_text: str | None = None,
     force: bool = False,
-    extra: dict[str, Any] | None = None,
+    extra: Mapping[str, str] | None = None,
 ) -> Path:
-    """Write a run directory atomically.
+    """Write a run folder: aside, then swapped into place when complete.
 
     Args:
-        run_dir: where the run goes.
+        run_dir: where the run goes, or a :class:`~uvms_mission.run_folders.NewRunFolder`.
         result: the run.
         mission_text: the effective mission (copied as ``mission.yaml``), if given.
-        force: replace an existing run directory.
+        force: replace an existing run folder (one this program wrote).
         extra: more files to write, name -> text.
 
     Returns:
-        ``run_dir``.
+        The run folder.
 
     Raises:
-        OutputExistsError: ``run_dir`` exists and ``force`` is false.
+        OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
+            ``force`` may not replace.
+        OutputError: the place is refused or cannot be written.
     """
-    run_dir = Path(run_dir)
-    check_writable(run_dir, force)
-    run_dir.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{run_dir.name}.partial-", dir=run_dir.parent))
-    try:
-        (staging / RESULTS_FILE).write_text(results_csv_text(result), encoding="utf-8")
-        (staging / SUMMARY_FILE).write_text(
-            json.dumps(result.summary, indent=2, allow_nan=False) + "\n", encoding="utf-8"
-        )
-        if mission_text is not None:
-            (staging / MISSION_FILE).write_text(mission_text, encoding="utf-8")
-        for name, text in (extra or {}).items():
-            (staging / name).write_text(text, encoding="utf-8")
-        os.chmod(staging, 0o755)
-        if run_dir.exists():
-            shutil.rmtree(run_dir) if run_dir.is_dir() else run_dir.unlink()
-        os.replace(staging, run_dir)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return run_dir
+    with stage_run(run_dir, force) as staged:
+        write_run_files(staged, result, mission_text, extra)
+        return staged.commit()
 
 
 def effective_mission_text(mission: LoadedMission) -> str:
@@ -129,37 +140,75 @@ def effective_mission_text(mission: LoadedMission) -> str:
     return header + yaml.safe_dump(data, sort_keys=False)
 
 
-def write_run_directory(
-    run_dir: str | Path,
-    plan: Plan,
-    mission: LoadedMission,
-    result: RunResult,
-    force: bool = False,
-    extra: dict[str, Any] | None = None,
-    started_at: datetime | None = None,
-) -> Path:
-    """Write a run directory: results, summary (with its provenance), effective mission and scene, atomically.
-
-    Args:
-        run_dir: where the run goes.
-        plan: the compiled mission.
-        mission: the validated mission.
-        result: the run.
-        force: replace an existing run directory.
-        extra: more files to write, name -> text.
-        started_at: when the run started (default: now less the run's wall time, for runs that
-            come back from a worker); ignored when the summary already has its provenance.
+def scene_text(plan: Plan, result: RunResult) -> str:
+    """The ``scene.json`` text of a run.
 
     Raises:
-        OutputExistsError: ``run_dir`` exists and ``force`` is false.
+        OutputError: the scene cannot be written as JSON.
+    """
+    try:
+        return json_text(scene_description(plan, result), indent=None)
+    except (TypeError, ValueError, RecursionError) as error:
+        raise OutputError(f"the run's {SCENE_FILE} cannot be written: {error}") from None
+
+
+def _initial_state(plan: Plan) -> RunResult:
+    """A one-row run at the initial state: what the scene can be drawn from before simulating."""
+    columns = result_columns(plan)
+    row = np.full(len(columns), np.nan)
+    row[columns.index("t")] = 0.0
+    row[columns.index("phase")] = 0.0
+    for name, value in zip(("x", "y", "z", "roll", "pitch", "yaw"), plan.initial_pose, strict=True):
+        row[columns.index(name)] = value
+    for index, value in enumerate(plan.initial_joints):
+        row[columns.index(f"q{index + 1}")] = value
+    return RunResult(columns, row[np.newaxis, :], [phase.name for phase in plan.phases], {})
+
+
+def checked_mission_text(plan: Plan, mission: LoadedMission) -> str:
+    """The effective mission's text, once it and the scene are known to be writable (before simulating).
+
+    Raises:
+        OutputError: ``mission.yaml`` or ``scene.json`` could not be written after the run.
+    """
+    try:
+        text = effective_mission_text(mission)
+        text.encode("utf-8")
+    except (RecursionError, yaml.YAMLError, UnicodeError) as error:
+        raise OutputError(f"the run's {MISSION_FILE} cannot be written: {error}") from None
+    scene_text(plan, _initial_state(plan))
+    return text
+
+
+def add_provenance(result: RunResult, mission: LoadedMission, started_at: datetime | None = None) -> None:
+    """Record where the run came from in its summary (once; see :mod:`uvms_mission.provenance`).
+
+    ``started_at`` defaults to now less the run's wall time, for runs that come back from a worker.
     """
     if PROVENANCE_KEY not in result.summary:
         started_at = started_at or utc_now() - timedelta(seconds=round(result.summary.get("wall_time_s", 0.0)))
         result.summary[PROVENANCE_KEY] = provenance(mission, started_at)
-    scene = json.dumps(scene_description(plan, result), allow_nan=False) + "\n"
-    return write_run(
-        Path(run_dir), result, effective_mission_text(mission), force=force, extra={SCENE_FILE: scene, **(extra or {})}
-    )
+
+
+def write_run_directory(
+    run_dir: str | Path | NewRunFolder,
+    plan: Plan,
+    mission: LoadedMission,
+    result: RunResult,
+    force: bool = False,
+    extra: Mapping[str, str] | None = None,
+) -> Path:
+    """Write a run folder: results, summary (with provenance), effective mission and scene, swapped in when complete.
+
+    Raises:
+        OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
+            ``force`` may not replace.
+        OutputError: the place is refused or cannot be written.
+    """
+    add_provenance(result, mission)
+    files = {SCENE_FILE: scene_text(plan, result), **(extra or {})}
+    destination = run_dir if isinstance(run_dir, NewRunFolder) else Path(run_dir)
+    return write_run(destination, result, effective_mission_text(mission), force=force, extra=files)
 
 
 def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, Any]]:

@@ -1,15 +1,17 @@
-"""Sweep throughput: the same sweep with 1 worker (in process), a 2-worker pool and Dask.
+"""Sweep throughput: one worker (in process), a 2-worker process pool and a Dask LocalCluster.
 
-Runs a 8-point grid over ex3 (alignment gain x initial yaw) and prints runs per minute and the
-speed-up against one worker. Worker start-up (spawning, loading the compiled kernels) is included:
-it is what a user waits for.
+A grid over ex3 (alignment gain x initial yaw), ``--points`` runs. Every executor is treated
+alike: it is started and warmed with a 2-point sweep (workers spawned, compiled kernels loaded),
+and that start-up is timed on its own; then the whole sweep runs ``--repeat`` times into fresh
+folders, and the table gives runs per minute (median, min-max) and the speed-up of the medians.
 
-    python benchmarks/bench_sweep.py [--points 8] [--dask]
+    python benchmarks/bench_sweep.py [--points 24] [--repeat 3] [--dask]
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -19,11 +21,13 @@ from uvms_mission.sweep import DaskExecutor, InProcessExecutor, LocalPoolExecuto
 REPO = Path(__file__).parent.parent
 
 
-def sweep_file(directory: Path, points: int) -> Path:
-    gains = [round(0.05 + 0.95 * i / max(points // 2 - 1, 1), 4) for i in range(points // 2)]
-    path = directory / "bench.yaml"
+def sweep_file(directory: Path, points: int, name: str = "bench") -> Path:
+    """A sweep of ``points`` ex3 runs (two initial yaws, ``points / 2`` alignment gains)."""
+    count = max(points // 2, 1)
+    gains = [round(0.05 + 0.95 * i / max(count - 1, 1), 6) for i in range(count)]
+    path = directory / f"{name}.yaml"
     path.write_text(
-        f"""name: bench
+        f"""name: {name}
 mission: {REPO / "missions" / "ex3.yaml"}
 mode: grid
 parameters:
@@ -38,31 +42,39 @@ metrics: [completed, final.alignment, wall_time]
 def main() -> None:
     """Run the benchmark and print a table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--points", type=int, default=8)
+    parser.add_argument("--points", type=int, default=24)
+    parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--dask", action="store_true", help="also time a Dask LocalCluster")
     args = parser.parse_args()
-    with tempfile.TemporaryDirectory() as scratch:
-        sweep = load_sweep(sweep_file(Path(scratch), args.points))
+    with tempfile.TemporaryDirectory() as scratch_name:
+        scratch = Path(scratch_name)
+        sweep = load_sweep(sweep_file(scratch, args.points))
+        warm = load_sweep(sweep_file(scratch, 2, "warm"))
         executors = [
             ("1 worker (in process)", InProcessExecutor),
             ("2 workers (process pool)", lambda: LocalPoolExecutor(2)),
         ]
         if args.dask:
             executors.append(("2 workers (Dask LocalCluster)", lambda: DaskExecutor("local", 2)))
-        # Warm the kernel cache so the first measurement does not pay the compilation.
-        with InProcessExecutor() as warm:
-            run_sweep(load_sweep(sweep_file(Path(scratch), 2)), Path(scratch) / "warm", warm)
+        print(f"{len(sweep.points)} runs of ex3 (about 3300 steps each), {args.repeat} repetitions")
+        print("| executor | start-up [s] | runs/min, median (min-max) | speed-up |")
+        print("|---|---:|---:|---:|")
         baseline = None
-        print(f"{len(sweep.points)} runs of ex3 (about 3300 steps each)")
-        print(f"{'executor':34s} {'wall [s]':>9s} {'runs/min':>9s} {'speed-up':>9s}")
-        for index, (name, make) in enumerate(executors):
+        for index, (label, make) in enumerate(executors):
             started = time.perf_counter()
             with make() as executor:
-                report = run_sweep(sweep, Path(scratch) / f"out{index}", executor)
-            elapsed = time.perf_counter() - started
-            assert report.failed == 0
-            baseline = baseline or elapsed
-            print(f"{name:34s} {elapsed:9.2f} {60 * len(sweep.points) / elapsed:9.1f} {baseline / elapsed:8.2f}x")
+                run_sweep(warm, scratch / f"warm{index}", executor)
+                startup = time.perf_counter() - started
+                rates = []
+                for repetition in range(args.repeat):
+                    begun = time.perf_counter()
+                    report = run_sweep(sweep, scratch / f"out{index}-{repetition}", executor)
+                    assert report.failed == 0, [row.error for row in report.rows if row.error]
+                    rates.append(60 * len(sweep.points) / (time.perf_counter() - begun))
+            median = statistics.median(rates)
+            baseline = baseline or median
+            spread = f"{median:.0f} ({min(rates):.0f}-{max(rates):.0f})"
+            print(f"| {label} | {startup:.1f} | {spread} | {median / baseline:.2f}x |", flush=True)
 
 
 if __name__ == "__main__":

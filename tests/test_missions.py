@@ -134,7 +134,9 @@ def test_ex3_lands_facing_the_rock():
     x, y, yaw = (result.column(name)[-1] for name in ("x", "y", "yaw"))
     rock_x, rock_y = 12.2025, 37.3748
     bearing = np.arctan2(rock_y - y, rock_x - x)
-    assert abs(np.angle(np.exp(1j * (yaw - bearing)))) < 0.05
+    # "Both are reduced down to zero": it touches down facing the rock (0.0104 rad in 0.1.0).
+    assert abs(np.angle(np.exp(1j * (yaw - bearing)))) < 0.02
+    assert result.summary["final"]["alignment"] < 0.02
 
 
 def test_ex3_small_alignment_gain_touches_down_before_aligning():
@@ -186,7 +188,11 @@ def assert_fixed_base_manipulation(result: RunResult) -> None:
 
 
 def test_ex4_1_tool_reaches_the_rock_from_a_still_vehicle():
-    assert_fixed_base_manipulation(run_mission(MISSIONS / "ex4_1.yaml"))
+    result = run_mission(MISSIONS / "ex4_1.yaml")
+    assert_fixed_base_manipulation(result)
+    # The rock is at the edge of the arm's reach: the tool orientation, one level below the
+    # position, keeps about 0.3 rad (0.329 in 0.1.0), as the README says.
+    assert 0.25 < result.summary["final"]["tool_orientation"] < 0.4
 
 
 def test_ex4_keeps_every_joint_inside_its_limits():
@@ -228,8 +234,10 @@ def test_ex5_1_preferred_shape_keeps_the_first_joints_while_the_tool_reaches_the
         assert result.summary["joint_limit_margin"] > 0
     kept = np.max(np.abs(first_joints(with_shape)[-1] - PREFERRED_SHAPE))
     moved = np.max(np.abs(first_joints(without)[-1] - PREFERRED_SHAPE))
-    assert kept < 0.05
-    assert moved > 0.3
+    # The equality task holds the first joints at the preferred shape (to 1.4e-11 in 0.1.0);
+    # without it they end up a radian away (1.02 rad).
+    assert kept < 1e-8
+    assert moved > 0.5
     # With the task the UVMS had to bring the tool over 6 m: the vehicle did the travelling.
     assert np.linalg.norm(columns(with_shape, ("x", "y"))[-1] - [-1.9379, 4.3813]) > 5.0
 

@@ -86,14 +86,26 @@ def test_measured_velocity_is_the_previous_command_plus_the_current():
     assert np.max(np.abs(current[:, :2])) > 0.1
 
 
-def test_parallel_coordination_logs_the_second_tpik():
-    result = api.run(REPO / "missions" / "ex6.yaml", overrides=["simulation.duration=1", "simulation.log_every=1"])
-    assert np.all(result.column("A.tpik2.measured_velocity") == 1.0)
+def test_parallel_coordination_plans_the_arm_for_the_measured_vehicle_motion():
+    result = api.run(REPO / "missions" / "ex6.yaml", overrides=["simulation.duration=25", "simulation.log_every=1"])
     single = api.run(
         REPO / "missions" / "ex6.yaml",
-        overrides=["simulation.duration=1", "simulation.log_every=1", "coordination=single"],
+        overrides=["simulation.duration=25", "simulation.log_every=1", "coordination=single"],
     )
     assert "A.tpik2.measured_velocity" not in single.columns
-    # TPIK 1 is the single TPIK: the same vehicle command at the first step.
+    # TPIK 2's top task is a vehicle_velocity equality task: fully active in every phase.
+    np.testing.assert_array_equal(result.column("A.tpik2.measured_velocity"), 1.0)
     vehicle = ("vx", "vy", "vz", "wx", "wy", "wz")
+    joints = [f"qdot{i}" for i in range(1, 8)]
+    # At the first step nothing has moved yet: TPIK 1 is the single TPIK, and TPIK 2's arm part too.
     np.testing.assert_allclose([result.column(n)[0] for n in vehicle], [single.column(n)[0] for n in vehicle])
+    # Once manipulating in the current, the arm moves differently: it plans for the measured
+    # vehicle velocity, which the single TPIK ignores.
+    t = result.column("t")
+    manipulating = t > next(p["entered_at"] for p in result.summary["phases"] if p["name"] == "manipulate") + 2
+    rows = manipulating & (t <= single.column("t")[-1])
+    difference = np.abs(
+        np.column_stack([result.column(n)[rows] for n in joints])
+        - np.column_stack([single.column(n)[rows] for n in joints])
+    )
+    assert difference.max() > 0.01

@@ -10,7 +10,6 @@ Record only on purpose: a refactor must reproduce these numbers, not replace the
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 from pathlib import Path
 
@@ -35,7 +34,6 @@ def comparable_summary(summary: dict) -> dict:
 def record(names: list[str] | None = None) -> None:
     """Run the missions and write their trajectories."""
     from uvms_mission import api
-    from uvms_mission.results import results_csv_text
 
     DATA.mkdir(parents=True, exist_ok=True)
     for name, path in shipped_missions().items():
@@ -48,20 +46,18 @@ def record(names: list[str] | None = None) -> None:
             phase_names=np.array(result.phase_names),
             data=result.data,
             summary=np.array(json.dumps(comparable_summary(result.summary))),
-            csv_sha256=np.array(hashlib.sha256(results_csv_text(result).encode()).hexdigest()),
         )
         print(f"recorded {name}: {result.data.shape[0]} rows x {result.data.shape[1]} columns")
 
 
 def load(name: str) -> dict:
-    """A recorded mission: ``columns``, ``phase_names``, ``data``, ``summary``, ``csv_sha256``."""
+    """A recorded mission: ``columns``, ``phase_names``, ``data``, ``summary``."""
     with np.load(DATA / f"{name}.npz") as stored:
         return {
             "columns": [str(c) for c in stored["columns"]],
             "phase_names": [str(p) for p in stored["phase_names"]],
             "data": stored["data"],
             "summary": json.loads(str(stored["summary"])),
-            "csv_sha256": str(stored["csv_sha256"]),
         }
 
 

@@ -27,7 +27,7 @@ from uvms_mission.results import (
 )
 from uvms_mission.run_folders import NewRunFolder, stage_run
 from uvms_mission.run_result import RunResult
-from uvms_mission.simulate import ProgressCallback, simulate
+from uvms_mission.simulate import NoticeCallback, ProgressCallback, simulate
 
 __all__ = ["compile", "effective_mission_text", "load", "run", "write_run_directory"]
 
@@ -57,6 +57,7 @@ def run(
     force: bool = False,
     progress: ProgressCallback | None = None,
     link: LiveLink | None = None,
+    notice: NoticeCallback | None = None,
 ) -> RunResult:
     """Load (if needed), compile and simulate a mission; optionally write its run folder.
 
@@ -72,6 +73,7 @@ def run(
         force: replace an existing run folder (only one this program wrote).
         progress: ``progress(t, phase)`` callback.
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
+        notice: called with a one-line message when something slow happens once (compiling the kernels).
 
     Returns:
         The run's table and summary.
@@ -92,7 +94,7 @@ def run(
         plan = compile_mission(loaded)
         mission_text = checked_mission_text(plan, loaded) if staged is not None else None
         started_at = utc_now()
-        result = simulate(plan, progress=progress, link=link)
+        result = simulate(plan, progress=progress, link=link, notice=notice)
         add_provenance(result, loaded, started_at)
         if staged is not None:
             write_run_files(staged, result, mission_text, extra={SCENE_FILE: scene_text(plan, result)})

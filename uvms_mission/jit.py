@@ -11,10 +11,9 @@ then happens at each kernel's first call, so a run loads only the kernels it use
 Kernels call each other by plain names (``cross3(a, b)``) or through their module; both resolve
 to the dispatchers once active.
 
-The disk cache lives in a directory named after a hash of the sources of every module that holds
-kernels (and of the numba and Python versions): numba's own cache does not notice that a kernel
-called from another file changed, so a change anywhere compiles everything afresh instead of
-running stale code. The directory is the user's cache folder (``$XDG_CACHE_HOME`` or
+The disk cache lives in a directory named after a hash of the package's sources (and of the
+Python version): numba's own cache does not notice that a kernel called from another file
+changed, so a change anywhere compiles everything afresh instead of running stale code. The directory is the user's cache folder (``$XDG_CACHE_HOME`` or
 ``~/.cache``) under ``uvms-mission``, or ``$NUMBA_CACHE_DIR`` when the user set it; where neither
 can be written (a read-only install for a user without a writable home), a temporary folder, and
 failing that no disk cache, each said once on stderr.
@@ -88,13 +87,17 @@ def cache_dir() -> Path | None:
 
 
 def _source_hash() -> str:
+    """A hash of every source file of the package (and of Python's version): the cache's key.
+
+    The whole package, not only the modules imported so far, so that every process finds the same
+    cache whatever it imported first. Kernels of other packages (plug-ins) are cached by numba's own
+    rule: their file's stamp.
+    """
     digest = hashlib.sha256()
-    for module_name in sorted({k.__module__ for k in _KERNELS}):
-        module = sys.modules.get(module_name)
-        path = getattr(module, "__file__", None)
-        digest.update(module_name.encode())
-        if path is not None:
-            digest.update(Path(path).read_bytes())
+    package = Path(__file__).parent
+    for path in sorted(package.rglob("*.py")):
+        digest.update(path.relative_to(package).as_posix().encode())
+        digest.update(path.read_bytes())
     digest.update(sys.version.encode())
     return digest.hexdigest()[:16]
 
@@ -138,8 +141,6 @@ def activate() -> None:
     """Load numba and switch every kernel to its compiled form (once per process; cheap afterwards)."""
     if _state["active"]:
         return
-    # The caller has imported every module whose kernels it uses (the step loop imports the task
-    # registry, which imports the task modules and plug-ins): they are all in the hash.
     directory, note = _choose_cache_dir(_source_hash())
     _state["cache_dir"], _state["note"] = directory, note
     if directory is not None:

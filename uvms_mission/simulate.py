@@ -33,6 +33,14 @@ ProgressCallback = Callable[[float, str], None]
 NoticeCallback = Callable[[str], None]
 
 
+def prepare_kernels(notice: NoticeCallback | None = None) -> float:
+    """Load numba and the kernels' cache before a run (and say so if they must be compiled); seconds taken.
+
+    Runs do this themselves; a sweep calls it first so that the message comes before its workers start.
+    """
+    return _bind_kernels(notice)
+
+
 def _bind_kernels(notice: NoticeCallback | None) -> float:
     """Bind the task dispatch, activate the kernels and load (or compile) the step; its duration [s]."""
     started = time.perf_counter()

@@ -60,6 +60,11 @@ def _final_table(summary: dict) -> Table:
     return table
 
 
+def _notice(message: str) -> None:
+    """A one-line note on stderr (the kernels are being compiled...)."""
+    errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True)
+
+
 @app.command(cls=ViewerCommand)
 def run(
     ctx: typer.Context,
@@ -103,7 +108,7 @@ def run(
         run_dir: Path | NewRunFolder = output if output is not None else NewRunFolder(default_folder(mission.spec.name))
         duration = mission.spec.simulation.duration
         if quiet:
-            result = api.run(mission, output=run_dir, force=force, link=link)
+            result = api.run(mission, output=run_dir, force=force, link=link, notice=_notice)
         else:
             with Progress(
                 TextColumn("[bold]{task.fields[phase]}"),
@@ -122,6 +127,7 @@ def run(
                     force=force,
                     progress=lambda t, phase: bar.update(job, completed=t, phase=phase),
                     link=link,
+                    notice=_notice,
                 )
     except UvmsMissionError as error:
         if json_:

@@ -19,6 +19,7 @@ from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.run_folders import default_folder
+from uvms_mission.simulate import prepare_kernels
 from uvms_mission.sweep import SweepReport, SweepRow, load_sweep, make_executor, run_sweep
 from uvms_mission.sweep.runner import TABLE_FILE
 
@@ -145,6 +146,8 @@ def sweep(
             nonlocal finished
             finished += 1
 
+        # Said before the workers start, since they would compile in silence.
+        prepare_kernels(lambda message: errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True))
         with _interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
             if quiet:
                 report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=count)

@@ -223,16 +223,15 @@ _frozen_dispatch: list[list[type[Task]]] = []
 
 
 def compiled_types() -> list[type[Task]]:
-    """The types in the compiled dispatch, in the order of their codes.
+    """The types in the compiled dispatch, in the order of their codes: the built-in ones.
 
-    Before the dispatch is bound (:func:`compiled_dispatch`), every registered type with a
-    compiled measurement; afterwards the ones it was generated from, fixed for the process (the
-    compiled step cannot learn new types once compiled: a type with a compiled measurement
-    registered later runs on the Python path).
+    The dispatch is a function of the package's own sources, so the compiled step that calls it
+    is cached under the package's source hash (:mod:`uvms_mission.jit`) and every process finds it.
+    A plug-in's type runs on the Python path, its compiled measurement (if it has one) called from there.
     """
     if _frozen_dispatch:
         return list(_frozen_dispatch[0])
-    return [cls for cls in task_types().values() if cls.compiled is not None]
+    return [entry.cls for entry in registered().values() if entry.builtin and entry.cls.compiled is not None]
 
 
 def dispatch_code(cls: type[Task]) -> int:

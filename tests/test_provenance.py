@@ -11,7 +11,7 @@ from uvms_mission import __version__, api
 from uvms_mission.mission.loader import load_mission
 from uvms_mission.provenance import PROVENANCE_KEY, iso_utc, mission_hash, parse_iso_utc
 from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
-from uvms_mission.sweep.runner import point_overrides
+from uvms_mission.sweep.loader import point_overrides
 
 ASSETS = Path(__file__).parent / "assets"
 SMALL = ASSETS / "small.yaml"

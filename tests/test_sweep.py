@@ -189,7 +189,7 @@ def test_unknown_metric_error_points_at_its_line(tmp_path):
     )
     result = CliRunner().invoke(app, ["sweep", str(path), "--dry-run"])
     assert result.exit_code == 2
-    assert f"{path}:6:5: metrics.1: unknown metric 'nope'" in result.output
+    assert f"{path}:6:5: metrics[1]: unknown metric 'nope'" in result.output
 
 
 def test_phase_restricted_aggregates_use_only_the_settled_rows_of_that_phase():

@@ -55,6 +55,17 @@ class HeightmapSeafloor(Seafloor):
     spacing_y: float
     heights: FloatArray
 
+    def __post_init__(self) -> None:
+        # The interpolation below divides by the spacing and indexes the grid: refuse what it cannot use.
+        if not all(math.isfinite(v) for v in (self.origin_x, self.origin_y, self.spacing_x, self.spacing_y)):
+            raise ValueError("heightmap origin and spacing must be finite")
+        if not (self.spacing_x > 0 and self.spacing_y > 0):
+            raise ValueError("heightmap spacing must be positive")
+        if self.heights.ndim != 2 or self.heights.size == 0:
+            raise ValueError("heightmap heights must be a non-empty 2-D grid")
+        if not np.all(np.isfinite(self.heights)):
+            raise ValueError("heightmap heights must be finite")
+
     def height(self, x: float, y: float) -> float:
         """Seafloor height [m]."""
         rows, cols = self.heights.shape

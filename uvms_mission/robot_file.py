@@ -6,40 +6,38 @@ from pathlib import Path
 from typing import Annotated
 
 import numpy as np
-import pydantic
 from pydantic import BaseModel, ConfigDict, Field
 
+from uvms_mission.errors import InputError, Problem
 from uvms_mission.robot import Robot, VelocityLimits, mounting_transform
-from uvms_mission.yamlfile import read_validated, resolve_named_file
+from uvms_mission.yamlfile import FieldPath, dotted, locate, read_validated, resolve_named_file
 
 BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
 
+MAX_JOINTS = 64
+
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
+PositiveFloat = Annotated[float, Field(gt=0)]
+JointValues = Annotated[list[float], Field(min_length=1, max_length=MAX_JOINTS)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class DHTable(_Strict):
     """Standard DH parameters, one entry per joint."""
 
-    d: list[float] = Field(min_length=1, description="offsets along z [m]")
-    a: list[float] = Field(min_length=1, description="lengths along x [m]")
-    alpha: list[float] = Field(min_length=1, description="twists about x [rad]")
-
-    @pydantic.model_validator(mode="after")
-    def _same_length(self) -> DHTable:
-        if not len(self.d) == len(self.a) == len(self.alpha):
-            raise ValueError("d, a and alpha must have one entry per joint")
-        return self
+    d: JointValues = Field(description="offsets along z [m]")
+    a: JointValues = Field(description="lengths along x [m]")
+    alpha: JointValues = Field(description="twists about x [rad]")
 
 
 class JointLimits(_Strict):
     """Joint position limits [rad]."""
 
-    min: list[float]
-    max: list[float]
+    min: JointValues
+    max: JointValues
 
 
 class Arm(_Strict):
@@ -47,21 +45,7 @@ class Arm(_Strict):
 
     dh: DHTable
     joint_limits: JointLimits
-    q0: list[float] = Field(description="default initial joint positions [rad]")
-
-    @pydantic.model_validator(mode="after")
-    def _consistent(self) -> Arm:
-        joints = len(self.dh.d)
-        for name, values in (
-            ("joint_limits.min", self.joint_limits.min),
-            ("joint_limits.max", self.joint_limits.max),
-            ("q0", self.q0),
-        ):
-            if len(values) != joints:
-                raise ValueError(f"{name} has {len(values)} entries, the arm has {joints} joints")
-        if any(low >= high for low, high in zip(self.joint_limits.min, self.joint_limits.max, strict=True)):
-            raise ValueError("every joint_limits.min must be below its joint_limits.max")
-        return self
+    q0: JointValues = Field(description="default initial joint positions [rad]")
 
 
 class Frame(_Strict):
@@ -74,15 +58,18 @@ class Frame(_Strict):
 class AltitudeSensor(_Strict):
     """A range sensor along ``-z_v`` from the vehicle origin."""
 
-    range: float = Field(gt=0, description="longest ray that reports a hit [m]")
+    range: PositiveFloat = Field(description="longest ray that reports a hit [m]")
 
 
 class VelocityLimitsFile(_Strict):
-    """Commanded-velocity limits; the command is scaled uniformly into them."""
+    """Commanded-velocity limits; the command is scaled uniformly into them.
 
-    joint: list[float] | float | None = Field(default=None, description="[rad/s], one per joint or one for all")
-    linear: float | None = Field(default=None, gt=0, description="vehicle linear speed per axis [m/s]")
-    angular: float | None = Field(default=None, gt=0, description="vehicle angular speed per axis [rad/s]")
+    A limit is positive: a robot that must not move a joint says so with a task, not a zero limit.
+    """
+
+    joint: JointValues | PositiveFloat | None = Field(default=None, description="[rad/s], one per joint or one for all")
+    linear: PositiveFloat | None = Field(default=None, description="vehicle linear speed per axis [m/s]")
+    angular: PositiveFloat | None = Field(default=None, description="vehicle angular speed per axis [rad/s]")
 
 
 class RobotFile(_Strict):
@@ -95,6 +82,36 @@ class RobotFile(_Strict):
     tool: Frame = Field(default_factory=Frame, description="eTt: the tool in the end-effector frame")
     altitude_sensor: AltitudeSensor | None = None
     velocity_limits: VelocityLimitsFile | None = None
+
+
+def meaning_problems(spec: RobotFile) -> list[tuple[FieldPath, str]]:
+    """What the schema cannot say field by field: one entry per joint everywhere, ordered limits, positive speeds."""
+    problems: list[tuple[FieldPath, str]] = []
+    arm = spec.arm
+    joints = len(arm.dh.d)
+    sized: list[tuple[FieldPath, list[float]]] = [
+        (("arm", "dh", "a"), arm.dh.a),
+        (("arm", "dh", "alpha"), arm.dh.alpha),
+        (("arm", "joint_limits", "min"), arm.joint_limits.min),
+        (("arm", "joint_limits", "max"), arm.joint_limits.max),
+        (("arm", "q0"), arm.q0),
+    ]
+    joint_speed = None if spec.velocity_limits is None else spec.velocity_limits.joint
+    if isinstance(joint_speed, list):
+        sized.append((("velocity_limits", "joint"), joint_speed))
+        for index, value in enumerate(joint_speed):
+            if value <= 0:
+                problems.append((("velocity_limits", "joint", index), f"a speed limit must be positive, not {value:g}"))
+    for where, values in sized:
+        if len(values) != joints:
+            problems.append((where, f"has {len(values)} entries; the arm has {joints} joints (dh.d)"))
+    if len(arm.joint_limits.min) == len(arm.joint_limits.max):
+        for index, (low, high) in enumerate(zip(arm.joint_limits.min, arm.joint_limits.max, strict=True)):
+            if not low < high:
+                problems.append(
+                    (("arm", "joint_limits", "min", index), f"joint {index + 1}: min {low:g} is not below max {high:g}")
+                )
+    return problems
 
 
 def robot_from_file(spec: RobotFile) -> Robot:
@@ -124,6 +141,21 @@ def robot_from_file(spec: RobotFile) -> Robot:
     )
 
 
+def load_robot_file(path: Path) -> RobotFile:
+    """Read and validate a robot description file, sense included (see :func:`meaning_problems`).
+
+    Raises:
+        InputError: every problem, located.
+    """
+    spec, positions = read_validated(path, RobotFile)
+    problems = meaning_problems(spec)
+    if problems:
+        raise InputError(
+            [Problem(str(path), *locate(positions, where), dotted(where), message) for where, message in problems]
+        )
+    return spec
+
+
 def load_robot(name_or_path: str | Path) -> Robot:
     """Load a built-in robot by name (``robust``, ``dexrov``) or a robot description file.
 
@@ -137,5 +169,4 @@ def load_robot(name_or_path: str | Path) -> Robot:
         UnknownNameError: a name that is neither built in nor an existing file.
         InputError: the file is not a valid robot description.
     """
-    spec, _ = read_validated(resolve_named_file(name_or_path, BUILTIN_ROBOTS_DIR, "robot"), RobotFile)
-    return robot_from_file(spec)
+    return robot_from_file(load_robot_file(resolve_named_file(name_or_path, BUILTIN_ROBOTS_DIR, "robot")))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -23,9 +24,21 @@ from uvms_mission.environment import (
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.expressions import Number
 from uvms_mission.geometry import rotation_from_rpy, transform
-from uvms_mission.yamlfile import FieldPath, Positions, dotted, locate, read_validated, resolve_named_file
+from uvms_mission.yamlfile import (
+    FieldPath,
+    Positions,
+    UnreadableFileError,
+    dotted,
+    file_version,
+    locate,
+    read_text,
+    read_validated,
+    resolve_named_file,
+)
 
 BUILTIN_SITES_DIR = Path(__file__).parent / "data" / "sites"
+MAX_HEIGHTMAP_BYTES = 16 << 20  # 16 MiB of CSV
+MAX_HEIGHTMAP_CELLS = 1_000_000  # a 1000 x 1000 grid: 8 MB of heights
 
 Vector2 = Annotated[list[Number], Field(min_length=2, max_length=2)]
 Vector3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
@@ -33,7 +46,7 @@ PointRef = Vector3 | str
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class PlaneSpec(_Strict):
@@ -47,7 +60,7 @@ class HeightmapSpec(_Strict):
     """A grid of heights in a CSV file (rows along y, columns along x), bilinear."""
 
     type: Literal["heightmap"]
-    file: str = Field(description="CSV path, relative to the site file")
+    file: str = Field(min_length=1, description="CSV path, relative to the site file")
     origin: Vector2 = Field(description="(x, y) of the first grid value [m]")
     spacing: Vector2 = Field(description="grid spacing (dx, dy) [m]")
 
@@ -107,8 +120,15 @@ class ObjectSpec(_Strict):
     shape: Literal["sphere", "cylinder"]
     centre: PointRef
     radius: float = Field(gt=0)
-    axis: Vector3 | None = None
+    axis: Vector3 | None = Field(default=None, description="cylinder axis in the world (any length but zero)")
     length: float = Field(default=0.0, ge=0)
+
+    @pydantic.field_validator("axis")
+    @classmethod
+    def _nonzero(cls, value: list[float] | None) -> list[float] | None:
+        if value is not None and not any(value):
+            raise ValueError("the axis cannot be the zero vector")
+        return value
 
 
 class SiteFile(_Strict):
@@ -132,7 +152,61 @@ def _point(
         return np.zeros(3)
 
 
-def _seafloor(spec: PlaneSpec | HeightmapSpec | CompositeSpec, base: Path, file: str, positions: Positions) -> Seafloor:
+_GRIDS: dict[tuple[str, int, int, int], np.ndarray] = {}
+
+
+def read_heightmap(path: Path) -> np.ndarray:
+    """The grid of a heightmap CSV file: one row of comma-separated heights per line.
+
+    Blank lines and lines starting with ``#`` are skipped. Messages name lines and values by
+    number, never quote the file's content (it may be any file).
+
+    Raises:
+        ValueError: unreadable, not a regular file, larger than :data:`MAX_HEIGHTMAP_BYTES` or
+            :data:`MAX_HEIGHTMAP_CELLS`, empty, ragged, or holding a value that is not a finite number.
+    """
+    version = file_version(path)
+    if version is not None and version in _GRIDS:
+        return _GRIDS[version]
+    try:
+        text = read_text(path, MAX_HEIGHTMAP_BYTES)
+    except UnreadableFileError as error:
+        where = f" (line {error.line}, column {error.column})" if error.line else ""
+        raise ValueError(f"{error}{where}") from None
+    rows: list[list[float]] = []
+    cells = 0
+    for number, line in enumerate(text.splitlines(), start=1):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        row = []
+        for column, cell in enumerate(stripped.split(","), start=1):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise ValueError(f"line {number}, value {column} is not a number") from None
+            if not math.isfinite(value):
+                raise ValueError(f"line {number}, value {column} is not a finite number")
+            row.append(value)
+        if rows and len(row) != len(rows[0]):
+            raise ValueError(f"line {number} has {len(row)} values; the first row has {len(rows[0])}")
+        cells += len(row)
+        if cells > MAX_HEIGHTMAP_CELLS:
+            raise ValueError(f"the grid has more than {MAX_HEIGHTMAP_CELLS} values")
+        rows.append(row)
+    if not rows:
+        raise ValueError("the grid is empty (no line of numbers)")
+    heights = np.array(rows, dtype=np.float64)
+    heights.flags.writeable = False  # shared by every site built from this file
+    if version is not None:
+        _GRIDS.clear()  # one grid kept: the last one read
+        _GRIDS[version] = heights
+    return heights
+
+
+def _seafloor(
+    spec: PlaneSpec | HeightmapSpec | CompositeSpec, base: Path, file: str, positions: Positions, prefix: FieldPath
+) -> Seafloor:
     if isinstance(spec, PlaneSpec):
         return PlaneSeafloor(spec.level)
     if isinstance(spec, CompositeSpec):
@@ -142,15 +216,13 @@ def _seafloor(spec: PlaneSpec | HeightmapSpec | CompositeSpec, base: Path, file:
             tuple(Hill((h.centre[0], h.centre[1]), h.amplitude, (h.sigma[0], h.sigma[1])) for h in spec.hills),
         )
     grid_path = (base / spec.file) if not Path(spec.file).is_absolute() else Path(spec.file)
-    line, column = locate(positions, ("seafloor", "file"))
+    where = (*prefix, "seafloor", "file")
     try:
-        heights = np.loadtxt(grid_path, delimiter=",", ndmin=2)
-    except (OSError, ValueError) as error:
+        heights = read_heightmap(grid_path)
+    except ValueError as error:
         raise InputError(
-            [Problem(file, line, column, "seafloor.file", f"cannot read heightmap {grid_path}: {error}")]
+            [Problem(file, *locate(positions, where), dotted(where), f"heightmap {spec.file}: {error}")]
         ) from None
-    if not np.all(np.isfinite(heights)):
-        raise InputError([Problem(file, line, column, "seafloor.file", "heightmap has non-finite values")])
     return HeightmapSeafloor(spec.origin[0], spec.origin[1], spec.spacing[0], spec.spacing[1], heights)
 
 
@@ -176,7 +248,7 @@ def environment_from_spec(
     if problems:
         raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])
     return Environment(
-        spec.name, _seafloor(spec.seafloor, base, file, positions), points, frames, objects, spec.description
+        spec.name, _seafloor(spec.seafloor, base, file, positions, prefix), points, frames, objects, spec.description
     )
 
 

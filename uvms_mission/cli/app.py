@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 import typer
+from rich.text import Text
 
 from uvms_mission.cli.help import ReadableCommand, ReadableGroup
 from uvms_mission.cli.output import PipeConsole
@@ -57,19 +58,50 @@ app = _App(
     no_args_is_help=True,
     help="Run UVMS missions under iCAT task-priority control.",
 )
-console = PipeConsole()
-errors = PipeConsole(stderr=True)
+# Messages and tables carry users' text (file names, ids, values): nothing in them is markup or an
+# emoji code (`:x:`), so both consoles print strings as they are; our own styling goes through Text.
+console = PipeConsole(emoji=False, highlight=False, markup=False)
+errors = PipeConsole(stderr=True, emoji=False, highlight=False, markup=False)
 
 EXIT_INPUT = 2
 EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
 MAX_FAILED_EXIT = 100
 
+MaxSteps = Annotated[int, typer.Option("--max-steps", min=1, help="the most steps (duration / dt) a mission may need")]
+"""The ``--max-steps`` option of ``validate``, ``run`` and ``sweep`` (default :data:`DEFAULT_MAX_STEPS`)."""
+
+
+def printable(text: str) -> str:
+    """``text`` with every character a terminal would not show as itself escaped, as Python escapes it.
+
+    A message stays one line, and a lone surrogate or a control sequence in a user's value
+    neither breaks the output encoding nor reaches the terminal.
+    """
+    if text.isprintable():
+        return text
+    return "".join(char if char.isprintable() else char.encode("unicode_escape").decode("ascii") for char in text)
+
+
+def literal(value: object) -> Text:
+    """A value for a table cell or a message, shown as it is (no markup)."""
+    return Text(printable(str(value)))
+
+
+def print_error(message: str) -> None:
+    """One error line on stderr, printed literally and never wrapped."""
+    errors.print(printable(message), soft_wrap=True)
+
+
+def print_ok(subject: object, detail: str = "") -> None:
+    """``ok SUBJECT[: DETAIL]`` on stdout, ``ok`` in green."""
+    console.print(Text.assemble(("ok", "green"), " ", printable(str(subject)), printable(detail)), soft_wrap=True)
+
 
 def report_input_error(error: InputError) -> None:
     """Print every problem of an input error, one line each, to stderr."""
     for problem in error.problems:
-        errors.print(str(problem), markup=False, highlight=False, soft_wrap=True)
+        print_error(str(problem))
 
 
 def fail(error: UvmsMissionError) -> typer.Exit:
@@ -77,7 +109,7 @@ def fail(error: UvmsMissionError) -> typer.Exit:
     if isinstance(error, InputError):
         report_input_error(error)
         return typer.Exit(EXIT_INPUT)
-    errors.print(f"error: {error}", markup=False, highlight=False)
+    print_error(f"error: {error}")
     return typer.Exit(EXIT_FAILURE)
 
 

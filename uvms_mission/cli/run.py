@@ -6,11 +6,12 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from uvms_mission import api
-from uvms_mission.cli.app import app, console, fail
+from uvms_mission.cli.app import MaxSteps, app, console, fail
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.cli.viewer import (
@@ -27,7 +28,7 @@ from uvms_mission.cli.viewer import (
     summary_text,
 )
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.mission.loader import load_mission
+from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission
 
 
 def _phase_table(summary: dict) -> Table:
@@ -44,8 +45,11 @@ def _phase_table(summary: dict) -> Table:
             met = "not reached"
         elif index + 1 < len(phases):
             met = "met" if next_entered is not None else "not met"
+        elif summary["end_reason"] == "condition":
+            met = "met"
         else:
-            met = "met" if summary["end_reason"] == "condition" else "not met (duration)"
+            # A last phase without a condition runs to the end: the mission completes at its duration.
+            met = "none (ran to the end)" if summary["completed"] else "not met (duration)"
         table.add_row(phase["name"], phase["action"], "-" if entered is None else f"{entered:.3f}", met)
     return table
 
@@ -82,12 +86,13 @@ def run(
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (the summary and the run directory), nothing else")
     ] = False,
+    max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
     """Run a mission and write results.csv, summary.json and mission.yaml."""
     quiet = quiet or json_
     live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
     try:
-        mission = load_mission(resolve_or_note(file), set_ or [])
+        mission = load_mission(resolve_or_note(file), set_ or [], max_steps)
         link = live_link(ctx, live, mission)
         run_dir = output or Path("runs") / mission.spec.name
         duration = mission.spec.simulation.duration
@@ -109,7 +114,7 @@ def run(
                     mission,
                     output=run_dir,
                     force=force,
-                    progress=lambda t, phase: bar.update(job, completed=t, phase=phase),
+                    progress=lambda t, phase: bar.update(job, completed=t, phase=escape(phase)),
                     link=link,
                 )
     except UvmsMissionError as error:

@@ -1,4 +1,4 @@
-"""``uvms sweep``: run the variants of a sweep file on an executor and print the table."""
+"""``uvms sweep``: run the variants of a sweep file (or of ``--param`` options) on an executor, print the table."""
 
 from __future__ import annotations
 
@@ -8,12 +8,35 @@ from typing import Annotated, Any
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
+from rich.text import Text
 
-from uvms_mission.cli.app import EXIT_INTERRUPTED, MAX_FAILED_EXIT, app, cell, console, errors, fail
+from uvms_mission.cli.app import (
+    EXIT_INTERRUPTED,
+    MAX_FAILED_EXIT,
+    MaxSteps,
+    app,
+    cell,
+    console,
+    errors,
+    fail,
+    literal,
+    print_ok,
+)
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
-from uvms_mission.errors import UvmsMissionError
-from uvms_mission.sweep import SweepReport, SweepRow, load_sweep, make_executor, run_sweep
+from uvms_mission.errors import InputError, Problem, UvmsMissionError
+from uvms_mission.mission.loader import DEFAULT_MAX_STEPS
+from uvms_mission.sweep import (
+    LoadedSweep,
+    SweepReport,
+    SweepRow,
+    is_sweep_file,
+    load_sweep,
+    make_executor,
+    multirun,
+    run_sweep,
+    validate_sweep,
+)
 from uvms_mission.sweep.runner import TABLE_FILE
 
 
@@ -23,13 +46,15 @@ def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str])
         table.add_column(name, justify="left" if name in ("status",) else "right", overflow="fold")
     for row in report.rows:
         status = (
-            "[green]ok[/green]" + (" (reused)" if row.reused else "") if row.status == "ok" else "[red]failed[/red]"
-        )
-        cells = [cell(row.parameters[p]) for p in parameters]
-        values = (
-            [cell(row.metrics.get(m)) for m in metrics]
+            Text.assemble(("ok", "green"), " (reused)" if row.reused else "")
             if row.status == "ok"
-            else [row.error] + [""] * (len(metrics) - 1)
+            else Text("failed", style="red")
+        )
+        cells = [literal(cell(row.parameters[p])) for p in parameters]
+        values = (
+            [literal(cell(row.metrics.get(m))) for m in metrics]
+            if row.status == "ok"
+            else [literal(row.error)] + [Text("")] * (len(metrics) - 1)
         )
         table.add_row(str(row.index), status, *cells, *values)
     return table
@@ -48,10 +73,51 @@ def _row_document(row: SweepRow, parameters: list[str], metrics: list[str]) -> d
     }
 
 
+def _dry_run_table(loaded: LoadedSweep) -> Table:
+    parameters = list(loaded.spec.parameters)
+    table = Table(title=f"sweep {loaded.spec.name}: {len(loaded.points)} runs of {loaded.spec.mission}")
+    for name in ["#", *parameters]:
+        table.add_column(name, justify="right")
+    for index, point in enumerate(loaded.points):
+        table.add_row(str(index), *(literal(cell(point[p])) for p in parameters))
+    return table
+
+
+def _input_file(file: Path, params: list[str]) -> Path:
+    """The file named: here, else a shipped sweep, else (with ``--param``) a shipped mission too."""
+    if not params:
+        return resolve_or_note(file, missions=False)
+    try:
+        return resolve_or_note(file, missions=True)
+    except InputError:
+        return resolve_or_note(file, missions=False)
+
+
+def _load(
+    file: Path, params: list[str], set_: list[str], mode: str | None, name: str | None, max_steps: int
+) -> LoadedSweep:
+    """A sweep file with its command-line additions, or a multirun of a mission file."""
+    file = _input_file(file, params)
+    if is_sweep_file(file):
+        given = [option for option, value in (("--mode", mode), ("--name", name)) if value is not None]
+        if given:
+            message = f"is for a sweep of a mission file; {file} is a sweep file, which sets it"
+            raise InputError([Problem(option, 0, 0, "", message) for option in given])
+        return load_sweep(file, set_, params, max_steps)
+    if not params:
+        message = f"{file} is a mission file: vary it with --param path=v1,v2,... (or run it once with uvms run)"
+        raise InputError([Problem("--param", 0, 0, "", message)])
+    return multirun(file, params, mode or "grid", name, set_, max_steps)
+
+
 @app.command()
 def sweep(
     file: Annotated[
-        Path, typer.Argument(metavar="SWEEP", help="sweep file, or the name of a shipped sweep (uvms examples)")
+        Path,
+        typer.Argument(
+            metavar="SWEEP",
+            help="sweep file or shipped sweep (uvms examples); or a mission file (or shipped mission) with --param",
+        ),
     ],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="DIR", help="sweep directory (default runs/<sweep name>)")
@@ -69,35 +135,57 @@ def sweep(
         bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")
     ] = False,
     force: Annotated[bool, typer.Option("--force", help="redo an existing sweep directory from scratch")] = False,
-    dry_run: Annotated[bool, typer.Option("--dry-run", help="validate and list the points; run nothing")] = False,
+    dry_run: Annotated[
+        bool,
+        typer.Option("--dry-run", help="validate the sweep and every point's mission, list the points; run nothing"),
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no table")] = False,
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (the rows and where the table is), nothing else")
     ] = False,
+    param: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--param",
+            metavar="PATH=V1,V2,...",
+            help="vary a parameter: dotted.path=v1,v2,... (repeatable; YAML values)",
+        ),
+    ] = None,
+    set_: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--set", metavar="PATH=VALUE", help="fixed override for every run: dotted.path=value (repeatable)"
+        ),
+    ] = None,
+    mode: Annotated[
+        str | None,
+        typer.Option("--mode", metavar="grid|zip", help="with --param on a mission file: grid (default) or zip"),
+    ] = None,
+    name: Annotated[
+        str | None, typer.Option("--name", metavar="NAME", help="with --param on a mission file: the sweep's name")
+    ] = None,
+    max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
-    """Run every variant of a mission that a sweep file describes; write DIR/sweep.csv and DIR/runs/.
+    """Run every variant of a mission that a sweep file (or --param) describes; write DIR/sweep.csv and DIR/runs/.
 
     The exit code is the number of failed runs (at most 100); 2 for an invalid sweep file.
     """
     quiet = quiet or json_
     sweep_dir: Path | None = None
     try:
-        loaded = load_sweep(resolve_or_note(file, missions=False))
+        loaded = _load(file, param or [], set_ or [], mode, name, max_steps)
         parameters = list(loaded.spec.parameters)
+        if dry_run:
+            validate_sweep(loaded)
         if dry_run and json_:
             points = [{"index": index, **point} for index, point in enumerate(loaded.points)]
             print_json({"ok": True, "sweep": loaded.spec.name, "mission": str(loaded.mission_path), "points": points})
             return
         if dry_run and quiet:
-            console.print(f"[green]ok[/green] {file}: {len(loaded.points)} runs")
+            print_ok(file, f": {len(loaded.points)} runs")
             return
         if dry_run:
-            table = Table(title=f"sweep {loaded.spec.name}: {len(loaded.points)} runs of {loaded.spec.mission}")
-            for name in ["#", *parameters]:
-                table.add_column(name, justify="right")
-            for index, point in enumerate(loaded.points):
-                table.add_row(str(index), *(cell(point[p]) for p in parameters))
-            console.print(table)
+            console.print(_dry_run_table(loaded))
             return
         sweep_dir = output or Path("runs") / loaded.spec.name
         with make_executor(workers, dask) as executor:

@@ -1,4 +1,4 @@
-"""``uvms validate``: check mission files and report every problem with its place."""
+"""``uvms validate``: check mission and sweep files and report every problem with its place."""
 
 from __future__ import annotations
 
@@ -8,39 +8,46 @@ from typing import Annotated
 import typer
 
 from uvms_mission import api
-from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, report_input_error
+from uvms_mission.cli.app import EXIT_INPUT, MaxSteps, app, print_error, print_ok, report_input_error
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.mission.loader import load_mission
+from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission
+from uvms_mission.sweep import is_sweep_file, load_sweep, validate_sweep
 
 
 @app.command()
 def validate(
-    files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission files to check")],
+    files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission or sweep files to check")],
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (each file, ok or its problems), nothing else")
     ] = False,
+    max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
-    """Check mission files; print one line per problem (FILE:LINE:COLUMN: field: message)."""
+    """Check mission and sweep files (every point too); one line per problem: FILE:LINE:COLUMN: field: message."""
     failed = 0
     documents = []
     for file in files:
         try:
-            api.compile(load_mission(file))
+            if is_sweep_file(file):
+                sweep = validate_sweep(load_sweep(file, max_steps=max_steps))
+                detail = f": sweep of {len(sweep.points)} runs of {sweep.mission_path}"
+            else:
+                api.compile(load_mission(file, max_steps=max_steps))
+                detail = ""
         except InputError as error:
             failed += 1
             report_input_error(error)
             documents.append({"file": str(file), **error_document(error)})
         except UvmsMissionError as error:
             failed += 1
-            errors.print(f"{file}: {error}", markup=False, highlight=False)
+            print_error(f"{file}: {error}")
             documents.append(
                 {"file": str(file), **error_document(InputError([Problem(str(file), 0, 0, "", str(error))]))}
             )
         else:
             documents.append({"file": str(file), "ok": True, "problems": []})
             if not json_:
-                console.print(f"[green]ok[/green] {file}")
+                print_ok(file, detail)
     if json_:
         print_json({"ok": failed == 0, "files": documents})
     if failed:

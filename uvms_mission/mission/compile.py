@@ -26,7 +26,7 @@ from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.registry import task_class
 from uvms_mission.tasks.task import Activation, Task
-from uvms_mission.yamlfile import FieldPath, dotted, locate
+from uvms_mission.yamlfile import FieldPath, is_regular_file
 
 Loaded = TypeVar("Loaded")
 
@@ -45,9 +45,7 @@ class _Context:
         self.problems: list[Problem] = []
 
     def problem(self, path: FieldPath, message: str) -> None:
-        self.problems.append(
-            Problem(str(self.loaded.path), *locate(self.loaded.positions, path), dotted(path), message)
-        )
+        self.problems.append(self.loaded.problem(path, message))
 
     def point(self, ref: list[float] | str, path: FieldPath) -> np.ndarray:
         environment = self.environment
@@ -139,11 +137,11 @@ def _load_named(
     name = getattr(loaded.spec, field)
     relative = loaded.path.parent / name
     try:
-        return load(relative if relative.suffix in (".yaml", ".yml") and relative.is_file() else name)
+        return load(relative if relative.suffix in (".yaml", ".yml") and is_regular_file(relative) else name)
     except InputError as error:
         problems.extend(error.problems)
     except UvmsMissionError as error:
-        problems.append(Problem(str(loaded.path), *locate(loaded.positions, (field,)), field, str(error)))
+        problems.append(loaded.problem((field,), str(error)))
     return None
 
 

@@ -1,17 +1,18 @@
 """Reading a mission file: YAML with positions, overrides, validation, cross-reference checks.
 
-Every problem is reported as ``FILE:LINE:COLUMN: field.path: message``, all at once.
+Every problem is reported as ``FILE:LINE:COLUMN: field.path: message``, all at once. A problem in
+a value an override set (or created) is reported against ``--set``, and so is one that only the
+overrides bring about (``--set hierarchy.2=landing`` repeating a task), naming the override.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pydantic
-import yaml
 
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.mission.schema import (
@@ -22,74 +23,157 @@ from uvms_mission.mission.schema import (
     MissionSpec,
     level_task_ids,
 )
-from uvms_mission.yamlfile import FieldPath, Positions, dotted, locate, problems_from_validation, read_yaml
+from uvms_mission.yamlfile import (
+    MAX_DEPTH,
+    FieldPath,
+    Positions,
+    dotted,
+    load_yaml,
+    locate,
+    read_yaml,
+    validation_messages,
+)
+
+OVERRIDES = "--set"  # where override problems are reported
+DEFAULT_MAX_STEPS = 10_000_000  # steps a mission may take (duration / dt); uvms --max-steps
+MAX_LOGGED_ROWS = 1_000_000  # rows of results.csv (steps / log_every), which bound a run's memory
 
 
 @dataclass(frozen=True)
 class LoadedMission:
-    """A validated mission and where it came from."""
+    """A validated mission and where it came from.
+
+    Attributes:
+        spec: the validated mission.
+        path: the mission file.
+        positions: line and column of every node of the file.
+        overrides: the ``dotted.path=value`` overrides applied, as given.
+        overridden: the field paths the overrides set or created.
+    """
 
     spec: MissionSpec
     path: Path
     positions: Positions
     overrides: tuple[str, ...] = ()
+    overridden: frozenset[FieldPath] = field(default_factory=frozenset)
+
+    def problem(self, where: FieldPath, message: str) -> Problem:
+        """A problem at field path ``where``: against ``--set`` inside an overridden value, else at its file line."""
+        if _under(where, self.overridden):
+            return Problem(OVERRIDES, 0, 0, dotted(where), message)
+        return Problem(str(self.path), *locate(self.positions, where), dotted(where), message)
 
 
-def parse_override(text: str) -> tuple[FieldPath, Any]:
+@dataclass(frozen=True)
+class Override:
+    """One parsed ``dotted.path=value`` override."""
+
+    text: str
+    path: FieldPath
+    keys: tuple[str, ...]  # the path's parts as written (mapping keys)
+    value: Any
+
+
+def _under(where: FieldPath, paths: Iterable[FieldPath]) -> bool:
+    return any(where[: len(path)] == path for path in paths)
+
+
+def _index(part: str) -> str | int:
+    # ASCII digits only ('²'.isdigit() is true too), and short enough for int().
+    return int(part) if part.isascii() and part.isdigit() and len(part) <= 18 else part
+
+
+def parse_path(text: str) -> FieldPath:
+    """The field path of ``dotted.path`` text: ``hierarchy.2`` is ``("hierarchy", 2)``."""
+    return tuple(_index(key) for key in text.strip().split("."))
+
+
+def parse_override(text: str) -> Override:
     """Split ``dotted.path=value``; the value is read as YAML (``0.5``, ``[1, 2, 3]``, ``pi/2``).
 
     Raises:
-        InputError: not of the form ``path=value``, or a value that is not YAML.
+        InputError: not of the form ``path=value``, a path deeper than the YAML nesting limit, or
+            a value that is not YAML (syntax, duplicate keys, tags, aliases, depth: as in files).
     """
     if "=" not in text:
-        raise InputError([Problem("--set", 0, 0, text, "an override is dotted.path=value")])
+        raise InputError([Problem(OVERRIDES, 0, 0, text, "an override is dotted.path=value")])
     path_text, value_text = text.split("=", 1)
-    parts: list[str | int] = [int(part) if part.isdigit() else part for part in path_text.strip().split(".")]
-    if not path_text.strip() or any(part == "" for part in parts):
-        raise InputError([Problem("--set", 0, 0, text, "an override is dotted.path=value")])
+    keys = tuple(path_text.strip().split("."))
+    if not path_text.strip() or any(key == "" for key in keys):
+        raise InputError([Problem(OVERRIDES, 0, 0, text, "an override is dotted.path=value")])
+    if len(keys) > MAX_DEPTH:
+        raise InputError([Problem(OVERRIDES, 0, 0, keys[0], f"a path has at most {MAX_DEPTH} parts")])
+    path = tuple(_index(key) for key in keys)
     try:
-        value = yaml.safe_load(value_text) if value_text.strip() else ""
-    except yaml.YAMLError:
-        raise InputError([Problem("--set", 0, 0, path_text, f"value {value_text!r} is not valid YAML")]) from None
-    return tuple(parts), value
+        value = load_yaml(value_text, OVERRIDES, allow_empty=True)[0] if value_text.strip() else ""
+    except InputError as error:
+        shown = value_text if len(value_text) <= 40 else value_text[:37] + "..."
+        raise InputError(
+            [
+                Problem(
+                    OVERRIDES,
+                    0,
+                    0,
+                    dotted(path) + ("" if not p.field or p.field.startswith("[") else ".") + p.field,
+                    f"value {shown!r}: {p.message}",
+                )
+                for p in error.problems
+            ]
+        ) from None
+    return Override(text, path, keys, value)
 
 
-def apply_overrides(data: Any, overrides: Iterable[str]) -> Any:
-    """Set each ``dotted.path=value`` in the raw mission data (before validation).
+def _set(node: Any, override: Override, depth: int, created: list[FieldPath]) -> Any:
+    """A copy of ``node`` with the override's value set at ``override.path[depth:]``.
+
+    Only the containers along the path are copied: the file's data is never changed.
+
+    Raises:
+        ValueError: a path that crosses a scalar, or a list index out of range.
+    """
+    path = override.path
+    part, key = path[depth], override.keys[depth]
+    last = depth == len(path) - 1
+    if isinstance(node, dict):
+        copy = dict(node)
+        if last:
+            copy[key] = override.value
+        else:
+            if key not in copy:
+                created.append(path[: depth + 1])
+            copy[key] = _set(copy.get(key, {}), override, depth + 1, created)
+        return copy
+    if isinstance(node, list) and isinstance(part, int):
+        if part >= len(node):
+            raise ValueError(f"index {part} is out of range (length {len(node)})")
+        items = list(node)
+        items[part] = override.value if last else _set(items[part], override, depth + 1, created)
+        return items
+    raise ValueError(f"{dotted(path[:depth]) or 'the mission'} is not a mapping")
+
+
+def apply_overrides(data: Any, overrides: Iterable[Override]) -> tuple[Any, frozenset[FieldPath]]:
+    """Set each override in the raw mission data (before validation), on copies.
+
+    Returns:
+        The changed data and the paths the overrides set or created.
 
     Raises:
         InputError: a path that crosses a non-mapping, or a list index out of range.
     """
     problems = []
-    for text in overrides:
-        path, value = parse_override(text)
-        node = data
-        for index, part in enumerate(path):
-            last = index == len(path) - 1
-            if isinstance(node, dict):
-                key = str(part)
-                if last:
-                    node[key] = value
-                else:
-                    node = node.setdefault(key, {})
-            elif isinstance(node, list) and isinstance(part, int):
-                if part >= len(node):
-                    problems.append(
-                        Problem("--set", 0, 0, dotted(path), f"index {part} is out of range (length {len(node)})")
-                    )
-                    break
-                if last:
-                    node[part] = value
-                else:
-                    node = node[part]
-            else:
-                problems.append(
-                    Problem("--set", 0, 0, dotted(path), f"{dotted(path[:index]) or 'the mission'} is not a mapping")
-                )
-                break
+    paths: list[FieldPath] = []
+    for override in overrides:
+        created: list[FieldPath] = []
+        try:
+            data = _set(data, override, 0, created)
+        except ValueError as error:
+            problems.append(Problem(OVERRIDES, 0, 0, dotted(override.path), str(error)))
+            continue
+        paths += [override.path, *created]
     if problems:
         raise InputError(problems)
-    return data
+    return data, frozenset(paths)
 
 
 def _condition_task_refs(condition: Condition | None, path: FieldPath) -> Iterable[tuple[FieldPath, str]]:
@@ -154,28 +238,126 @@ def reference_problems(spec: MissionSpec) -> list[tuple[FieldPath, str]]:
     return problems
 
 
-def validate_data(data: Any, file: str, positions: Positions) -> MissionSpec:
-    """Validate raw mission data; see :func:`load_mission`.
+def work_problems(spec: MissionSpec, max_steps: int = DEFAULT_MAX_STEPS) -> list[tuple[FieldPath, str]]:
+    """Bounds on the work and memory a mission asks for, before anything runs.
 
-    Raises:
-        InputError: every schema and reference problem, located.
+    At least one step (``dt`` not longer than ``duration``); at most ``max_steps`` steps
+    (``duration / dt``); at most :data:`MAX_LOGGED_ROWS` rows logged (steps / ``log_every``).
     """
+    simulation = spec.simulation
+    dt, duration = simulation.dt, simulation.duration
+    if dt > duration:
+        return [(("simulation", "dt"), f"the time step {dt:g} s is longer than the duration {duration:g} s")]
+    steps = duration / dt
+    if not steps <= max_steps:
+        message = f"{duration:g} s at dt = {dt:g} s is {steps:.3g} steps; the limit is {max_steps} (--max-steps)"
+        return [(("simulation", "duration"), message)]
+    rows = steps / simulation.log_every + len(spec.phases) + 1
+    if rows > MAX_LOGGED_ROWS:
+        message = (
+            f"logging one step in {simulation.log_every} of {steps:.0f} makes {rows:.0f} rows of results; "
+            f"the limit is {MAX_LOGGED_ROWS}: log less often"
+        )
+        return [(("simulation", "log_every"), message)]
+    return []
+
+
+def _validate(data: Any, max_steps: int) -> tuple[MissionSpec | None, list[tuple[FieldPath, str]]]:
+    """The validated mission (None when invalid) and every schema, reference and work problem."""
     try:
         spec = MissionSpec.model_validate(data)
     except pydantic.ValidationError as error:
-        raise InputError(problems_from_validation(error, file, positions, data)) from None
-    problems = reference_problems(spec)
-    if problems:
+        return None, validation_messages(error, data)
+    problems = reference_problems(spec) + work_problems(spec, max_steps)
+    return (None if problems else spec), problems
+
+
+def validate_data(data: Any, file: str, positions: Positions, max_steps: int = DEFAULT_MAX_STEPS) -> MissionSpec:
+    """Validate raw mission data; see :func:`load_mission`.
+
+    Raises:
+        InputError: every schema, reference and work problem, located.
+    """
+    spec, problems = _validate(data, max_steps)
+    if spec is None:
         raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])
     return spec
 
 
-def load_mission(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMission:
+def mission_from_data(
+    data: Any,
+    positions: Positions,
+    path: Path,
+    overrides: Sequence[str] = (),
+    max_steps: int = DEFAULT_MAX_STEPS,
+) -> LoadedMission:
+    """Validate the data of a mission file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) with overrides.
+
+    ``data`` itself is not changed, so one reading of a file serves many sets of overrides.
+
+    Raises:
+        InputError: every problem, located in the file or against ``--set``.
+    """
+    if not isinstance(data, dict):
+        raise InputError([Problem(str(path), 1, 1, "", "a mission file is a mapping of fields")])
+    parsed: list[Override] = []
+    problems: list[Problem] = []
+    for text in overrides:
+        try:
+            parsed.append(parse_override(text))
+        except InputError as error:
+            problems += error.problems
+    try:
+        changed, overridden = apply_overrides(data, parsed)
+    except InputError as error:
+        raise InputError(problems + error.problems) from None
+    spec, found = _validate(changed, max_steps)
+    if spec is None:
+        problems += _blame(found, data, parsed, overridden, str(path), positions, max_steps)
+    if problems:
+        # Overrides that are not even YAML are reported with what the others bring about.
+        raise InputError(problems)
+    assert spec is not None
+    return LoadedMission(spec, path, positions, tuple(overrides), overridden)
+
+
+def _blame(
+    found: list[tuple[FieldPath, str]],
+    data: Any,
+    overrides: list[Override],
+    overridden: frozenset[FieldPath],
+    file: str,
+    positions: Positions,
+    max_steps: int,
+) -> list[Problem]:
+    """Each problem at its file line, or against ``--set`` when an override set its value or caused it."""
+    in_file = set(_validate(data, max_steps)[1]) if overrides else set()
+    problems = []
+    for where, message in found:
+        if _under(where, overridden):
+            problems.append(Problem(OVERRIDES, 0, 0, dotted(where), message))
+        elif (where, message) in in_file or not overrides:
+            problems.append(Problem(file, *locate(positions, where), dotted(where), message))
+        else:
+            # The file alone does not have it: name the first override that brings it in.
+            culprit = overrides[-1]
+            current = data
+            for override in overrides:
+                current = apply_overrides(current, [override])[0]
+                if (where, message) in _validate(current, max_steps)[1]:
+                    culprit = override
+                    break
+            problems.append(Problem(OVERRIDES, 0, 0, dotted(where), f"{message} (with {culprit.text})"))
+    return problems
+
+
+def load_mission(path: str | Path, overrides: Sequence[str] = (), max_steps: int = DEFAULT_MAX_STEPS) -> LoadedMission:
     """Read and validate a mission file, with ``dotted.path=value`` overrides applied first.
 
     Args:
         path: the mission YAML file.
         overrides: overrides, validated like the file itself.
+        max_steps: the most steps (``duration / dt``) the mission may need.
 
     Returns:
         The validated mission.
@@ -185,21 +367,4 @@ def load_mission(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMissi
     """
     path = Path(path)
     data, positions = read_yaml(path)
-    if not isinstance(data, dict):
-        raise InputError([Problem(str(path), 1, 1, "", "a mission file is a mapping of fields")])
-    data = apply_overrides(data, overrides)
-    try:
-        spec = validate_data(data, str(path), positions)
-    except InputError as error:
-        raise InputError(_blame_overrides(error.problems, overrides)) from None
-    return LoadedMission(spec, path, positions, tuple(overrides))
-
-
-def _blame_overrides(problems: Sequence[Problem], overrides: Sequence[str]) -> list[Problem]:
-    """Report a problem inside an overridden value against ``--set``, not the file line it replaced."""
-    paths = [dotted(parse_override(text)[0]) for text in overrides]
-
-    def overridden(field: str) -> bool:
-        return any(field == path or field.startswith(path + ".") for path in paths)
-
-    return [Problem("--set", 0, 0, p.field, p.message) if overridden(p.field) else p for p in problems]
+    return mission_from_data(data, positions, path, overrides, max_steps)

@@ -12,6 +12,7 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from uvms_mission.expressions import Number
+from uvms_mission.names import PlainName
 from uvms_mission.site_file import SiteFile
 
 Vector3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
@@ -374,10 +375,10 @@ class DisturbanceSpec(_Strict):
 class MissionSpec(_Strict):
     """A whole mission."""
 
-    name: str
+    name: PlainName = Field(description="names the default run folder runs/<name>")
     description: str = ""
-    robot: str = Field(description="built-in robot (robust, dexrov) or a robot file path")
-    environment: str | SiteFile = Field(
+    robot: str = Field(min_length=1, description="built-in robot (robust, dexrov) or a robot file path")
+    environment: Annotated[str, Field(min_length=1)] | SiteFile = Field(
         description="built-in site (robust_site, dexrov_site), a site file path, or an inline site"
     )
     simulation: SimulationSpec

@@ -24,35 +24,22 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.api import write_run_directory
-from uvms_mission.errors import InputError, OutputExistsError, Problem, UvmsMissionError
+from uvms_mission.errors import InputError, OutputExistsError, UvmsMissionError
 from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import LoadedMission, load_mission
+from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import mission_hash
 from uvms_mission.results import read_run, write_text_atomic
 from uvms_mission.run_result import RunResult
 from uvms_mission.sweep.executors import Executor
-from uvms_mission.sweep.metrics import Columns, Metric, default_metric_names, metric_text, resolve_metric
-from uvms_mission.sweep.points import Point, expand
-from uvms_mission.sweep.schema import SweepSpec
-from uvms_mission.yamlfile import Positions, locate, read_validated
+from uvms_mission.sweep.loader import LoadedSweep, load_point
+from uvms_mission.sweep.metrics import Columns, metric_text
+from uvms_mission.sweep.points import Point
 
 TABLE_FILE = "sweep.csv"
 SWEEP_COPY = "sweep.yaml"
 POINT_FILE = "point.json"
 RUNS_DIR = "runs"
-
-
-@dataclass(frozen=True)
-class LoadedSweep:
-    """A validated sweep: its spec, base mission, points and resolved metrics."""
-
-    spec: SweepSpec
-    path: Path
-    mission_path: Path
-    points: list[Point]
-    metrics: list[Metric]
-    text: str
 
 
 @dataclass
@@ -85,56 +72,6 @@ class SweepReport:
     def reused(self) -> int:
         """Number of runs taken from an earlier sweep (``resume``)."""
         return sum(row.reused for row in self.rows)
-
-
-def _as_overrides(values: dict[str, Any]) -> list[str]:
-    """``path=value`` overrides; JSON is YAML, so every value reads back as written."""
-    return [f"{path}={json.dumps(value)}" for path, value in values.items()]
-
-
-def point_overrides(sweep: LoadedSweep, point: Point) -> list[str]:
-    """The ``--set`` overrides of one point: the fixed ones, then the point's parameters."""
-    return _as_overrides({**sweep.spec.overrides, **point})
-
-
-def _problem(path: Path, positions: Positions, where: tuple[str | int, ...], message: str) -> Problem:
-    return Problem(str(path), *locate(positions, where), ".".join(str(p) for p in where), message)
-
-
-def load_sweep(path: str | Path) -> LoadedSweep:
-    """Read and validate a sweep file, its base mission (with the fixed overrides) and its metrics.
-
-    Raises:
-        InputError: every problem, located in the sweep file (or the mission file).
-    """
-    path = Path(path)
-    spec, positions = read_validated(path, SweepSpec)
-    mission_path = path.parent / spec.mission
-    if not mission_path.is_file():
-        raise InputError([_problem(path, positions, ("mission",), f"no mission file {mission_path}")])
-    try:
-        plan = compile_mission(load_mission(mission_path, _as_overrides(spec.overrides)))
-    except InputError as error:
-        raise InputError(
-            [
-                Problem(str(path), *locate(positions, ("overrides",)), f"overrides.{p.field}", p.message)
-                if p.file == "--set"
-                else p
-                for p in error.problems
-            ]
-        ) from None
-    names = spec.metrics if spec.metrics is not None else default_metric_names(plan)
-    metrics, problems = [], []
-    for index, name in enumerate(names):
-        try:
-            metrics.append(resolve_metric(name, plan))
-        except ValueError as error:
-            problems.append(_problem(path, positions, ("metrics", index), str(error)))
-    if len(set(names)) != len(names):
-        problems.append(_problem(path, positions, ("metrics",), "a metric is listed twice"))
-    if problems:
-        raise InputError(problems)
-    return LoadedSweep(spec, path, mission_path, expand(spec), metrics, path.read_text(encoding="utf-8"))
 
 
 def _columns(result: RunResult) -> Columns:
@@ -224,7 +161,7 @@ def run_sweep(
         run_dir = output / RUNS_DIR / f"{index:0{width}d}"
         relative = str(run_dir.relative_to(output))
         try:
-            mission = load_mission(sweep.mission_path, point_overrides(sweep, point))
+            mission = load_point(sweep, point)
             digest = mission_hash(mission)
             reusable = _reusable(run_dir, digest) if resume else None
             if reusable is not None:

@@ -6,28 +6,48 @@ parameter is a dotted path into the mission.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from uvms_mission.expressions import Number
+from uvms_mission.names import PlainName
+from uvms_mission.yamlfile import MAX_DEPTH
+
+MAX_POINTS = 100_000  # runs in one sweep; checked before any point is built
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+Count = Annotated[int, Field(ge=1, le=MAX_POINTS)]
 
 
 class Linspace(_Strict):
     """``num`` evenly spaced values from ``start`` to ``stop`` (both included)."""
 
-    linspace: tuple[Number, Number, Annotated[int, Field(ge=1)]] = Field(description="[start, stop, num]")
+    linspace: tuple[Number, Number, Count] = Field(description="[start, stop, num]")
+
+    @pydantic.model_validator(mode="after")
+    def _finite(self) -> Linspace:
+        if not math.isfinite(self.linspace[1] - self.linspace[0]):
+            raise ValueError("the range is too wide for a float")
+        return self
 
 
 class Logspace(_Strict):
     """``num`` values evenly spaced in log10 from ``10**start`` to ``10**stop``."""
 
-    logspace: tuple[Number, Number, Annotated[int, Field(ge=1)]] = Field(description="[start, stop, num] (exponents)")
+    logspace: tuple[Number, Number, Count] = Field(description="[start, stop, num] (exponents)")
+
+    @pydantic.model_validator(mode="after")
+    def _finite(self) -> Logspace:
+        if max(self.logspace[0], self.logspace[1]) > 300:
+            raise ValueError("exponents above 300 give values beyond the largest float")
+        return self
 
 
 class Uniform(_Strict):
@@ -39,52 +59,116 @@ class Uniform(_Strict):
     def _ordered(self) -> Uniform:
         if not self.uniform[0] < self.uniform[1]:
             raise ValueError("low must be below high")
+        if not math.isfinite(self.uniform[1] - self.uniform[0]):
+            raise ValueError("the range is too wide for a float")
         return self
 
 
+def _finite_values(value: Any) -> Any:
+    """Refuse ``.inf`` and ``.nan`` anywhere in a listed value (a mission never takes them)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ValueError(f"values must be finite, not {value}")
+    if isinstance(value, list):
+        for item in value:
+            _finite_values(item)
+    if isinstance(value, dict):
+        for item in value.values():
+            _finite_values(item)
+    return value
+
+
+Value = Annotated[Any, AfterValidator(_finite_values)]
+_GENERATORS = ("linspace", "logspace", "uniform")
+
+
+def _values_tag(value: Any) -> str | None:
+    """Which form a parameter's values take, so that a mistake is reported for that form only."""
+    if isinstance(value, list):
+        return "list"
+    if isinstance(value, dict):
+        keys = [key for key in _GENERATORS if key in value]
+        return keys[0] if len(keys) == 1 else None
+    if isinstance(value, BaseModel):
+        return next(key for key in _GENERATORS if key in type(value).model_fields)
+    return None
+
+
 ParameterValues = Annotated[
-    list[Any] | Linspace | Logspace | Uniform,
+    Annotated[list[Value], Field(min_length=1), Tag("list")]
+    | Annotated[Linspace, Tag("linspace")]
+    | Annotated[Logspace, Tag("logspace")]
+    | Annotated[Uniform, Tag("uniform")],
+    Discriminator(
+        _values_tag,
+        custom_error_type="parameter_values",
+        custom_error_message=f"values are a list, or a mapping with exactly one of: {', '.join(_GENERATORS)}",
+    ),
     Field(description="a list of values (numbers, vectors, names), linspace, logspace, or (random) uniform"),
 ]
 SweepMode = Literal["grid", "zip", "random"]
 
 
+def _check_path(path: str) -> str:
+    parts = path.split(".")
+    if any(part.strip() == "" for part in parts):
+        raise ValueError(f"{path!r} is not a dotted path into the mission (tasks.alignment.gain)")
+    if len(parts) > MAX_DEPTH:
+        raise ValueError(f"a path has at most {MAX_DEPTH} parts")
+    return path
+
+
+MissionPath = Annotated[str, AfterValidator(_check_path)]
+
+
 class SweepSpec(_Strict):
     """A whole sweep."""
 
-    name: str
+    name: PlainName = Field(description="names the default sweep folder runs/<name>")
     description: str = ""
-    mission: str = Field(description="the base mission file, relative to this file")
+    mission: str = Field(min_length=1, description="the base mission file, relative to this file")
     mode: SweepMode = Field(
         default="grid", description="grid: every combination; zip: the i-th value of each; random: n draws"
     )
-    parameters: dict[str, ParameterValues] = Field(min_length=1, description="dotted mission path -> values")
-    n: Annotated[int, Field(ge=1)] | None = Field(default=None, description="random mode: number of runs")
-    seed: int = Field(default=0, description="random mode: seed of the draws")
-    overrides: dict[str, Any] = Field(default_factory=dict, description="dotted path -> value, fixed for every run")
+    parameters: dict[MissionPath, ParameterValues] = Field(min_length=1, description="dotted mission path -> values")
+    n: Count | None = Field(default=None, validate_default=True, description="random mode: number of runs")
+    seed: Annotated[int, Field(ge=0)] = Field(default=0, description="random mode: seed of the draws")
+    overrides: dict[MissionPath, Value] = Field(
+        default_factory=dict, description="dotted path -> value, fixed for every run"
+    )
     metrics: list[str] | None = Field(
         default=None, description="columns of sweep.csv; default: see the README (uvms sweep metrics)"
     )
 
-    @pydantic.model_validator(mode="after")
-    def _mode_fits(self) -> SweepSpec:
-        if self.mode == "random":
-            if self.n is None:
-                raise ValueError("mode random needs 'n', the number of runs")
-            return self
-        if self.n is not None:
-            raise ValueError(f"'n' is for mode random only (mode is {self.mode})")
-        uniform = [path for path, values in self.parameters.items() if isinstance(values, Uniform)]
+    @pydantic.field_validator("parameters")
+    @classmethod
+    def _fit_mode(
+        cls, parameters: dict[str, list[Any] | Linspace | Logspace | Uniform], info: pydantic.ValidationInfo
+    ) -> dict[str, list[Any] | Linspace | Logspace | Uniform]:
+        mode = info.data.get("mode", "grid")
+        if mode == "random":
+            return parameters
+        uniform = [path for path, values in parameters.items() if isinstance(values, Uniform)]
         if uniform:
             raise ValueError(f"uniform draws need mode random (parameter {uniform[0]})")
-        if any(isinstance(values, list) and not values for values in self.parameters.values()):
-            raise ValueError("a parameter has an empty list of values")
-        if self.mode == "zip":
-            lengths = {path: value_count(values) for path, values in self.parameters.items()}
-            if len(set(lengths.values())) > 1:
-                listed = ", ".join(f"{path}: {count}" for path, count in lengths.items())
-                raise ValueError(f"mode zip needs the same number of values for every parameter ({listed})")
-        return self
+        counts = {path: value_count(values) for path, values in parameters.items()}
+        if mode == "zip" and len(set(counts.values())) > 1:
+            listed = ", ".join(f"{path}: {count}" for path, count in counts.items())
+            raise ValueError(f"mode zip needs the same number of values for every parameter ({listed})")
+        total = math.prod(counts.values()) if mode == "grid" else max(counts.values())
+        if total > MAX_POINTS:
+            shape = " x ".join(str(count) for count in counts.values())
+            raise ValueError(f"the sweep has {total} points ({shape}); the limit is {MAX_POINTS}")
+        return parameters
+
+    @pydantic.field_validator("n")
+    @classmethod
+    def _n_fits_mode(cls, n: int | None, info: pydantic.ValidationInfo) -> int | None:
+        mode = info.data.get("mode")
+        if mode == "random" and n is None:
+            raise ValueError("mode random needs 'n', the number of runs")
+        if mode in ("grid", "zip") and n is not None:
+            raise ValueError(f"'n' is for mode random only (mode is {mode})")
+        return n
 
 
 def value_count(values: list[Any] | Linspace | Logspace | Uniform) -> int:

@@ -1,0 +1,393 @@
+"""Reading a sweep: a sweep file, or a mission file with ``--param`` options; its points validated.
+
+A sweep is validated like a mission (every problem as ``FILE:LINE:COLUMN: field: message``), and
+so is its base mission with the fixed overrides, before anything runs; :func:`validate_sweep`
+checks every point's mission too (``uvms sweep --dry-run``, ``uvms validate``), reporting a bad
+value at its place in the sweep file, or against ``--param`` / ``--set`` for the command line's.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pydantic
+import yaml
+
+from uvms_mission.errors import InputError, Problem
+from uvms_mission.mission.compile import compile_mission
+from uvms_mission.mission.loader import (
+    DEFAULT_MAX_STEPS,
+    OVERRIDES,
+    LoadedMission,
+    load_mission,
+    mission_from_data,
+    parse_override,
+    parse_path,
+)
+from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
+from uvms_mission.sweep.points import Origin, Point, expand_with_origins
+from uvms_mission.sweep.schema import SweepSpec
+from uvms_mission.yamlfile import (
+    FieldPath,
+    Positions,
+    dotted,
+    is_regular_file,
+    load_yaml,
+    locate,
+    read_text,
+    read_yaml,
+    validation_messages,
+)
+
+PARAM_OPTION = "--param"  # where problems of command-line parameters are reported
+
+
+@dataclass(frozen=True)
+class SweepSource:
+    """Where each field of a sweep came from: the sweep file, or the command line.
+
+    Attributes:
+        file: the sweep file; ``--param`` for a sweep built on the command line.
+        positions: line and column of every node of the sweep file (empty without one).
+        cli_parameters: parameters given with ``--param``.
+        cli_overrides: fixed overrides given with ``--set``.
+        cli_fields: other fields given on the command line (``mode``, ``name``).
+    """
+
+    file: str
+    positions: Positions = field(default_factory=dict)
+    cli_parameters: frozenset[str] = frozenset()
+    cli_overrides: frozenset[str] = frozenset()
+    cli_fields: frozenset[str] = frozenset()
+
+    def problem(self, where: FieldPath, message: str) -> Problem:
+        """A problem at field path ``where`` of the sweep, located in the file or against its option."""
+        head = where[0] if where else ""
+        if head == "parameters" and len(where) > 1 and where[1] in self.cli_parameters:
+            return Problem(PARAM_OPTION, 0, 0, dotted(where[1:]), message)
+        if head == "overrides" and len(where) > 1 and where[1] in self.cli_overrides:
+            return Problem(OVERRIDES, 0, 0, dotted(where[1:]), message)
+        if head in self.cli_fields:
+            return Problem(f"--{head}", 0, 0, "", message)
+        if not self.positions:
+            return Problem(self.file, 0, 0, dotted(where), message)
+        return Problem(self.file, *locate(self.positions, where), dotted(where), message)
+
+
+@dataclass(frozen=True)
+class LoadedSweep:
+    """A validated sweep: its spec, base mission, points and resolved metrics.
+
+    Attributes:
+        spec: the validated sweep (command-line parameters and overrides included).
+        path: the sweep file (the mission file for a sweep built on the command line).
+        mission_path: the base mission file.
+        points: the run points, in run order.
+        metrics: the columns of the table.
+        text: what ``DIR/sweep.yaml`` holds: the sweep file, or the equivalent sweep file.
+        origins: for each point, the index of the value each parameter took.
+        source: where each field came from, to locate problems.
+        max_steps: the most steps a point's mission may need.
+        mission_data: the base mission file's data and positions, read once.
+    """
+
+    spec: SweepSpec
+    path: Path
+    mission_path: Path
+    points: list[Point]
+    metrics: list[Metric]
+    text: str
+    origins: list[Origin] = field(default_factory=list)
+    source: SweepSource = field(default_factory=lambda: SweepSource(""))
+    max_steps: int = DEFAULT_MAX_STEPS
+    mission_data: tuple[Any, Positions] | None = None
+
+
+def _as_overrides(values: dict[str, Any]) -> list[str]:
+    """``path=value`` overrides; JSON is YAML, so every value reads back as written."""
+    return [f"{path}={json.dumps(value)}" for path, value in values.items()]
+
+
+def point_overrides(sweep: LoadedSweep, point: Point) -> list[str]:
+    """The ``--set`` overrides of one point: the fixed ones, then the point's parameters."""
+    return _as_overrides({**sweep.spec.overrides, **point})
+
+
+def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
+    """The validated mission of one point: the base mission with the fixed overrides and the point's values.
+
+    Raises:
+        InputError: the point's mission is invalid (problems against ``--set`` or the mission file).
+    """
+    if sweep.mission_data is None:
+        return load_mission(sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
+    data, positions = sweep.mission_data
+    return mission_from_data(data, positions, sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
+
+
+def is_sweep_file(path: str | Path) -> bool:
+    """Whether a YAML file is a sweep file (a mapping with ``mission`` and ``parameters``), by content.
+
+    Raises:
+        InputError: the file cannot be read or parsed.
+    """
+    data, _ = read_yaml(Path(path))
+    return isinstance(data, dict) and "mission" in data and "parameters" in data
+
+
+def _override_key(field_text: str, keys: Iterable[str]) -> str | None:
+    """The override (dotted path as written) that a ``--set`` problem at ``field_text`` is about."""
+    for key in sorted(keys, key=len, reverse=True):
+        prefix = dotted(tuple(parse_path(key)))
+        if field_text == prefix or field_text.startswith((prefix + ".", prefix + "[")):
+            return key
+    return None
+
+
+def _mission_problems(error: InputError, source: SweepSource, overrides: dict[str, Any]) -> list[Problem]:
+    """The base mission's problems, those of a fixed override located at it in the sweep."""
+    problems = []
+    for problem in error.problems:
+        key = _override_key(problem.field, overrides) if problem.file == OVERRIDES else None
+        if key is None and problem.file == OVERRIDES:
+            key = next((k for k in overrides if f"(with {k}=" in problem.message), None)
+        if key is None:
+            problems.append(problem)
+            continue
+        inner = problem.field[len(dotted(tuple(parse_path(key)))) :]
+        problems.append(
+            source.problem(("overrides", key), f"{inner.lstrip('.')}: {problem.message}" if inner else problem.message)
+        )
+    return problems
+
+
+def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, max_steps: int) -> LoadedSweep:
+    """Validate sweep data, its base mission with the fixed overrides, its metrics, and expand its points."""
+    if not isinstance(data, dict):
+        raise InputError([source.problem((), "a sweep file is a mapping of fields")])
+    try:
+        spec = SweepSpec.model_validate(data)
+    except pydantic.ValidationError as error:
+        raise InputError(
+            [source.problem(where, message) for where, message in validation_messages(error, data)]
+        ) from None
+    mission_path = base / spec.mission
+    if not is_regular_file(mission_path):
+        raise InputError([source.problem(("mission",), f"no mission file {mission_path}")])
+    mission_data = read_yaml(mission_path)
+    try:
+        mission = mission_from_data(*mission_data, mission_path, _as_overrides(spec.overrides), max_steps)
+        plan = compile_mission(mission)
+    except InputError as error:
+        raise InputError(_mission_problems(error, source, spec.overrides)) from None
+    names = spec.metrics if spec.metrics is not None else default_metric_names(plan)
+    metrics, problems = [], []
+    for index, name in enumerate(names):
+        try:
+            metrics.append(resolve_metric(name, plan))
+        except ValueError as error:
+            problems.append(source.problem(("metrics", index), str(error)))
+    if len(set(names)) != len(names):
+        problems.append(source.problem(("metrics",), "a metric is listed twice"))
+    if problems:
+        raise InputError(problems)
+    expanded = expand_with_origins(spec)
+    return LoadedSweep(
+        spec,
+        path,
+        mission_path,
+        [point for point, _ in expanded],
+        metrics,
+        text,
+        [origin for _, origin in expanded],
+        source,
+        max_steps,
+        mission_data,
+    )
+
+
+def _parse_parameter(text: str) -> tuple[str, Any]:
+    """``path=v1,v2,...`` of ``--param``: the values as a YAML flow list (``0.5,1``, ``[1,2],[3,4]``, ``pi/2,pi``).
+
+    A single flow mapping is a generator, as in a sweep file: ``{linspace: [0, 1, 5]}``.
+
+    Raises:
+        InputError: not ``path=values``, or values that are not YAML.
+    """
+    if "=" not in text or not text.split("=", 1)[0].strip():
+        raise InputError([Problem(PARAM_OPTION, 0, 0, text, "a parameter is dotted.path=value1,value2,...")])
+    path, values_text = (part.strip() for part in text.split("=", 1))
+    try:
+        values, _ = load_yaml(f"[{values_text}]", PARAM_OPTION)
+    except InputError as error:
+        shown = values_text if len(values_text) <= 40 else values_text[:37] + "..."
+        raise InputError(
+            [Problem(PARAM_OPTION, 0, 0, path, f"values {shown!r}: {p.message}") for p in error.problems]
+        ) from None
+    if len(values) == 1 and isinstance(values[0], dict) and {"linspace", "logspace", "uniform"} & set(values[0]):
+        return path, values[0]
+    return path, values
+
+
+def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``--set`` and ``--param`` options as sweep overrides and parameters (dotted path as written -> value)."""
+    fixed: dict[str, Any] = {}
+    varied: dict[str, Any] = {}
+    problems: list[Problem] = []
+    for text in overrides:
+        try:
+            override = parse_override(text)
+        except InputError as error:
+            problems += error.problems
+            continue
+        fixed[".".join(override.keys)] = override.value
+    for text in parameters:
+        try:
+            path, values = _parse_parameter(text)
+        except InputError as error:
+            problems += error.problems
+            continue
+        if path in varied:
+            problems.append(Problem(PARAM_OPTION, 0, 0, path, "this parameter is given twice"))
+        varied[path] = values
+    if problems:
+        raise InputError(problems)
+    return fixed, varied
+
+
+def _equivalent_file(data: dict[str, Any], comment: str) -> str:
+    """The YAML of a sweep as a sweep file, for ``DIR/sweep.yaml``."""
+    return comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
+
+
+def load_sweep(
+    path: str | Path,
+    overrides: Sequence[str] = (),
+    parameters: Sequence[str] = (),
+    max_steps: int = DEFAULT_MAX_STEPS,
+) -> LoadedSweep:
+    """Read and validate a sweep file, its base mission (with the fixed overrides) and its metrics.
+
+    Args:
+        path: the sweep file.
+        overrides: ``dotted.path=value`` fixed overrides on top of the file's (``--set``).
+        parameters: ``dotted.path=v1,v2,...`` parameters added to (or replacing) the file's (``--param``).
+        max_steps: the most steps (``duration / dt``) a point's mission may need.
+
+    Raises:
+        InputError: every problem, located in the sweep file (or the mission file, or the option).
+    """
+    path = Path(path)
+    data, positions = read_yaml(path)
+    fixed, varied = _command_line(overrides, parameters)
+    source = SweepSource(str(path), positions, frozenset(varied), frozenset(fixed))
+    text = read_text(path)
+    if isinstance(data, dict) and (fixed or varied):
+        data = dict(data)
+        data["parameters"] = {**(data.get("parameters") or {}), **varied}
+        data["overrides"] = {**(data.get("overrides") or {}), **fixed}
+        options = " ".join([*(f"--set {t}" for t in overrides), *(f"--param {t}" for t in parameters)])
+        comment = f"# {path} with {options}\n"
+        text = _equivalent_file(
+            {**data, "mission": str((path.parent / str(data.get("mission", ""))).resolve())}, comment
+        )
+    return _build(data, source, path, path.parent, text, max_steps)
+
+
+def multirun(
+    mission: str | Path,
+    parameters: Sequence[str],
+    mode: str = "grid",
+    name: str | None = None,
+    overrides: Sequence[str] = (),
+    max_steps: int = DEFAULT_MAX_STEPS,
+) -> LoadedSweep:
+    """A sweep of a mission file built from command-line options, as a sweep file would describe it.
+
+    Args:
+        mission: the mission file.
+        parameters: ``dotted.path=v1,v2,...``, one per varied parameter (``--param``).
+        mode: ``grid`` (every combination) or ``zip`` (the i-th value of each).
+        name: the sweep's name; default ``<mission name>_multirun``.
+        overrides: ``dotted.path=value`` fixed overrides (``--set``).
+        max_steps: the most steps a point's mission may need.
+
+    Raises:
+        InputError: every problem, against ``--param``, ``--set``, ``--mode``, ``--name`` or the mission file.
+    """
+    mission_path = Path(mission).resolve()
+    fixed, varied = _command_line(overrides, parameters)
+    if not varied:
+        raise InputError([Problem(PARAM_OPTION, 0, 0, "", "a sweep of a mission file needs at least one --param")])
+    if name is None:
+        base = load_mission(mission_path, _as_overrides(fixed), max_steps)
+        name = f"{base.spec.name}_multirun"
+    data = {"name": name, "mission": str(mission_path), "mode": mode, "parameters": varied, "overrides": fixed}
+    source = SweepSource(PARAM_OPTION, {}, frozenset(varied), frozenset(fixed), frozenset({"mode", "name"}))
+    options = " ".join([*(f"--param {t}" for t in parameters), *(f"--set {t}" for t in overrides)])
+    text = _equivalent_file(data, f"# uvms sweep {mission} {options}\n")
+    return _build(data, source, mission_path, Path("."), text, max_steps)
+
+
+def _value_text(value: Any) -> str:
+    text = json.dumps(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def point_problems(sweep: LoadedSweep) -> list[Problem]:
+    """Every problem of every point's mission (load and compile), located at the parameter value that causes it.
+
+    Identical problems of several points are reported once, naming the points.
+    """
+    found: dict[tuple[str, int, int, str, str], list[int]] = {}
+    for index, (point, origin) in enumerate(zip(sweep.points, sweep.origins or [{}] * len(sweep.points), strict=True)):
+        try:
+            compile_mission(load_point(sweep, point))
+        except InputError as error:
+            for problem in error.problems:
+                located = _point_problem(sweep, point, origin, problem)
+                key = (located.file, located.line, located.column, located.field, located.message)
+                found.setdefault(key, []).append(index)
+    problems = []
+    for (file, line, column, field_text, message), indices in sorted(found.items(), key=lambda item: item[0][:3]):
+        shown = ", ".join(str(i) for i in indices[:10]) + (
+            f" and {len(indices) - 10} more" if len(indices) > 10 else ""
+        )
+        problems.append(
+            Problem(file, line, column, field_text, f"point{'s' if len(indices) > 1 else ''} {shown}: {message}")
+        )
+    return problems
+
+
+def _point_problem(sweep: LoadedSweep, point: Point, origin: Origin, problem: Problem) -> Problem:
+    """A problem of a point's mission, moved to the parameter value (or fixed override) that set it."""
+    if problem.file != OVERRIDES:
+        values = ", ".join(f"{path} = {_value_text(value)}" for path, value in point.items())
+        return Problem(problem.file, problem.line, problem.column, problem.field, f"with {values}: {problem.message}")
+    key = _override_key(problem.field, point)
+    if key is None and not _override_key(problem.field, sweep.spec.overrides):
+        key = next((k for k in point if f"(with {k}=" in problem.message), None)
+    if key is None:
+        return _mission_problems(InputError([problem]), sweep.source, sweep.spec.overrides)[0]
+    inner = problem.field[len(dotted(tuple(parse_path(key)))) :].lstrip(".")
+    value_index = origin.get(key)
+    listed = isinstance(sweep.spec.parameters[key], list) and value_index is not None
+    where: FieldPath = ("parameters", key, value_index) if listed else ("parameters", key)  # type: ignore[assignment]
+    message = f"{inner}: {problem.message}" if inner else problem.message
+    return sweep.source.problem(where, f"{key} = {_value_text(point[key])}: {message}")
+
+
+def validate_sweep(sweep: LoadedSweep) -> LoadedSweep:
+    """The sweep itself when every one of its points is a valid mission (as ``uvms sweep --dry-run`` checks).
+
+    Raises:
+        InputError: every problem of every point, located at the parameter value that causes it.
+    """
+    problems = point_problems(sweep)
+    if problems:
+        raise InputError(problems)
+    return sweep

@@ -43,3 +43,54 @@ def test_tasks_and_schema_commands():
     assert listing.exit_code == 0 and "minimum_altitude" in listing.output
     schema = runner.invoke(app, ["schema"])
     assert schema.exit_code == 0 and json.loads(schema.output)["title"] == "MissionSpec"
+
+
+def test_messages_are_printed_literally(tmp_path):
+    # Rich would turn :x: into an emoji and [red]...[/red] into colour (or fail on [/x]).
+    mission = tmp_path / "m.yaml"
+    mission.write_text(
+        (ASSETS / "small.yaml").read_text().replace("robot: robust", "robot: ':x: [/bold] [red]r[/red]'")
+    )
+    result = runner.invoke(app, ["validate", str(mission)])
+    assert result.exit_code == 2
+    assert "unknown robot ':x: [/bold] [red]r[/red]'" in result.output
+    assert "\u274c" not in result.output  # the emoji
+
+
+def test_problems_in_values_with_newlines_stay_one_line(tmp_path):
+    mission = tmp_path / "m.yaml"
+    mission.write_text((ASSETS / "small.yaml").read_text().replace("robot: robust", 'robot: "line one\\nline two"'))
+    result = runner.invoke(app, ["validate", str(mission)])
+    assert result.exit_code == 2
+    lines = [line for line in result.output.splitlines() if "robot" in line]
+    assert len(lines) == 1 and "line one\\nline two" in lines[0]
+
+
+def test_a_last_phase_without_condition_ran_to_the_end(tmp_path):
+    from uvms_mission.cli.run import _phase_table
+
+    summary = {
+        "mission": "m",
+        "completed": True,
+        "end_reason": "duration",
+        "phases": [
+            {"name": "go", "action": "go", "entered_at": 0.0},
+            {"name": "hold", "action": "hold", "entered_at": 5.0},
+        ],
+    }
+    table = _phase_table(summary)
+    assert list(table.columns[3].cells) == ["met", "none (ran to the end)"]
+    summary["completed"] = False
+    assert list(_phase_table(summary).columns[3].cells)[-1] == "not met (duration)"
+
+
+def test_max_steps_bounds_run_and_validate(tmp_path):
+    run_dir = tmp_path / "r"
+    options = ["--set", "simulation.dt=0.001", "--max-steps", "20000", "-q"]
+    refused = runner.invoke(app, ["run", str(ASSETS / "small.yaml"), "-o", str(run_dir), *options])
+    assert refused.exit_code == 2 and not run_dir.exists()
+    assert "30 s at dt = 0.001 s is 3e+04 steps; the limit is 20000 (--max-steps)" in refused.output
+    small = runner.invoke(app, ["validate", str(ASSETS / "small.yaml"), "--max-steps", "1000"])
+    assert small.exit_code == 2
+    assert "simulation.duration: 30 s at dt = 0.01 s is 3e+03 steps; the limit is 1000 (--max-steps)" in small.output
+    assert runner.invoke(app, ["validate", str(ASSETS / "small.yaml"), "--max-steps", "3000"]).exit_code == 0

@@ -3,10 +3,10 @@ from pathlib import Path
 
 import pytest
 
+from tests.fuzz import ALIAS_BOMB
 from uvms_mission.api import compile as compile_mission
 from uvms_mission.errors import InputError
 from uvms_mission.mission.loader import load_mission
-from uvms_mission.mission.schema import MissionSpec
 
 ASSETS = Path(__file__).parent / "assets"
 REPO = Path(__file__).parent.parent
@@ -77,8 +77,103 @@ def test_shipped_missions_are_valid():
         compile_mission(load_mission(path))
 
 
-def test_committed_json_schema_is_current():
-    committed = json.loads((REPO / "schemas" / "mission.schema.json").read_text())
-    assert committed == MissionSpec.model_json_schema(by_alias=True), (
-        "regenerate with: uvms schema > schemas/mission.schema.json"
-    )
+def test_the_readme_override_and_new_paths_are_blamed_on_set():
+    problems = _problems(REPO / "missions" / "ex3.yaml", ["hierarchy.2=landing"])
+    assert problems == [
+        "--set: hierarchy[3]: task 'landing' is already at hierarchy[2] (with hierarchy.2=landing)",
+        "--set: actions.land[1]: task 'alignment' is not in the hierarchy (with hierarchy.2=landing)",
+    ]
+    problems = _problems(ASSETS / "small.yaml", ["tasks.nope.gain=1"])
+    assert problems and all(p.startswith("--set: tasks.nope") for p in problems)
+    # Of several overrides, the one that brings the problem in is named.
+    problems = _problems(ASSETS / "small.yaml", ["simulation.duration=5", "simulation.dt=1e-7", "tasks.hold.gain=1"])
+    assert problems == [
+        "--set: simulation.duration: 5 s at dt = 1e-07 s is 5e+07 steps; the limit is 10000000 (--max-steps)"
+    ]
+    problems = _problems(ASSETS / "small.yaml", ["tasks.hold.gain=1", "simulation.dt=1e-7"])
+    assert problems == [
+        "--set: simulation.duration: 30 s at dt = 1e-07 s is 3e+08 steps; the limit is 10000000 (--max-steps)"
+        " (with simulation.dt=1e-7)"
+    ]
+    # Compile-time problems in an overridden value too.
+    problems = _problems(REPO / "missions" / "ex3.yaml", ["tasks.alignment.target=rok"])
+    assert problems == [
+        "--set: tasks.alignment.target: unknown point 'rok' in site robust_site; valid choices: rock, rock_goal"
+    ]
+
+
+@pytest.mark.parametrize(
+    ("override", "expected"),
+    [
+        ("tasks.x.joints.1=--1", "--set: tasks.x"),
+        ("tasks.position.target={a: 1, a: 2}", "--set: tasks.position.target.a: value '{a: 1, a: 2}': duplicate key"),
+        (f"description={ALIAS_BOMB}", "the document holds more than 100000 values; aliases (*name) repeat"),
+        ("name=" + "[" * 100 + "]" * 100, "nested more than 64 levels deep"),
+        ("name=!!python/object/apply:os.system [true]", "unsupported YAML tag"),
+        ('description="\\ud800"', "--set: description: value '\"\\\\ud800\"': '\\ud800' is not valid Unicode text"),
+        ("simulation.dt=.nan", "--set: simulation.dt: expected a finite number, got nan"),
+        ("simulation.duration=-.inf", "--set: simulation.duration: expected a finite number, got -inf"),
+        ("name=../../elsewhere", "--set: name: a name cannot start with a dot"),
+        ("name.x.²=1", "--set: name.x.²: name is not a mapping"),
+        ("a." * 70 + "b=1", "a path has at most 64 parts"),
+    ],
+)
+def test_hostile_overrides_are_located_against_set(override, expected):
+    problems = _problems(ASSETS / "small.yaml", [override])
+    assert any(expected in problem for problem in problems), problems
+
+
+def test_every_override_problem_is_reported_at_once():
+    problems = _problems(ASSETS / "small.yaml", ['description="\\ud800"', "name=a/b", "simulation.dt=-1"])
+    assert [p.split(":")[1].strip() for p in problems] == ["description", "name", "simulation.dt"]
+
+
+def test_overrides_leave_the_file_data_alone():
+    from uvms_mission.mission.loader import mission_from_data
+    from uvms_mission.yamlfile import read_yaml
+
+    data, positions = read_yaml(ASSETS / "small.yaml")
+    before = json.dumps(data)
+    first = mission_from_data(data, positions, ASSETS / "small.yaml", ["tasks.position.target.0=1", "name=other"])
+    assert first.spec.name == "other" and first.spec.tasks["position"].target[0] == 1
+    assert json.dumps(data) == before
+    assert mission_from_data(data, positions, ASSETS / "small.yaml").spec.name == "small"
+
+
+def test_work_is_bounded_before_anything_runs():
+    mission = ASSETS / "small.yaml"
+    raised = load_mission(mission, ["simulation.dt=1e-6", "simulation.log_every=100"], max_steps=10**8)
+    assert raised.spec.simulation.dt == 1e-6
+    problems = _problems(mission, ["simulation.dt=1e-6"])
+    assert problems == [
+        "--set: simulation.duration: 30 s at dt = 1e-06 s is 3e+07 steps; the limit is 10000000 (--max-steps)"
+        " (with simulation.dt=1e-6)"
+    ]
+    problems = _problems(mission, ["simulation.dt=1e-5", "simulation.log_every=1"])
+    assert len(problems) == 1 and "makes 3000003 rows of results; the limit is 1000000" in problems[0]
+    assert _problems(mission, ["simulation.dt=31"]) == [
+        "--set: simulation.dt: the time step 31 s is longer than the duration 30 s"
+    ]
+
+
+@pytest.mark.parametrize("name", ["ex1", "ex1_2", "a-b.c", "_x", "A" * 100])
+def test_plain_names_are_accepted(name):
+    assert load_mission(ASSETS / "small.yaml", [f"name={name}"]).spec.name == name
+
+
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [
+        ("a/b", "not '/'"),
+        ("..", "cannot start with a dot"),
+        (".hidden", "cannot start with a dot"),
+        ("''", "cannot be empty"),
+        ("A" * 101, "at most 100 characters"),
+        ("a:b", "not ':'"),
+        ("'a b'", "not ' '"),
+        ("é", "not 'é'"),
+    ],
+)
+def test_names_that_are_not_plain_are_refused(name, message):
+    problems = _problems(ASSETS / "small.yaml", [f"name={name}"])
+    assert len(problems) == 1 and problems[0].startswith("--set: name: ") and message in problems[0], problems

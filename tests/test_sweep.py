@@ -228,15 +228,6 @@ def test_shipped_sweeps_are_valid():
         assert load_sweep(path).points
 
 
-def test_committed_sweep_schema_is_current():
-    import json
-
-    committed = json.loads((REPO / "schemas" / "sweep.schema.json").read_text())
-    assert committed == SweepSpec.model_json_schema(by_alias=True), (
-        "regenerate: uvms schema sweep > schemas/sweep.schema.json"
-    )
-
-
 def test_missing_dask_says_what_to_install(monkeypatch):
     import sys
 

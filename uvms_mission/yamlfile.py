@@ -286,7 +286,7 @@ def load_yaml(text: str, file: str, allow_empty: bool = False) -> tuple[Any, Pos
     """
     try:
         node = _compose(_FastLoader, text)
-    except yaml.YAMLError:
+    except (yaml.YAMLError, UnicodeEncodeError):  # libyaml cannot even take a lone surrogate
         # Refused: read it again with PyYAML's parser for its wording and position of the error.
         try:
             node = _compose(_Loader, text)

@@ -1,0 +1,113 @@
+"""The committed JSON Schemas are current, and an independent validator agrees with ours where it can."""
+
+import json
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+from uvms_mission.mission.schema import MissionSpec
+from uvms_mission.sweep import SweepSpec
+from uvms_mission.yamlfile import load_yaml
+
+REPO = Path(__file__).parent.parent
+BROKEN = Path(__file__).parent / "assets" / "broken"
+MISSION_SCHEMA = json.loads((REPO / "schemas" / "mission.schema.json").read_text())
+SWEEP_SCHEMA = json.loads((REPO / "schemas" / "sweep.schema.json").read_text())
+# The broken files whose mistake JSON Schema can express (the others need the YAML text, another
+# file, a cross-reference or arithmetic: duplicate keys, unknown ids and points, expressions...).
+SCHEMA_EXPRESSIBLE = {
+    "bad_condition",
+    "bad_name",
+    "negative_dt",
+    "number_as_text",
+    "unknown_field",
+    "unknown_type",
+}
+
+
+def _data(path: Path):
+    return load_yaml(path.read_text(encoding="utf-8"), str(path))[0]
+
+
+def _errors(schema: dict, data) -> list[str]:
+    validator = jsonschema.Draft202012Validator(schema)
+    return [error.message for error in validator.iter_errors(data)]
+
+
+def test_committed_schemas_are_current():
+    assert json.loads(json.dumps(MissionSpec.model_json_schema(by_alias=True))) == MISSION_SCHEMA, (
+        "regenerate with: uvms schema > schemas/mission.schema.json"
+    )
+    assert json.loads(json.dumps(SweepSpec.model_json_schema(by_alias=True))) == SWEEP_SCHEMA, (
+        "regenerate with: uvms schema sweep > schemas/sweep.schema.json"
+    )
+    jsonschema.Draft202012Validator.check_schema(MISSION_SCHEMA)
+    jsonschema.Draft202012Validator.check_schema(SWEEP_SCHEMA)
+
+
+@pytest.mark.parametrize(
+    "path",
+    sorted((REPO / "missions").glob("*.yaml")) + sorted((REPO / "missions" / "variants").glob("*.yaml")),
+    ids=lambda path: path.stem,
+)
+def test_shipped_missions_pass_the_schema(path):
+    assert _errors(MISSION_SCHEMA, _data(path)) == []
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "missions" / "sweeps").glob("*.yaml")), ids=lambda path: path.stem)
+def test_shipped_sweeps_pass_the_schema(path):
+    assert _errors(SWEEP_SCHEMA, _data(path)) == []
+
+
+@pytest.mark.parametrize("stem", sorted(SCHEMA_EXPRESSIBLE))
+def test_broken_files_the_schema_can_express_fail_it(stem):
+    assert _errors(MISSION_SCHEMA, _data(BROKEN / f"{stem}.yaml"))
+
+
+def test_every_broken_file_is_classified():
+    assert {path.stem for path in BROKEN.glob("*.yaml")} >= SCHEMA_EXPRESSIBLE
+
+
+@pytest.mark.parametrize(
+    ("change", "valid"),
+    [
+        ({"simulation": {"dt": -0.005, "duration": 10}}, False),
+        ({"simulation": {"dt": 0, "duration": 10}}, False),
+        ({"simulation": {"dt": "abc", "duration": 10}}, False),
+        ({"simulation": {"dt": "pi/600", "duration": "2*pi"}}, True),
+        ({"simulation": {"dt": 0.005, "duration": 10, "integrator": "rk4"}}, False),
+        ({"simulation": {"dt": 0.005, "duration": 10, "log_every": 0}}, False),
+        ({"transition_time": -1}, False),
+        ({"coordination": "both"}, False),
+        ({"name": "../x"}, False),
+        ({"name": ""}, False),
+        ({"initial_state": {"pose": [0, 0, -35, 0, 0, "pi/2"]}}, True),
+        ({"initial_state": {"pose": [0, 0, -35, 0, 0, "south"]}}, False),
+        ({"initial_state": {"pose": [0, 0, -35]}}, False),
+    ],
+)
+def test_the_mission_schema_is_as_strict_as_it_can_say(change, valid):
+    data = {**_data(REPO / "missions" / "ex3.yaml"), **change}
+    assert (_errors(MISSION_SCHEMA, data) == []) is valid
+
+
+@pytest.mark.parametrize(
+    ("change", "valid"),
+    [
+        ({"mode": "shuffle"}, False),
+        ({"name": "a/b"}, False),
+        ({"parameters": {}}, False),
+        ({"parameters": {"tasks.alignment.gain": []}}, False),
+        ({"parameters": {"tasks.alignment.gain": {"linspace": [0, 1, 0]}}}, False),
+        ({"parameters": {"tasks.alignment.gain": {"linspace": [0, 1, 1000000000]}}}, False),
+        ({"parameters": {"tasks.alignment.gain": {"linspace": [0, "pi", 5]}}}, True),
+        ({"parameters": {"tasks.alignment.gain": {"linspace": [0, 1, 5], "x": 1}}}, False),
+        ({"seed": -1}, False),
+        ({"mode": "random", "n": 0, "parameters": {"tasks.alignment.gain": {"uniform": [0, 1]}}}, False),
+        ({"mode": "random", "n": 5, "parameters": {"tasks.alignment.gain": {"uniform": [0, 1]}}}, True),
+    ],
+)
+def test_the_sweep_schema_is_as_strict_as_it_can_say(change, valid):
+    data = {**_data(REPO / "missions" / "sweeps" / "ex3_alignment_gain.yaml"), **change}
+    assert (_errors(SWEEP_SCHEMA, data) == []) is valid

@@ -695,8 +695,7 @@ def run_fuzz(
     started = time.monotonic()
     owned = folder is None
     folder = Path(tempfile.mkdtemp(prefix="uvms-fuzz-")) if folder is None else folder
-    pending = [make_case(seed, index) for index in range(n)]
-    pending.reverse()
+    pending = list(range(n - 1, -1, -1))  # indices; each case is made when a worker takes it
     results: list[Result] = []
     pool = [_Worker(folder) for _ in range(min(workers, max(n, 1)))]
     selector = selectors.DefaultSelector()
@@ -721,7 +720,7 @@ def run_fuzz(
         while pending or any(worker.case is not None for worker in pool):
             for worker in pool:
                 if worker.case is None and pending:
-                    worker.send(pending.pop())
+                    worker.send(make_case(seed, pending.pop()))
             busy = [worker for worker in pool if worker.case is not None]
             wait = max(0.0, min(worker.started + timeout for worker in busy) - time.monotonic())
             for key, _ in selector.select(timeout=wait):

@@ -79,7 +79,7 @@ def test_heightmap_size_is_limited(tmp_path):
         ({"points": {"p": [0, 0, "10**400"]}}, r"points\.p\[2\]: '10\*\*400' is too large"),
         (
             {"objects": [{"name": "o", "shape": "cylinder", "centre": [0, 0, 0], "radius": 1, "axis": [0, 0, 0]}]},
-            r"objects\[0\]\.axis: .*zero vector",
+            r"objects\[0\]\.axis: .*finite, non-zero length",
         ),
         (
             {"objects": [{"name": "o", "shape": "sphere", "centre": [0, 0, 0], "radius": float("nan")}]},

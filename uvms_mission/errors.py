@@ -25,6 +25,11 @@ class Problem:
         return f"{where}: {self.field}: {self.message}" if self.field else f"{where}: {self.message}"
 
 
+def shorten(text: str, limit: int = 40) -> str:
+    """``text`` cut to ``limit`` characters (ending in ``...``), to quote a user's value in a message."""
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 class InputError(UvmsMissionError):
     """An input file (mission, robot, site, sweep) or override is wrong; lists every problem found."""
 

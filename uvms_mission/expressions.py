@@ -19,6 +19,8 @@ from pydantic import BeforeValidator, GetJsonSchemaHandler
 from pydantic.json_schema import JsonSchemaValue
 from pydantic_core import CoreSchema
 
+from uvms_mission.errors import shorten
+
 MAX_EXPRESSION_LENGTH = 200  # characters; the longest shipped expression has 13
 MAX_EXPRESSION_DEPTH = 20  # nested parentheses or consecutive signs
 
@@ -84,7 +86,7 @@ def evaluate_number(text: str) -> float:
         ValueError: the text is not such an expression, is too long or too deeply nested, divides
             by zero, or its value (or an intermediate one) is not a finite real number.
     """
-    shown = text if len(text) <= 40 else text[:37] + "..."
+    shown = shorten(text)
     if len(text) > MAX_EXPRESSION_LENGTH:
         raise ValueError(f"{shown!r}: an expression has at most {MAX_EXPRESSION_LENGTH} characters")
     if _nesting(text) > MAX_EXPRESSION_DEPTH:

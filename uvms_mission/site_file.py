@@ -126,8 +126,8 @@ class ObjectSpec(_Strict):
     @pydantic.field_validator("axis")
     @classmethod
     def _nonzero(cls, value: list[float] | None) -> list[float] | None:
-        if value is not None and not any(value):
-            raise ValueError("the axis cannot be the zero vector")
+        if value is not None and not 0 < math.hypot(*value) < math.inf:
+            raise ValueError("the axis must have a finite, non-zero length")
         return value
 
 
@@ -243,7 +243,7 @@ def environment_from_spec(
     objects = []
     for index, obj in enumerate(spec.objects):
         centre = _point(obj.centre, points, (*prefix, "objects", index, "centre"), problems)
-        axis = None if obj.axis is None else np.array(obj.axis) / max(np.linalg.norm(obj.axis), 1e-12)
+        axis = None if obj.axis is None else np.array(obj.axis) / math.hypot(*obj.axis)
         objects.append(SceneObject(obj.name, obj.shape, centre, obj.radius, axis, obj.length))
     if problems:
         raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])

@@ -15,13 +15,14 @@ from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
 import pydantic
 import yaml
 
-from uvms_mission.errors import InputError, Problem, UnknownNameError, UvmsMissionError
+from uvms_mission.errors import InputError, Problem, UnknownNameError, UvmsMissionError, shorten
 
 Model = TypeVar("Model", bound=pydantic.BaseModel)
 FieldPath = tuple[str | int, ...]
@@ -231,8 +232,7 @@ def _writable(text: str) -> bool:
 
 
 def _escaped(text: str) -> str:
-    shown = text if len(text) <= 40 else text[:37] + "..."
-    return repr(shown)  # escapes surrogates and control characters
+    return repr(shorten(text))  # escapes surrogates and control characters
 
 
 def _tag(tag: str) -> str:
@@ -422,6 +422,24 @@ def validation_messages(
     return messages_out
 
 
+def key_tag(keys: Sequence[str], otherwise: Callable[[Any], str | None] | None = None) -> Callable[[Any], str | None]:
+    """A pydantic discriminator for mappings told apart by which one of ``keys`` they hold.
+
+    A mapping with exactly one of the keys is tagged with it (a validated model by its field), so
+    that a mistake is reported for that form only; anything else goes to ``otherwise``.
+    """
+
+    def tag(value: Any) -> str | None:
+        if isinstance(value, dict):
+            found = [key for key in keys if key in value]
+            return found[0] if len(found) == 1 else None
+        if isinstance(value, pydantic.BaseModel):
+            return next((key for key in keys if key in type(value).model_fields), None)
+        return otherwise(value) if otherwise is not None else None
+
+    return tag
+
+
 def exists(path: Path) -> bool:
     """Whether anything is at ``path``; a name the system refuses (too long, NUL) is nothing."""
     try:
@@ -459,8 +477,7 @@ def resolve_named_file(name_or_path: str | Path, builtin_dir: Path, kind: str) -
             raise NotAFileError(f"{kind} {path}: it is {what}, not a {kind} file")
         return path
     names = sorted(candidate.stem for candidate in builtin_dir.glob("*.yaml"))
-    shown = str(name_or_path) if len(str(name_or_path)) <= 60 else str(name_or_path)[:57] + "..."
-    raise UnknownNameError(kind, shown, [*names, f"<path to a {kind} .yaml file>"])
+    raise UnknownNameError(kind, shorten(str(name_or_path), 60), [*names, f"<path to a {kind} .yaml file>"])
 
 
 def file_version(path: Path) -> tuple[str, int, int, int] | None:

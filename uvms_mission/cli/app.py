@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+import warnings
 from typing import Annotated, Any
 
 import typer
@@ -136,6 +138,18 @@ def uvms(
     """The options of ``uvms`` itself (the app's help text is given to :data:`app`)."""
 
 
+def quiet_numeric_warnings() -> None:
+    """Keep numpy's RuntimeWarnings (overflow, invalid value) off the terminal, in workers too.
+
+    Numeric trouble is reported where it matters: invalid input at validation, a non-finite state
+    as a SimulationError naming the time; the warnings on the way there would only be noise.
+    """
+    warnings.simplefilter("ignore", RuntimeWarning)
+    # Sweep workers are spawned: they read their filters from the environment.
+    os.environ["PYTHONWARNINGS"] = ",".join(filter(None, (os.environ.get("PYTHONWARNINGS"), "ignore::RuntimeWarning")))
+
+
 def main() -> None:
     """Entry point of the ``uvms`` script."""
+    quiet_numeric_warnings()
     app()

@@ -14,7 +14,7 @@ from typing import Any
 
 import pydantic
 
-from uvms_mission.errors import InputError, Problem
+from uvms_mission.errors import InputError, Problem, shorten
 from uvms_mission.mission.schema import (
     AllOf,
     AnyOf,
@@ -95,19 +95,20 @@ def parse_override(text: str) -> Override:
         InputError: not of the form ``path=value``, a path deeper than the YAML nesting limit, or
             a value that is not YAML (syntax, duplicate keys, tags, aliases, depth: as in files).
     """
+    given = shorten(text, 60) if text.strip() else repr(text)
+    not_an_override = InputError([Problem(OVERRIDES, 0, 0, given, "an override is dotted.path=value")])
     if "=" not in text:
-        raise InputError([Problem(OVERRIDES, 0, 0, text, "an override is dotted.path=value")])
+        raise not_an_override
     path_text, value_text = text.split("=", 1)
     keys = tuple(path_text.strip().split("."))
     if not path_text.strip() or any(key == "" for key in keys):
-        raise InputError([Problem(OVERRIDES, 0, 0, text, "an override is dotted.path=value")])
+        raise not_an_override
     if len(keys) > MAX_DEPTH:
         raise InputError([Problem(OVERRIDES, 0, 0, keys[0], f"a path has at most {MAX_DEPTH} parts")])
     path = tuple(_index(key) for key in keys)
     try:
         value = load_yaml(value_text, OVERRIDES, allow_empty=True)[0] if value_text.strip() else ""
     except InputError as error:
-        shown = value_text if len(value_text) <= 40 else value_text[:37] + "..."
         raise InputError(
             [
                 Problem(
@@ -115,7 +116,7 @@ def parse_override(text: str) -> Override:
                     0,
                     0,
                     dotted(path) + ("" if not p.field or p.field.startswith("[") else ".") + p.field,
-                    f"value {shown!r}: {p.message}",
+                    f"value {shorten(value_text)!r}: {p.message}",
                 )
                 for p in error.problems
             ]

@@ -6,7 +6,7 @@ Units are SI and radians everywhere; any number may be written as arithmetic wit
 
 from __future__ import annotations
 
-from typing import Annotated, Any, ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 import pydantic
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
@@ -14,6 +14,7 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 from uvms_mission.expressions import Number
 from uvms_mission.names import PlainName
 from uvms_mission.site_file import SiteFile
+from uvms_mission.yamlfile import key_tag
 
 Vector3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
 Vector6 = Annotated[list[Number], Field(min_length=6, max_length=6)]
@@ -311,15 +312,6 @@ class AnyOf(_Strict):
 _CONDITION_KEYS = ("error_below", "altitude_below", "time_in_phase", "all", "any")
 
 
-def _condition_tag(value: Any) -> str | None:
-    if isinstance(value, dict):
-        keys = [key for key in _CONDITION_KEYS if key in value]
-        return keys[0] if len(keys) == 1 else None
-    if isinstance(value, BaseModel):
-        return next(key for key in _CONDITION_KEYS if key in type(value).model_fields)
-    return None
-
-
 Condition = Annotated[
     Annotated[ErrorBelow, Tag("error_below")]
     | Annotated[AltitudeBelow, Tag("altitude_below")]
@@ -327,7 +319,7 @@ Condition = Annotated[
     | Annotated[AllOf, Tag("all")]
     | Annotated[AnyOf, Tag("any")],
     Discriminator(
-        _condition_tag,
+        key_tag(_CONDITION_KEYS),
         custom_error_type="condition",
         custom_error_message=f"a condition is a mapping with exactly one of: {', '.join(_CONDITION_KEYS)}",
     ),
@@ -351,7 +343,9 @@ class SimulationSpec(_Strict):
 
     dt: PositiveNumber = Field(default=0.005, description="time step [s]")
     duration: PositiveNumber = Field(description="longest simulated time [s]")
-    log_every: Annotated[int, Field(ge=1)] = Field(default=10, description="log one step in this many")
+    log_every: Annotated[int, Field(ge=1, le=1_000_000_000)] = Field(
+        default=10, description="log one step in this many"
+    )
     integrator: Literal["euler_rpy", "exp"] = Field(default="euler_rpy", description="vehicle pose integrator")
 
 

@@ -17,7 +17,7 @@ from typing import Any
 import pydantic
 import yaml
 
-from uvms_mission.errors import InputError, Problem
+from uvms_mission.errors import InputError, Problem, shorten
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import (
     DEFAULT_MAX_STEPS,
@@ -224,9 +224,8 @@ def _parse_parameter(text: str) -> tuple[str, Any]:
     try:
         values, _ = load_yaml(f"[{values_text}]", PARAM_OPTION)
     except InputError as error:
-        shown = values_text if len(values_text) <= 40 else values_text[:37] + "..."
         raise InputError(
-            [Problem(PARAM_OPTION, 0, 0, path, f"values {shown!r}: {p.message}") for p in error.problems]
+            [Problem(PARAM_OPTION, 0, 0, path, f"values {shorten(values_text)!r}: {p.message}") for p in error.problems]
         ) from None
     if len(values) == 1 and isinstance(values[0], dict) and {"linspace", "logspace", "uniform"} & set(values[0]):
         return path, values[0]
@@ -260,8 +259,9 @@ def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[
 
 
 def _equivalent_file(data: dict[str, Any], comment: str) -> str:
-    """The YAML of a sweep as a sweep file, for ``DIR/sweep.yaml``."""
-    return comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
+    """The YAML of a sweep as a sweep file, for ``DIR/sweep.yaml`` (a file name that is not UTF-8 escaped)."""
+    text = comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
+    return text.encode("utf-8", "backslashreplace").decode("utf-8")
 
 
 def load_sweep(
@@ -334,8 +334,7 @@ def multirun(
 
 
 def _value_text(value: Any) -> str:
-    text = json.dumps(value)
-    return text if len(text) <= 40 else text[:37] + "..."
+    return shorten(json.dumps(value))
 
 
 def point_problems(sweep: LoadedSweep) -> list[Problem]:

@@ -2,7 +2,7 @@
 
 Output directory layout::
 
-    DIR/sweep.yaml          copy of the sweep file
+    DIR/sweep.yaml          copy of the sweep file (the equivalent sweep file of a --param sweep)
     DIR/sweep.csv           one row per finished run: index, status, parameters, metrics, error
     DIR/runs/NNNN/          the run directory of point NNNN (as ``uvms run`` writes it) plus
                             point.json: its parameters and the content hash of its mission

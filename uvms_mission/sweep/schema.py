@@ -14,7 +14,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field
 
 from uvms_mission.expressions import Number
 from uvms_mission.names import PlainName
-from uvms_mission.yamlfile import MAX_DEPTH
+from uvms_mission.yamlfile import MAX_DEPTH, key_tag
 
 MAX_POINTS = 100_000  # runs in one sweep; checked before any point is built
 
@@ -81,25 +81,13 @@ Value = Annotated[Any, AfterValidator(_finite_values)]
 _GENERATORS = ("linspace", "logspace", "uniform")
 
 
-def _values_tag(value: Any) -> str | None:
-    """Which form a parameter's values take, so that a mistake is reported for that form only."""
-    if isinstance(value, list):
-        return "list"
-    if isinstance(value, dict):
-        keys = [key for key in _GENERATORS if key in value]
-        return keys[0] if len(keys) == 1 else None
-    if isinstance(value, BaseModel):
-        return next(key for key in _GENERATORS if key in type(value).model_fields)
-    return None
-
-
 ParameterValues = Annotated[
     Annotated[list[Value], Field(min_length=1), Tag("list")]
     | Annotated[Linspace, Tag("linspace")]
     | Annotated[Logspace, Tag("logspace")]
     | Annotated[Uniform, Tag("uniform")],
     Discriminator(
-        _values_tag,
+        key_tag(_GENERATORS, lambda value: "list" if isinstance(value, list) else None),
         custom_error_type="parameter_values",
         custom_error_message=f"values are a list, or a mapping with exactly one of: {', '.join(_GENERATORS)}",
     ),

@@ -710,8 +710,13 @@ def run_fuzz(
     def replace(worker: _Worker) -> _Worker:
         selector.unregister(worker.process.stdout)
         worker.stop()
+        starting = time.monotonic()
         fresh = _Worker(folder)
         selector.register(fresh.process.stdout, selectors.EVENT_READ, fresh)
+        # The other workers' cases are not to blame for the time a new worker takes to start.
+        for other in pool:
+            if other is not worker and other.case is not None:
+                other.started += time.monotonic() - starting
         return fresh
 
     try:

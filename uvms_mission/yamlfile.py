@@ -147,39 +147,21 @@ class _Builder:
         self.constructor = yaml.constructor.SafeConstructor()
         self.positions: Positions = {}
         self.problems: list[Problem] = []
-        self.values = 0
-        self.seen: set[int] = set()
-        self.aliased = False
-        self.building: set[int] = set()
 
     def problem(self, node: yaml.Node, path: FieldPath, message: str) -> None:
         self.problems.append(Problem(self.file, *_position(node.start_mark), _dotted(path), message))
 
     def build(self, node: yaml.Node, path: FieldPath) -> Any:
-        if len(path) > MAX_DEPTH:
-            raise _LimitError(node.start_mark, f"nested more than {MAX_DEPTH} levels deep")
-        self.values += 1
-        if self.values > MAX_VALUES:
-            cause = "; aliases (*name) repeat parts of it" if self.aliased else ""
-            raise _LimitError(node.start_mark, f"the document holds more than {MAX_VALUES} values{cause}")
-        if id(node) in self.seen:
-            self.aliased = True
-            if id(node) in self.building:
-                raise _LimitError(node.start_mark, "an alias (*name) refers to a node that contains it")
-        self.seen.add(id(node))
+        """The data of ``node``, a graph :func:`_measure` has bounded (depth, size, no cycle)."""
         self.positions[path] = _position(node.start_mark)
         if isinstance(node, yaml.ScalarNode):
             return self.scalar(node, path)
         if node.tag not in (f"{_YAML}map", f"{_YAML}seq"):
             self.problem(node, path, f"unsupported YAML tag {_tag(node.tag)}; allowed: {_ALLOWED_TAGS}")
             return None
-        self.building.add(id(node))
-        try:
-            if isinstance(node, yaml.SequenceNode):
-                return [self.build(item, (*path, index)) for index, item in enumerate(node.value)]
-            return self.mapping(node, path)  # type: ignore[arg-type]
-        finally:
-            self.building.discard(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            return [self.build(item, (*path, index)) for index, item in enumerate(node.value)]
+        return self.mapping(node, path)  # type: ignore[arg-type]
 
     def mapping(self, node: yaml.MappingNode, path: FieldPath) -> dict[str, Any]:
         result: dict[str, Any] = {}
@@ -221,6 +203,51 @@ class _Builder:
             self.problem(node, path, f"{_escaped(value)} is not valid Unicode text (a lone surrogate)")
             return None
         return value
+
+
+def _measure(root: yaml.Node) -> None:
+    """Refuse, before anything is built, a node graph nested too deep, with a cycle, or too large.
+
+    Aliases make the composed document a graph whose nodes are shared: sizes and heights are
+    computed once per node, so a billion laughs (a few dozen nodes, 9**9 values once expanded) is
+    measured in microseconds. Recursion stops at :data:`MAX_DEPTH`.
+
+    Raises:
+        _LimitError: at the first node beyond a limit.
+    """
+    measured: dict[int, tuple[int, int]] = {}  # id -> (values, height)
+    active: set[int] = set()
+    aliased = False
+
+    def measure(node: yaml.Node, level: int) -> tuple[int, int]:
+        nonlocal aliased
+        key = id(node)
+        if key in active:
+            raise _LimitError(node.start_mark, "an alias (*name) refers to a node that contains it")
+        if key in measured:
+            aliased = True
+            values, height = measured[key]
+        elif level > MAX_DEPTH:
+            raise _LimitError(node.start_mark, f"nested more than {MAX_DEPTH} levels deep")
+        else:
+            values, height = 1, 0
+            if not isinstance(node, yaml.ScalarNode):
+                active.add(key)
+                children = node.value if isinstance(node, yaml.SequenceNode) else [v for _, v in node.value]
+                for child in children:
+                    child_values, child_height = measure(child, level + 1)
+                    values += child_values
+                    height = max(height, child_height + 1)
+                    if values > MAX_VALUES:
+                        cause = "; aliases (*name) repeat parts of it" if aliased else ""
+                        raise _LimitError(child.start_mark, f"the document holds more than {MAX_VALUES} values{cause}")
+                active.discard(key)
+            measured[key] = (values, height)
+        if level + height > MAX_DEPTH:
+            raise _LimitError(node.start_mark, f"nested more than {MAX_DEPTH} levels deep")
+        return values, height
+
+    measure(root, 0)
 
 
 def _writable(text: str) -> bool:
@@ -307,11 +334,12 @@ def load_yaml(text: str, file: str, allow_empty: bool = False) -> tuple[Any, Pos
         if allow_empty:
             return None, {}
         raise InputError([Problem(file, 1, 1, "", "the file is empty")])
-    builder = _Builder(file)
     try:
-        data = builder.build(node, ())
+        _measure(node)
     except _LimitError as error:
         raise InputError([Problem(file, *_position(error.mark), "", error.message)]) from None
+    builder = _Builder(file)
+    data = builder.build(node, ())
     if builder.problems:
         raise InputError(builder.problems)
     return data, builder.positions

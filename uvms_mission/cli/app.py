@@ -70,7 +70,9 @@ EXIT_FAILURE = 1
 EXIT_INTERRUPTED = 130
 MAX_FAILED_EXIT = 100
 
-MaxSteps = Annotated[int, typer.Option("--max-steps", min=1, help="the most steps (duration / dt) a mission may need")]
+MaxSteps = Annotated[
+    int, typer.Option("--max-steps", min=1, metavar="N", help="the most steps (duration / dt) a mission may need")
+]
 """The ``--max-steps`` option of ``validate``, ``run`` and ``sweep`` (default :data:`DEFAULT_MAX_STEPS`)."""
 
 

@@ -119,8 +119,13 @@ def test_sweep_json_prints_the_rows_as_the_table_has_them(sweep_with_a_failure, 
     assert ok["status"] == "ok" and ok["tasks.position.gain"] == 0.8 and isinstance(ok["completed"], bool)
     assert float(table[0]["final.position"]) == pytest.approx(ok["final.position"], rel=1e-9)
     assert failed["status"] == "failed" and failed["error"] and failed["final.position"] is None
-    code, points = invoke_json(["sweep", str(sweep_with_a_failure), "--dry-run"])
-    assert code == 0 and [p["tasks.position.gain"] for p in points["points"]] == [0.8, -1]
+    # --dry-run validates every point's mission: the gain of -1 is reported where the file gives it.
+    code, checked = invoke_json(["sweep", str(sweep_with_a_failure), "--dry-run"])
+    assert code == 2 and checked["ok"] is False
+    assert [p["field"] for p in checked["problems"]] == ["parameters.tasks.position.gain[1]"]
+    fixed = ["--param", "tasks.position.gain=0.8,0.4"]
+    code, points = invoke_json(["sweep", str(sweep_with_a_failure), "--dry-run", *fixed])
+    assert code == 0 and [p["tasks.position.gain"] for p in points["points"]] == [0.8, 0.4]
 
 
 def test_piped_sweep_table_keeps_every_cell_whole(sweep_with_a_failure, tmp_path):

@@ -43,7 +43,8 @@ def test_python_dash_m_prints_the_version():
 def test_shell_completion_is_offered_and_completes_commands_and_options():
     top = help_text()
     assert "--install-completion" in top and "--show-completion" in top
-    script = runner.invoke(app, ["--show-completion"], env={"SHELL": "/bin/bash"}, prog_name="uvms")
+    # The shell is named: detecting it reads the parent processes, which depend on how pytest was started.
+    script = runner.invoke(app, ["--show-completion", "bash"], prog_name="uvms")
     assert script.exit_code == 0 and "complete -o default -F _uvms_completion uvms" in script.output
     env = {**os.environ, "_UVMS_COMPLETE": "complete_bash", "COMP_WORDS": "uvms ru", "COMP_CWORD": "1"}
     done = subprocess.run([UVMS], env=env, capture_output=True, text=True, timeout=120)

@@ -43,7 +43,7 @@ def make_writable(path: Path) -> None:
 def read_only_install(tmp_path):
     site, home, scratch = tmp_path / "site", tmp_path / "home", tmp_path / "tmp"
     package = Path(uvms_mission.__file__).parent
-    shutil.copytree(package, site / "uvms_mission", ignore=shutil.ignore_patterns("__pycache__"), symlinks=True)
+    shutil.copytree(package, site / "uvms_mission", ignore=shutil.ignore_patterns("__pycache__"))
     (site / "probe.py").write_text(PROBE)
     home.mkdir()
     scratch.mkdir()

@@ -304,7 +304,16 @@ def test_read_only_output_is_one_line_and_exit_1_before_simulating(tmp_path):
     locked.mkdir()
     locked.chmod(0o555)
     # 5 million steps: the command would not end in the time limit if it simulated first.
-    command = uvms("run", str(SMALL), "-o", str(locked / "out"), "--set", "simulation.duration=50000")
+    command = uvms(
+        "run",
+        str(SMALL),
+        "-o",
+        str(locked / "out"),
+        "--set",
+        "simulation.duration=50000",
+        "--set",
+        "simulation.log_every=100",
+    )
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=60, preexec_fn=unprivileged())
     finally:
@@ -315,7 +324,7 @@ def test_read_only_output_is_one_line_and_exit_1_before_simulating(tmp_path):
 
 
 def test_the_scene_is_checked_before_simulating(tmp_path, monkeypatch):
-    monkeypatch.setattr(api, "scene_description", lambda plan, result: {"robot": object()})
+    monkeypatch.setattr(results, "scene_description", lambda plan, result: {"robot": object()})
     monkeypatch.setattr(api, "simulate", lambda *args, **kwargs: pytest.fail("simulated before checking"))
     with pytest.raises(OutputError, match=r"scene\.json cannot be written"):
         api.run(SMALL, output=tmp_path / "out")

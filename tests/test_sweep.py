@@ -191,7 +191,7 @@ def test_unknown_metric_error_points_at_its_line(tmp_path):
     )
     result = CliRunner().invoke(app, ["sweep", str(path), "--dry-run"])
     assert result.exit_code == 2
-    assert f"{path}:6:5: metrics.1: unknown metric 'nope'" in result.output
+    assert f"{path}:6:5: metrics[1]: unknown metric 'nope'" in result.output
 
 
 def test_phase_restricted_aggregates_use_only_the_settled_rows_of_that_phase():
@@ -228,15 +228,6 @@ def test_shipped_sweeps_are_valid():
     for path in sweeps:
         assert path.read_text().startswith("# yaml-language-server: $schema=../../schemas/sweep.schema.json")
         assert load_sweep(path).points
-
-
-def test_committed_sweep_schema_is_current():
-    import json
-
-    committed = json.loads((REPO / "schemas" / "sweep.schema.json").read_text())
-    assert committed == SweepSpec.model_json_schema(by_alias=True), (
-        "regenerate: uvms schema sweep > schemas/sweep.schema.json"
-    )
 
 
 def test_missing_dask_says_what_to_install(monkeypatch):

@@ -228,3 +228,14 @@ def test_tool_error_vanishes_at_the_goal():
 def test_vehicle_orientation_needs_a_rotation():
     with pytest.raises(TaskArgumentError, match="rotation"):
         task_class("vehicle_orientation")(wRg=2 * rotation_from_rpy(0.1, 0.2, 0.3))
+
+
+def test_the_committed_task_catalogue_is_current():
+    from pathlib import Path
+
+    from uvms_mission.mission.task_specs import catalogue_markdown
+
+    committed = (Path(__file__).parent.parent / "docs" / "tasks.md").read_text(encoding="utf-8")
+    assert committed == catalogue_markdown(include_plugins=False), (
+        "regenerate with: uvms tasks --markdown > docs/tasks.md"
+    )

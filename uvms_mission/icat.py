@@ -170,6 +170,16 @@ def _damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray
 
 
 @kernel
+def _gram_gains(M: FloatArray, lambda_: float, threshold: float) -> FloatArray:
+    """``U diag(e / (e^2 + p(e))) U^T`` with ``M M^T = U diag(e) U^T`` (m x m; m = 1 directly)."""
+    if M.shape[0] == 1:
+        e = np.sum(M * M)
+        return _damped_gains(np.array([e]), lambda_, threshold).reshape((1, 1))
+    e_small, U_small = np.linalg.eigh(M @ M.T)
+    return (U_small * _damped_gains(e_small, lambda_, threshold)) @ U_small.T
+
+
+@kernel
 def _icat_level(
     a: FloatArray,
     J: FloatArray,
@@ -179,25 +189,41 @@ def _icat_level(
     lambda_: float,
     threshold: float,
     weight: float,
+    used_rows: int = -1,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """One level: ``(Q_new, rho_new, QP2, W)`` (see the module docstring)."""
+    """One level: ``(Q_new, rho_new, QP2, W)`` (see the module docstring).
+
+    ``used_rows``: the active rows of the levels above (0: ``Q`` is the identity, exactly), or -1
+    when unknown. It bounds the rank of ``X1``, and so says when its plain inverse may serve.
+    """
     n = J.shape[1]
+    m = J.shape[0]
     JQ = J @ Q
     root_a = np.sqrt(a)
     M = JQ * root_a.reshape(-1, 1)
-    a_three_halves = a * root_a
 
     # P2: the rank-m problem through the m x m Gram matrix.
-    e_small, U_small = np.linalg.eigh(M @ M.T)
-    gains_small = _damped_gains(e_small, lambda_, threshold)
-    P2 = M.T @ ((U_small * gains_small) @ U_small.T * a_three_halves)
+    gram = _gram_gains(M, lambda_, threshold)
+    P2 = M.T @ (gram * (a * root_a))
 
-    # P1: the full n x n problem with the control-direction regularization.
-    I_minus_Q = np.eye(n) - Q
-    X1 = M.T @ M + weight * (I_minus_Q.T @ I_minus_Q)
-    e_full, V_full = np.linalg.eigh(X1)
-    gains_full = _damped_gains(e_full, lambda_, threshold)
-    P1 = (V_full * gains_full) @ (V_full.T @ (JQ.T * (a * a)))
+    if used_rows == 0:
+        # Q = I: X1 = M^T M, the matrix of P2, so P1 comes from the same Gram matrix (no n x n
+        # eigendecomposition).
+        P1 = M.T @ (gram * (a * a))
+    else:
+        # P1: the full n x n problem with the control-direction regularization. Its rank is at
+        # most m + the rows above: below n it is singular and needs the eigendecomposition.
+        I_minus_Q = np.eye(n) - Q
+        X1 = M.T @ M + weight * (I_minus_Q.T @ I_minus_Q)
+        ok, X1_inverse = False, X1
+        if used_rows < 0 or used_rows + m >= n:
+            ok, X1_inverse = _inverse_if_well_conditioned(X1, threshold)
+        if ok:
+            P1 = X1_inverse @ (JQ.T * (a * a))
+        else:
+            e_full, V_full = np.linalg.eigh(X1)
+            gains_full = _damped_gains(e_full, lambda_, threshold)
+            P1 = (V_full * gains_full) @ (V_full.T @ (JQ.T * (a * a)))
 
     QP2 = Q @ P2
     Q_new = Q - QP2 @ JQ
@@ -292,14 +318,18 @@ def _chain(
     weights: FloatArray,
     Q: FloatArray,
     rho: FloatArray,
+    used_rows: int,
 ) -> FloatArray:
     """Run the levels from ``(Q, rho)`` and close the chain; the commanded velocity.
+
+    ``used_rows``: the active rows that produced ``Q`` (0 for the identity).
 
     A level whose activation is exactly zero is skipped, and so are the rows with zero
     activation inside a level: they change neither ``Q`` nor ``rho`` (their rows of ``sqrt(A) J Q``
     and their columns of ``P2`` and ``W`` are exactly zero).
     """
     n = J_all.shape[1]
+    used = used_rows
     for level in range(level_starts.size - 1):
         start = level_starts[level]
         stop = level_starts[level + 1]
@@ -320,7 +350,8 @@ def _chain(
                     J[kept] = J_all[row]
                     a[kept], xdot[kept] = a_all[row], xdot_all[row]
                     kept += 1
-        Q, rho, _, _ = _icat_level(a, J, Q, rho, xdot, lambdas[level], thresholds[level], weights[level])
+        Q, rho, _, _ = _icat_level(a, J, Q, rho, xdot, lambdas[level], thresholds[level], weights[level], used)
+        used += active
     return _close_chain(Q, rho)
 
 
@@ -335,7 +366,7 @@ def _solve_stacked(
     weights: FloatArray,
 ) -> FloatArray:
     n = J_all.shape[1]
-    return _chain(J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n))
+    return _chain(J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n), 0)
 
 
 def _activation_diagonal(A: ArrayLike, rows: int) -> FloatArray:

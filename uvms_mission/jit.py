@@ -13,10 +13,11 @@ to the dispatchers once active.
 
 The disk cache lives in a directory named after a hash of the package's sources (and of the
 Python version): numba's own cache does not notice that a kernel called from another file
-changed, so a change anywhere compiles everything afresh instead of running stale code. The directory is the user's cache folder (``$XDG_CACHE_HOME`` or
-``~/.cache``) under ``uvms-mission``, or ``$NUMBA_CACHE_DIR`` when the user set it; where neither
-can be written (a read-only install for a user without a writable home), a temporary folder, and
-failing that no disk cache, each said once on stderr.
+changed, so a change anywhere compiles everything afresh instead of running stale code. The
+directory is the user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``) under ``uvms-mission``,
+or ``$NUMBA_CACHE_DIR`` when the user set it; where neither can be written (a read-only install
+for a user without a writable home), a temporary folder, and failing that no disk cache, each
+said once on stderr.
 """
 
 from __future__ import annotations
@@ -37,8 +38,9 @@ _PACKAGE = __name__.partition(".")[0]
 class _Kernel:
     """A marked function: plain Python until :func:`activate`, then its compiled dispatcher."""
 
-    def __init__(self, function: Callable[..., Any]) -> None:
+    def __init__(self, function: Callable[..., Any], inline: bool = False) -> None:
         self.py_func = function
+        self.inline = inline
         self.compiled: Any = None
         self.__name__ = function.__name__
         self.__qualname__ = function.__qualname__
@@ -60,13 +62,21 @@ _KERNELS: list[_Kernel] = []
 _state: dict[str, Any] = {"active": False, "cache_dir": None, "note": None}
 
 
-def kernel(function: F) -> F:
-    """Mark a function as a kernel (see the module docstring); returns the marked function."""
-    marked = _Kernel(function)
-    _KERNELS.append(marked)
-    if _state["active"]:
-        _compile(marked)
-    return cast(F, marked)
+def kernel(function: F | None = None, *, inline: bool = False) -> Any:
+    """Mark a function as a kernel (see the module docstring); returns the marked function.
+
+    ``@kernel(inline=True)`` marks a small helper that compiled callers take in whole instead of
+    calling: no call boundary, no reference counting of the arrays it is given, in a hot loop.
+    """
+
+    def mark(target: F) -> F:
+        marked = _Kernel(target, inline)
+        _KERNELS.append(marked)
+        if _state["active"]:
+            _compile(marked)
+        return cast(F, marked)
+
+    return mark if function is None else mark(function)
 
 
 def compiled_form(function: Any) -> Any:
@@ -112,10 +122,18 @@ def _writable(directory: Path) -> bool:
     return True
 
 
+# Set by activate(): the folder this process chose, inherited by the processes it starts (sweep
+# workers), so that they use the same one instead of nesting a new one in NUMBA_CACHE_DIR.
+_CHOSEN = "UVMS_MISSION_KERNEL_CACHE"
+
+
 def _choose_cache_dir(source_hash: str) -> tuple[Path | None, str | None]:
     """Where the compiled kernels are cached, and a note for the user when it is not the usual place."""
     leaf = f"kernels-{source_hash}"
-    given = os.environ.get("NUMBA_CACHE_DIR")
+    inherited = os.environ.get(_CHOSEN)
+    if inherited and Path(inherited).name == leaf and _writable(Path(inherited)):
+        return Path(inherited), None
+    given = os.environ.get("NUMBA_CACHE_DIR") if not inherited else None
     if given:
         usual = Path(given) / "uvms-mission" / leaf
     else:
@@ -129,22 +147,72 @@ def _choose_cache_dir(source_hash: str) -> tuple[Path | None, str | None]:
     return None, f"note: no writable cache folder ({usual.parent}, {temporary.parent}); kernels compile in every run"
 
 
+def _install_package_locator(directory: Path, source_hash: str) -> None:
+    """Cache the package's kernels by module, not by where the package is installed.
+
+    numba keys a cache by the source file's path and modification time, so a second install of
+    the same sources (a wheel next to a checkout, another virtual environment) would compile
+    everything again. The folder is already named after the package's content: inside it, a
+    kernel is found by its module's path within the package and its freshness is that content.
+    Other files (plug-ins, the generated dispatch) keep numba's own rule.
+    """
+    from numba.core import caching
+
+    package = Path(__file__).resolve().parent
+
+    class PackageCacheLocator(caching._CacheLocator):  # type: ignore[misc, name-defined]
+        def __init__(self, py_func: Any, py_file: str) -> None:
+            self._py_file = py_file
+            self._lineno = py_func.__code__.co_firstlineno
+            relative = Path(py_file).resolve().relative_to(package)
+            self._cache_path = str(directory / "package" / relative.parent)
+
+        def get_cache_path(self) -> str:
+            return self._cache_path
+
+        def get_source_stamp(self) -> str:
+            return source_hash
+
+        def get_disambiguator(self) -> str:
+            return str(self._lineno)
+
+        @classmethod
+        def from_function(cls, py_func: Any, py_file: str) -> Any:
+            try:
+                Path(py_file).resolve().relative_to(package)
+            except ValueError:
+                return None
+            locator = cls(py_func, py_file)
+            try:
+                locator.ensure_cache_path()
+            except OSError:
+                return None
+            return locator
+
+    implementation = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]
+    implementation._locator_classes.insert(0, PackageCacheLocator)
+
+
 def _compile(marked: _Kernel) -> None:
     import numba
 
     # Code built in memory (no source file) cannot be cached on disk.
     cacheable = _state["cache_dir"] is not None and os.path.isfile(marked.py_func.__code__.co_filename)
-    marked.compiled = numba.njit(cache=cacheable)(marked.py_func)
+    options: dict[str, Any] = {"inline": "always"} if marked.inline else {}
+    marked.compiled = numba.njit(cache=cacheable, **options)(marked.py_func)
 
 
 def activate() -> None:
     """Load numba and switch every kernel to its compiled form (once per process; cheap afterwards)."""
     if _state["active"]:
         return
-    directory, note = _choose_cache_dir(_source_hash())
+    source_hash = _source_hash()
+    directory, note = _choose_cache_dir(source_hash)
     _state["cache_dir"], _state["note"] = directory, note
     if directory is not None:
         os.environ["NUMBA_CACHE_DIR"] = str(directory)
+        os.environ[_CHOSEN] = str(directory)
+        _install_package_locator(directory, source_hash)
     if note is not None:
         print(note, file=sys.stderr)
     for marked in _KERNELS:

@@ -66,7 +66,7 @@ measure_task: Any = None
 OK, TASK_NOT_FINITE, COMMAND_NOT_FINITE, STATE_NOT_FINITE, LOG_NOT_FINITE = 0, 1, 2, 3, 4
 
 
-@kernel
+@kernel(inline=True)
 def finish_task(layout: Layout, state: RunState, index: int, active: bool) -> None:
     """Apply gain, saturation and the activation rule to task ``index``'s measured rows."""
     start, stop = layout.row_start[index], layout.row_stop[index]
@@ -94,7 +94,7 @@ def finish_task(layout: Layout, state: RunState, index: int, active: bool) -> No
                 _fail(state.error, state.step[0], TASK_NOT_FINITE, index)
 
 
-@kernel
+@kernel(inline=True)
 def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
     """Record the first error of the run: ``(code, step, index)``."""
     if error[0] == OK:
@@ -103,7 +103,7 @@ def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
         error[2] = index
 
 
-@kernel
+@kernel(inline=True)
 def _measure(layout: Layout, state: RunState, snapshot: Snapshot, index: int) -> None:
     """Measure a task with a compiled measurement (one of type code -1 is left to Python)."""
     code = layout.task_code[index]
@@ -176,7 +176,7 @@ def _velocity_scale(joint_limit: np.ndarray, linear_limit: float, angular_limit:
     return scale
 
 
-@kernel
+@kernel(inline=True)
 def _largest(values: np.ndarray, start: int, stop: int) -> float:
     largest = -np.inf
     for row in range(start, stop):
@@ -253,6 +253,7 @@ def _second_chain(layout: Layout, state: RunState) -> np.ndarray:
             layout.lambdas_2[0],
             layout.thresholds_2[0],
             layout.weights_2[0],
+            0,
         )
         state.top_Q[:, :] = Q_top
         state.top_QP2[:, :] = QP2
@@ -269,47 +270,46 @@ def _second_chain(layout: Layout, state: RunState) -> np.ndarray:
         layout.weights_2[1:],
         state.top_Q.copy(),
         rho,
+        stop - start,
     )
 
 
 @kernel
-def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
-    """Steps 3-7 of the module docstring; the measurements of the step are in ``state``."""
-    robot = layout.robot
-    n = robot.dh_d.size
-    step = state.step[0]
-    t = step * layout.dt
-    has_sensor = not math.isnan(robot.altitude_range)
-    altitude = snapshot.altitude[0] if has_sensor else math.nan
+def _statistics(layout: Layout, state: RunState, q: np.ndarray, altitude: float, has_sensor: bool) -> None:
+    """The summary's running figures: the lowest altitude, steps without a reading, the joint margin."""
     if has_sensor:
         if math.isnan(altitude):
             state.altitude_lost[0] += 1
         else:
             state.min_altitude[0] = min(state.min_altitude[0], altitude)
-    state.min_margin[0] = min(state.min_margin[0], joint_margin(snapshot.q, robot.joint_min, robot.joint_max))
+    robot = layout.robot
+    state.min_margin[0] = min(state.min_margin[0], joint_margin(q, robot.joint_min, robot.joint_max))
 
-    finished = step == layout.steps
-    switched = False
+
+@kernel
+def _switch_phase(layout: Layout, state: RunState, t: float, altitude: float) -> tuple[bool, bool]:
+    """Step 3: the running phase's exit condition; ``(mission completed, phase switched)``."""
     phase = state.phase[0]
-    if condition_holds(layout.conditions, phase, state.values, altitude, t - state.switched_at[0]):
-        if phase == layout.members.shape[0] - 1:
-            state.completed[0] = 1
-            finished = True
-        else:
-            state.start_activation[:] = state.phase_activation
-            phase += 1
-            state.phase[0] = phase
-            state.switched_at[0] = t
-            state.entered_at[phase] = t
-            state.target_activation[:] = layout.members[phase]
-            switched = True
-            phase_activations_into(
-                state.phase_activation, state.start_activation, state.target_activation, t, layout.transition_time, t
-            )
-    logged = step % layout.log_every == 0 or finished or switched
-    for index in range(layout.hierarchy_tasks):
-        if logged or state.phase_activation[index] != 0.0:
-            _measure(layout, state, snapshot, index)
+    if not condition_holds(layout.conditions, phase, state.values, altitude, t - state.switched_at[0]):
+        return False, False
+    if phase == layout.members.shape[0] - 1:
+        state.completed[0] = 1
+        return True, False
+    state.start_activation[:] = state.phase_activation
+    phase += 1
+    state.phase[0] = phase
+    state.switched_at[0] = t
+    state.entered_at[phase] = t
+    state.target_activation[:] = layout.members[phase]
+    phase_activations_into(
+        state.phase_activation, state.start_activation, state.target_activation, t, layout.transition_time, t
+    )
+    return False, True
+
+
+@kernel
+def _total_activations(layout: Layout, state: RunState) -> None:
+    """Internal x phase activation, row by row (TPIK 2's top task is always on; skipped tasks are off)."""
     for row in range(state.activation.size):
         task = layout.row_task[row]
         if task >= layout.hierarchy_tasks:
@@ -318,58 +318,84 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
             state.activation[row] = state.internal[row] * state.phase_activation[task]
         else:
             state.activation[row] = 0.0
+
+
+@kernel
+def _command(layout: Layout, state: RunState, snapshot: Snapshot, t: float) -> None:
+    """Steps 4-5: the chain(s), the velocity limits; and the disturbance of this step."""
+    robot = layout.robot
+    n = robot.dh_d.size
+    first = layout.first_row
+    state.command[:] = _solve_stacked(
+        state.J[first:],
+        state.activation[first:],
+        state.reference[first:],
+        layout.level_starts,
+        layout.lambdas,
+        layout.thresholds,
+        layout.weights,
+    )
+    if layout.parallel:
+        state.command[:n] = _second_chain(layout, state)[:n]
+    for i in range(state.command.size):
+        if not math.isfinite(state.command[i]):
+            _fail(state.error, state.step[0], COMMAND_NOT_FINITE, -1)
+            return
+    scale = _velocity_scale(robot.joint_speed_limit, robot.linear_speed_limit, robot.angular_speed_limit, state.command)
+    if scale < 1.0:
+        state.command[:] = state.command * scale
+        state.limited_steps[0] += 1
+    state.scale[0] = scale
+    state.disturbance[:] = total_disturbance(layout.disturbances, t, snapshot.vRw)
+
+
+@kernel
+def _integrate(layout: Layout, state: RunState) -> None:
+    """Step 7: add the disturbance, integrate, and keep the applied velocity as the next measured one."""
+    n = state.q.size
+    applied = state.command[n:] + state.disturbance
+    q_next = state.q + layout.dt * state.command[:n]
+    pose_next = integrate(layout.integrator, state.pose, applied, layout.dt)
+    for value in np.concatenate((q_next, pose_next)):
+        if not math.isfinite(value):
+            _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
+            return
+    state.q[:] = q_next
+    state.pose[:] = pose_next
+    state.measured_velocity[:] = applied
+    state.step[0] += 1
+
+
+@kernel
+def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
+    """Steps 3-7 of the module docstring; the measurements of the step are in ``state``."""
+    step = state.step[0]
+    t = step * layout.dt
+    has_sensor = not math.isnan(layout.robot.altitude_range)
+    altitude = snapshot.altitude[0] if has_sensor else math.nan
+    _statistics(layout, state, snapshot.q, altitude, has_sensor)
+    completed, switched = _switch_phase(layout, state, t, altitude)
+    finished = completed or step == layout.steps
+    logged = step % layout.log_every == 0 or finished or switched
+    for index in range(layout.hierarchy_tasks):
+        if logged or state.phase_activation[index] != 0.0:
+            _measure(layout, state, snapshot, index)
+    _total_activations(layout, state)
     if state.error[0] != OK:
         return
-
     state.command[:] = 0.0
     state.disturbance[:] = 0.0
     state.scale[0] = 1.0
     if not finished:
-        first = layout.first_row
-        state.command[:] = _solve_stacked(
-            state.J[first:],
-            state.activation[first:],
-            state.reference[first:],
-            layout.level_starts,
-            layout.lambdas,
-            layout.thresholds,
-            layout.weights,
-        )
-        if layout.parallel:
-            state.command[:n] = _second_chain(layout, state)[:n]
-        for i in range(state.command.size):
-            if not math.isfinite(state.command[i]):
-                _fail(state.error, state.step[0], COMMAND_NOT_FINITE, -1)
-                return
-        scale = _velocity_scale(
-            robot.joint_speed_limit, robot.linear_speed_limit, robot.angular_speed_limit, state.command
-        )
-        if scale < 1.0:
-            state.command[:] = state.command * scale
-            state.limited_steps[0] += 1
-        state.scale[0] = scale
-        state.disturbance[:] = total_disturbance(layout.disturbances, t, snapshot.vRw)
+        _command(layout, state, snapshot, t)
+        if state.error[0] != OK:
+            return
     if logged:
         _log_row(layout, state, snapshot, t, altitude)
     if finished:
         state.finished[0] = 1
-        return
-
-    applied = state.command[n:] + state.disturbance
-    q_next = state.q + layout.dt * state.command[:n]
-    pose_next = integrate(layout.integrator, state.pose, applied, layout.dt)
-    for i in range(n):
-        if not math.isfinite(q_next[i]):
-            _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
-    for i in range(6):
-        if not math.isfinite(pose_next[i]):
-            _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
-    if state.error[0] != OK:
-        return
-    state.q[:] = q_next
-    state.pose[:] = pose_next
-    state.measured_velocity[:] = applied
-    state.step[0] = step + 1
+    elif state.error[0] == OK:
+        _integrate(layout, state)
 
 
 @kernel

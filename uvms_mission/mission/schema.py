@@ -12,7 +12,9 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from uvms_mission.expressions import Number
 from uvms_mission.mission.task_specs import TaskDefinition, json_schema_with
+from uvms_mission.names import PlainName
 from uvms_mission.site_file import SiteFile
+from uvms_mission.yamlfile import key_tag
 
 Vector3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
 Vector6 = Annotated[list[Number], Field(min_length=6, max_length=6)]
@@ -90,15 +92,6 @@ class AnyOf(_Strict):
 _CONDITION_KEYS = ("error_below", "altitude_below", "time_in_phase", "all", "any")
 
 
-def _condition_tag(value: Any) -> str | None:
-    if isinstance(value, dict):
-        keys = [key for key in _CONDITION_KEYS if key in value]
-        return keys[0] if len(keys) == 1 else None
-    if isinstance(value, BaseModel):
-        return next(key for key in _CONDITION_KEYS if key in type(value).model_fields)
-    return None
-
-
 Condition = Annotated[
     Annotated[ErrorBelow, Tag("error_below")]
     | Annotated[AltitudeBelow, Tag("altitude_below")]
@@ -106,7 +99,7 @@ Condition = Annotated[
     | Annotated[AllOf, Tag("all")]
     | Annotated[AnyOf, Tag("any")],
     Discriminator(
-        _condition_tag,
+        key_tag(_CONDITION_KEYS),
         custom_error_type="condition",
         custom_error_message=f"a condition is a mapping with exactly one of: {', '.join(_CONDITION_KEYS)}",
     ),
@@ -130,7 +123,9 @@ class SimulationSpec(_Strict):
 
     dt: PositiveNumber = Field(default=0.005, description="time step [s]")
     duration: PositiveNumber = Field(description="longest simulated time [s]")
-    log_every: Annotated[int, Field(ge=1)] = Field(default=10, description="log one step in this many")
+    log_every: Annotated[int, Field(ge=1, le=1_000_000_000)] = Field(
+        default=10, description="log one step in this many"
+    )
     integrator: Literal["euler_rpy", "exp"] = Field(default="euler_rpy", description="vehicle pose integrator")
 
 
@@ -154,10 +149,10 @@ class DisturbanceSpec(_Strict):
 class MissionSpec(_Strict):
     """A whole mission."""
 
-    name: str
+    name: PlainName = Field(description="names the default run folder runs/<name>")
     description: str = ""
-    robot: str = Field(description="built-in robot (robust, dexrov) or a robot file path")
-    environment: str | SiteFile = Field(
+    robot: str = Field(min_length=1, description="built-in robot (robust, dexrov) or a robot file path")
+    environment: Annotated[str, Field(min_length=1)] | SiteFile = Field(
         description="built-in site (robust_site, dexrov_site), a site file path, or an inline site"
     )
     simulation: SimulationSpec

@@ -250,7 +250,7 @@ def _dispatch_source(compiled: list[type[Task]]) -> str:
     lines += [
         "",
         "",
-        "@kernel",
+        "@kernel(inline=True)",
         "def measure(code, snapshot, parameters, integers, J, out, bounded):",
         '    """Run the compiled measurement of task type ``code``; ``(nan, False)`` for an unknown code."""',
     ]

@@ -174,7 +174,7 @@ class Activation:
         return out
 
 
-@kernel
+@kernel(inline=True)
 def activation_into(
     kind: int,
     bounded: FloatArray,
@@ -197,7 +197,7 @@ def activation_into(
         out[row] = value
 
 
-@kernel
+@kernel(inline=True)
 def finish_rows(
     kind: int,
     gain: float,

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from uvms_mission.geometry import cartesian_error, invert_transform, norm3, rpy_from_rotation
+from uvms_mission.geometry import norm3, rpy_from_rotation, versor_lemma
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import NEEDS_TOOL_JACOBIAN
 from uvms_mission.tasks.parameters import GoalRef, parameter
@@ -45,10 +45,30 @@ class ToolGoalParameters:
 
 @kernel
 def tool_error(wTv: FloatArray, vTt: FloatArray, wTg: FloatArray, angular: bool) -> FloatArray:
-    """The angular (rotation vector) or linear part of the goal-minus-tool frame error, in ``<v>``."""
-    vTg = invert_transform(wTv) @ wTg
-    rotation_error, position_error = cartesian_error(vTg, vTt)
-    return rotation_error if angular else position_error
+    """The angular (rotation vector) or linear part of the goal-minus-tool frame error, in ``<v>``.
+
+    With ``vTg = (wTv)^-1 wTg``: its origin ``vRw (o_g - o_v)`` less the tool's, or the rotation
+    vector taking ``vRt`` onto ``vRg = vRw wRg`` (only the part asked for is computed).
+    """
+    error = np.empty(3)
+    if not angular:
+        for i in range(3):
+            total = 0.0
+            for k in range(3):
+                total += wTv[k, i] * (wTg[k, 3] - wTv[k, 3])
+            error[i] = total - vTt[i, 3]
+        return error
+    vRg = np.empty((3, 3))
+    vRt = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            total = 0.0
+            for k in range(3):
+                total += wTv[k, i] * wTg[k, j]
+            vRg[i, j] = total
+            vRt[i, j] = vTt[i, j]
+    error[:] = -versor_lemma(vRg, vRt)
+    return error
 
 
 @kernel

@@ -7,8 +7,9 @@ worker process; repetitions alternate between them. Timings:
 
 - ``simulate``, warm: the kernels are loaded and one run is done before timing; each repetition
   runs the mission once and counts steps over the simulation's own wall time (median, min, max);
-- the CLI, cold: a fresh process for ``uvms --help``, ``uvms validate missions/ex3.yaml``,
-  ``uvms tasks`` and ``uvms schema`` (the kernels' disk cache warm), wall time to exit.
+- cold: a fresh process for ``uvms run missions/ex3.yaml`` (start-up, loading the compiled
+  kernels from the disk cache, the 17 s mission, writing the run folder), ``uvms --help``,
+  ``uvms validate missions/ex3.yaml``, ``uvms tasks`` and ``uvms schema``: wall time to exit.
 
     python benchmarks/bench_missions.py [--baseline REV] [--repeat 5] [--missions ex1,ex4] [--markdown]
 """
@@ -44,6 +45,7 @@ for line in sys.stdin:
 """
 
 CLI_COMMANDS = {
+    "uvms run missions/ex3.yaml": ["run", "missions/ex3.yaml", "-q", "-o", "{scratch}"],
     "uvms --help": ["--help"],
     "uvms validate missions/ex3.yaml": ["validate", "missions/ex3.yaml"],
     "uvms tasks": ["tasks"],
@@ -75,7 +77,13 @@ class Implementation:
         return answer["steps"] / answer["seconds"]
 
     def cli_seconds(self, arguments: list[str]) -> float:
-        started = time.perf_counter()
+        with tempfile.TemporaryDirectory() as scratch:
+            arguments = [a.replace("{scratch}", f"{scratch}/run") for a in arguments]
+            started = time.perf_counter()
+            self._run_cli(arguments)
+            return time.perf_counter() - started
+
+    def _run_cli(self, arguments: list[str]) -> None:
         subprocess.run(
             [sys.executable, "-m", "uvms_mission", *arguments],
             cwd=self.root,
@@ -83,7 +91,6 @@ class Implementation:
             capture_output=True,
             check=True,
         )
-        return time.perf_counter() - started
 
     def close(self) -> None:
         if self.worker.stdin is not None:
@@ -129,11 +136,13 @@ def main() -> None:
                 label = Path(name).stem if name.endswith(".yaml") else name
                 print(f"| {label} | {cells} | {medians[0] / medians[1]:.1f}x |", flush=True)
             if not args.no_cli:
-                print(f"\nCLI start-up, whole process [s], median (min-max) of {args.repeat} runs")
+                print(f"\nCold: a fresh process, whole command [s], median (min-max) of {args.repeat} runs")
                 print(f"| command | {' | '.join(i.label for i in implementations)} |")
                 print("|---|" + "---:|" * len(implementations))
                 for label, arguments in CLI_COMMANDS.items():
                     times: dict[str, list[float]] = {i.label: [] for i in implementations}
+                    for implementation in implementations:
+                        implementation.cli_seconds(arguments)  # the kernels' disk cache filled
                     for _ in range(args.repeat):
                         for implementation in implementations:
                             times[implementation.label].append(implementation.cli_seconds(arguments))

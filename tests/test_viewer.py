@@ -376,7 +376,8 @@ def test_viewer_altitude_through_the_cli_touches_down_and_is_recorded(tmp_path):
     out = tmp_path / "run"
     with FakeViewer(floor=PLATEAU) as viewer:
         viewer.start()
-        live = ["--viewer", "--viewer-ports", viewer.ports, "--viewer-altitude", "--realtime", "20"]
+        # 10x real time: a reply the thread sends 30 ms late (a busy machine) is 0.3 s of mission.
+        live = ["--viewer", "--viewer-ports", viewer.ports, "--viewer-altitude", "--realtime", "10"]
         result = _uvms_run(LANDING, out, *live)
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())

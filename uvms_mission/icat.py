@@ -207,9 +207,9 @@ def _icat_level(
     P2 = M.T @ (gram * (a * root_a))
 
     if used_rows == 0:
-        # Q = I: X1 = M^T M, the matrix of P2, so P1 comes from the same Gram matrix (no n x n
-        # eigendecomposition).
-        P1 = M.T @ (gram * (a * a))
+        # Q = I: X1 = M^T M, whose damped inverse times M^T is the Gram form of P2 (same
+        # nonzero eigenvalues), so P1 = P2 and no n x n eigendecomposition is needed.
+        P1 = P2
     else:
         # P1: the full n x n problem with the control-direction regularization. Its rank is at
         # most m + the rows above: below n it is singular and needs the eigendecomposition.

@@ -372,21 +372,29 @@ def test_viewer_altitude_lands_as_on_the_same_floor_in_a_site_file():
 
 
 def test_viewer_altitude_through_the_cli_touches_down_and_is_recorded(tmp_path):
-    site = api.run(LANDING, overrides=[FLAT_SITE])
     out = tmp_path / "run"
     with FakeViewer(floor=PLATEAU) as viewer:
         viewer.start()
-        # 10x real time: a reply the thread sends 30 ms late (a busy machine) is 0.3 s of mission.
         live = ["--viewer", "--viewer-ports", viewer.ports, "--viewer-altitude", "--realtime", "10"]
-        result = _uvms_run(LANDING, out, *live)
+        result = _uvms_run(LANDING, out, *live, "--set", "simulation.log_every=1")
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
     scene = json.loads((out / "scene.json").read_text())
     assert summary["altitude_source"] == scene["altitude_source"] == "viewer"
     assert summary["completed"] and summary["end_reason"] == "condition"
-    # The thread answers when Python runs it: readings up to some tens of steps old, not seconds.
-    assert abs(summary["end_time"] - site.summary["end_time"]) < 0.5
     assert "altitude replies (the run's altitude)" in result.output
+    # How old a reply is depends on when the OS runs the viewer's thread (timing is pinned by the
+    # lockstep test above), but every reading must be the slant range of a pose the run already
+    # had, made vertical with the newest pose's attitude: a frame, sign or unit error fits none.
+    table = np.genfromtxt(out / "results.csv", delimiter=",", names=True, dtype=None, encoding="utf-8")
+    vertical = np.cos(table["roll"]) * np.cos(table["pitch"])
+    slant_ranges, readings = (table["z"] - PLATEAU) / vertical, table["altitude"]
+    first = int(np.argmax(np.isfinite(readings)))  # no reading (NaN) until the first reply lands
+    assert np.all(np.isfinite(readings[first:])) and first < 0.1 * len(readings)
+    for row in range(max(first, 1), len(readings)):
+        expected = slant_ranges[:row] * vertical[row - 1]
+        assert np.min(np.abs(expected - readings[row])) < 2e-5, row  # float32 packets
+    assert table["altitude"][-1] < 0.12  # the reading that ended the mission
 
 
 def test_a_silent_viewer_stops_the_run_with_exit_1(tmp_path):

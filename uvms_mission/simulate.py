@@ -50,7 +50,7 @@ def _bind_kernels(notice: NoticeCallback | None) -> float:
     fresh = not jit.is_active()
     jit.activate()
     if fresh and notice is not None and not jit.has_cached(step.run_steps):
-        notice("compiling the numeric kernels (the first run after installing takes a minute; later runs reuse them)")
+        notice("compiling the numeric kernels (the first run after installing takes a couple of minutes; then cached)")
     return time.perf_counter() - started
 
 

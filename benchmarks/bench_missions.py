@@ -59,7 +59,11 @@ class Implementation:
     def __init__(self, label: str, root: Path) -> None:
         self.label = label
         self.root = root
+        # Installed packages start from compiled bytecode (pip writes it at install): so do both
+        # implementations here, whatever the shell says (PYTHONDONTWRITEBYTECODE would charge
+        # every cold command ~0.1 s of compiling the package's sources).
         self.environment = {**os.environ, "PYTHONPATH": str(root)}
+        self.environment.pop("PYTHONDONTWRITEBYTECODE", None)
         self.worker = subprocess.Popen(
             [sys.executable, "-c", WORKER],
             cwd=root,

@@ -63,6 +63,17 @@ def test_resolve_prefers_a_file_then_an_example(tmp_path, monkeypatch):
         resolve_input(Path("ex9"))
 
 
+def test_a_name_too_long_to_look_up_is_an_input_error(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    name = "a" * 300  # longer than a file name may be: looking it up fails with ENAMETOOLONG
+    assert resolve_input(Path(name)) == (Path(name), None)
+    for command in (["run", name, "-q", "-o", "out"], ["validate", name], ["sweep", name, "--dry-run"]):
+        result = runner.invoke(app, command)
+        assert result.exit_code == 2, (command, result.output, result.exception)
+        assert "cannot read file" in result.output
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_examples_command_lists_names_and_descriptions():
     result = runner.invoke(app, ["examples"])
     assert result.exit_code == 0

@@ -375,7 +375,7 @@ def test_viewer_altitude_through_the_cli_touches_down_and_is_recorded(tmp_path):
     out = tmp_path / "run"
     with FakeViewer(floor=PLATEAU) as viewer:
         viewer.start()
-        live = ["--viewer", "--viewer-ports", viewer.ports, "--viewer-altitude", "--realtime", "10"]
+        live = ["--viewer", "--viewer-ports", viewer.ports, "--viewer-altitude", "--realtime", "5"]
         result = _uvms_run(LANDING, out, *live, "--set", "simulation.log_every=1")
     assert result.exit_code == 0, result.output
     summary = json.loads((out / "summary.json").read_text())
@@ -392,6 +392,8 @@ def test_viewer_altitude_through_the_cli_touches_down_and_is_recorded(tmp_path):
     first = int(np.argmax(np.isfinite(readings)))  # no reading (NaN) until the first reply lands
     assert np.all(np.isfinite(readings[first:])) and first < 0.1 * len(readings)
     for row in range(max(first, 1), len(readings)):
+        if readings[row] == 0.0 and readings[row - 1] < 1.0:
+            continue  # the course's touchdown rule: "no hit" right after a reading below 1 m
         expected = slant_ranges[:row] * vertical[row - 1]
         assert np.min(np.abs(expected - readings[row])) < 2e-5, row  # float32 packets
     assert table["altitude"][-1] < 0.12  # the reading that ended the mission

@@ -103,7 +103,10 @@ def resolve_input(argument: Path, missions: bool = True) -> tuple[Path, Example 
         InputError: a bare name (``ex9``) that is neither a file here nor an example; the message
             lists the examples.
     """
-    if argument.is_file():
+    try:
+        if argument.is_file():
+            return argument, None
+    except OSError:  # a name the file system cannot look up (too long): the loader reports it
         return argument, None
     try:
         example = find_example(str(argument), missions)

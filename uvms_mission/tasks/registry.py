@@ -148,7 +148,10 @@ def _load_builtins() -> None:
         declared = [
             value
             for value in vars(module).values()
-            if inspect.isclass(value) and issubclass(value, Task) and value.__module__ == module.__name__
+            if inspect.isclass(value)
+            and issubclass(value, Task)
+            and value.__module__ == module.__name__
+            and not inspect.isabstract(value)  # a base that types of the module share
         ]
         for cls in declared:
             register(cls, BUILTIN_SOURCE)

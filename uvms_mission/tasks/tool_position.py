@@ -103,16 +103,15 @@ def measure(
     return measure_tool(s.wTv, s.vTt, s.tool_jacobian, parameters.reshape((4, 4)), False, J, out, bounded)
 
 
-class ToolPosition(Task):
-    """Tool origin to a goal point (see the module docstring)."""
+class ToolGoalTask(Task):
+    """What the tool tasks share: a goal frame ``wTg``, its packing, building and scene.
 
-    name = "tool_position"
-    summary = "tool origin to a goal point (3 rows)"
-    unit = "m"
+    A concrete type gives its name, unit, compiled measurement and control variable.
+    """
+
     Parameters = ToolGoalParameters
     needs = NEEDS_TOOL_JACOBIAN
     rate_frame = "vehicle"
-    compiled = measure
     rows = 3
 
     def __init__(
@@ -135,13 +134,22 @@ class ToolPosition(Task):
         """See :meth:`Task.pack`."""
         return np.ascontiguousarray(self.wTg.ravel()), NO_INTEGERS
 
-    def control_variable(self, kinematics: Kinematics) -> FloatArray:
-        """The tool origin in ``<w>`` [m] (``J ydot`` is its rate, expressed in ``<v>``)."""
-        return np.array(kinematics.wTt[:3, 3])
-
     def scene(self) -> dict[str, Any]:
         """See :meth:`Task.scene`."""
         return goal_scene(self.wTg)
+
+
+class ToolPosition(ToolGoalTask):
+    """Tool origin to a goal point (see the module docstring)."""
+
+    name = "tool_position"
+    summary = "tool origin to a goal point (3 rows)"
+    unit = "m"
+    compiled = measure
+
+    def control_variable(self, kinematics: Kinematics) -> FloatArray:
+        """The tool origin in ``<w>`` [m] (``J ydot`` is its rate, expressed in ``<v>``)."""
+        return np.array(kinematics.wTt[:3, 3])
 
 
 def goal_scene(wTg: FloatArray) -> dict[str, Any]:

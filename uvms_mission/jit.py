@@ -73,7 +73,10 @@ def kernel(function: F | None = None, *, inline: bool = False) -> Any:
         marked = _Kernel(target, inline)
         _KERNELS.append(marked)
         if _state["active"]:
+            # Marked after activate() (a module imported later): activate() will not rebind this
+            # name, so hand out the dispatcher itself: compiled callers can only type that.
             _compile(marked)
+            return cast(F, marked.compiled)
         return cast(F, marked)
 
     return mark if function is None else mark(function)

@@ -217,7 +217,7 @@ def _icat_level(
         X1 = M.T @ M + weight * (I_minus_Q.T @ I_minus_Q)
         ok, X1_inverse = False, X1
         if used_rows < 0 or used_rows + m >= n:
-            ok, X1_inverse = _inverse_if_well_conditioned(X1, threshold)
+            ok, _, X1_inverse = well_conditioned_inverse(X1, threshold)
         if ok:
             P1 = X1_inverse @ (JQ.T * (a * a))
         else:
@@ -248,12 +248,13 @@ def _icat_task(
 
 
 @kernel
-def _inverse_if_well_conditioned(X: FloatArray, threshold: float) -> tuple[bool, FloatArray]:
-    """``(True, X^-1)`` when every eigenvalue of the symmetric ``X`` is at least ``threshold``.
+def well_conditioned_inverse(X: FloatArray, bound: float) -> tuple[bool, FloatArray, FloatArray]:
+    """``(ok, L, X^-1)`` for a symmetric ``X = L L^T`` by Cholesky; ``ok``: every eigenvalue >= ``bound``.
 
-    Then the regularized inverse has no damping and is the plain inverse: a Cholesky
-    factorisation gives it without an eigendecomposition. The test
-    ``lambda_min(X) >= 1 / |X^-1|_F`` is a lower bound, so ``True`` is always exact.
+    ``ok`` needs the factorisation to succeed and ``1 / |X^-1|_F >= bound``: a lower bound of the
+    smallest eigenvalue, so ``ok`` is always exact. Then a regularized inverse whose damping stops
+    at ``bound`` is the plain inverse, without an eigendecomposition. When the factorisation fails,
+    ``L`` is partial and the third array is meaningless.
     """
     n = X.shape[0]
     L = np.zeros((n, n))
@@ -262,13 +263,14 @@ def _inverse_if_well_conditioned(X: FloatArray, threshold: float) -> tuple[bool,
         for k in range(j):
             total -= L[j, k] * L[j, k]
         if total <= 0.0:
-            return False, L
+            return False, L, L
         L[j, j] = math.sqrt(total)
         for i in range(j + 1, n):
             total = X[i, j]
             for k in range(j):
                 total -= L[i, k] * L[j, k]
             L[i, j] = total / L[j, j]
+    # X^-1 = L^-T L^-1 from the triangular inverse.
     L_inverse = np.zeros((n, n))
     for j in range(n):
         L_inverse[j, j] = 1.0 / L[j, j]
@@ -278,9 +280,7 @@ def _inverse_if_well_conditioned(X: FloatArray, threshold: float) -> tuple[bool,
                 total -= L[i, k] * L_inverse[k, j]
             L_inverse[i, j] = total / L[i, i]
     inverse = L_inverse.T @ L_inverse
-    if 1.0 / math.sqrt(np.sum(inverse * inverse)) >= threshold:
-        return True, inverse
-    return False, inverse
+    return 1.0 / math.sqrt(np.sum(inverse * inverse)) >= bound, L, inverse
 
 
 @kernel
@@ -294,15 +294,13 @@ def _close_chain(Q: FloatArray, rho: FloatArray) -> FloatArray:
     n = Q.shape[0]
     I_minus_Q = np.eye(n) - Q
     X1 = Q.T @ Q + DEFAULT_WEIGHT * (I_minus_Q.T @ I_minus_Q)
-    ok, X1_inverse = _inverse_if_well_conditioned(X1, DEFAULT_THRESHOLD)
+    ok, _, X1_inverse = well_conditioned_inverse(X1, DEFAULT_THRESHOLD)
     if not ok:
         _, rho_new, _, _ = _icat_level(
             np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
         )
         return rho_new
-    e_small, U_small = np.linalg.eigh(Q @ Q.T)
-    gains_small = _damped_gains(e_small, DEFAULT_LAMBDA, DEFAULT_THRESHOLD)
-    QP2 = Q @ (Q.T @ ((U_small * gains_small) @ U_small.T))
+    QP2 = Q @ (Q.T @ _gram_gains(Q, DEFAULT_LAMBDA, DEFAULT_THRESHOLD))
     W = Q @ (X1_inverse @ Q.T)
     return rho + QP2 @ (W @ (-rho))
 

@@ -23,7 +23,14 @@ from uvms_mission import jit
 from uvms_mission.environment import Environment, packed_ray_altitude
 from uvms_mission.geometry import rotation_from_rpy_into
 from uvms_mission.jit import kernel
-from uvms_mission.robot import Robot, RobotArrays, dh_arm_kinematics_into, manipulability_into, tool_jacobian_into
+from uvms_mission.robot import (
+    Robot,
+    RobotArrays,
+    dh_arm_derivatives_into,
+    dh_arm_kinematics_into,
+    manipulability_into,
+    tool_jacobian_into,
+)
 
 FloatArray = NDArray[np.float64]
 
@@ -162,9 +169,8 @@ def snapshot_complete(
         tool_jacobian_into(robot.vRb, s.vTe, s.vTt, s.bJe, s.tool_jacobian)
         s.ready[TOOL_JACOBIAN] = 1
     if needs & NEEDS_MANIPULABILITY and not s.ready[MANIPULABILITY]:
-        dh_arm_kinematics_into(
-            s.q, robot.dh_d, robot.dh_a, robot.dh_alpha, s.bTe, s.bJe, s.dJdq, s.axes, s.origins, True
-        )
+        # The frames of this step are in the snapshot: only the derivatives are left to compute.
+        dh_arm_derivatives_into(s.bTe, s.axes, s.origins, s.dJdq)
         s.manipulability[0] = manipulability_into(s.bJe, s.dJdq, s.manipulability_gradient)
         s.ready[MANIPULABILITY] = 1
     if needs & NEEDS_ALTITUDE and not s.ready[ALTITUDE]:

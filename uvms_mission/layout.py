@@ -127,8 +127,9 @@ class RunState(NamedTuple):
 def _stacked(tasks: list[Task], starts: list[int]) -> dict[str, np.ndarray]:
     """Per-task and per-row arrays; task ``i``'s rows start at ``starts[i]``."""
     rows = sum(task.rows for task in tasks)
-    parameters = [np.ascontiguousarray(task.pack()[0], dtype=np.float64).ravel() for task in tasks]
-    integers = [np.ascontiguousarray(task.pack()[1], dtype=np.int64).ravel() for task in tasks]
+    packed = [task.pack() for task in tasks]
+    parameters = [np.ascontiguousarray(numbers, dtype=np.float64).ravel() for numbers, _ in packed]
+    integers = [np.ascontiguousarray(whole, dtype=np.int64).ravel() for _, whole in packed]
     bounds = np.full((4, rows), np.nan)
     row_task = np.zeros(rows, dtype=np.int64)
     for index, (task, start) in enumerate(zip(tasks, starts, strict=True)):

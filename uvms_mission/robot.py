@@ -75,8 +75,15 @@ def dh_arm_kinematics_into(
         bJe[3, i] = z1 * l2 - z2 * l1
         bJe[4, i] = z2 * l0 - z0 * l2
         bJe[5, i] = z0 * l1 - z1 * l0
-    if not with_derivatives:
-        return
+    if with_derivatives:
+        dh_arm_derivatives_into(bTe, axes, origins, dJdq)
+
+
+@kernel
+def dh_arm_derivatives_into(bTe: FloatArray, axes: FloatArray, origins: FloatArray, dJdq: FloatArray) -> None:
+    """``dJdq[k] = d bJe / d q_k`` from what :func:`dh_arm_kinematics_into` left: ``bTe``, axes, origins."""
+    n = axes.shape[0]
+    tip0, tip1, tip2 = bTe[0, 3], bTe[1, 3], bTe[2, 3]
     for k in range(n):
         k0, k1, k2 = axes[k, 0], axes[k, 1], axes[k, 2]
         for i in range(n):
@@ -125,44 +132,18 @@ def manipulability_into(bJe: FloatArray, dJdq: FloatArray, gradient: FloatArray)
     """
     n = bJe.shape[1]
     G = bJe @ bJe.T
-    L = np.zeros((6, 6))
-    positive = True
-    for j in range(6):
-        total = G[j, j]
-        for k in range(j):
-            total -= L[j, k] * L[j, k]
-        if total <= 0.0:
-            positive = False
-            break
-        L[j, j] = math.sqrt(total)
-        for i in range(j + 1, 6):
-            total = G[i, j]
-            for k in range(j):
-                total -= L[i, k] * L[j, k]
-            L[i, j] = total / L[j, j]
-    if positive:
-        # G^-1 = L^-T L^-1 from the triangular inverse.
-        L_inverse = np.zeros((6, 6))
+    # lambda_min(G) >= threshold^2 means every singular value of J is at least the threshold.
+    ok, L, G_inverse = icat.well_conditioned_inverse(G, _MANIPULABILITY_PINV_THRESHOLD * _MANIPULABILITY_PINV_THRESHOLD)
+    if ok:
+        mu = 1.0
         for j in range(6):
-            L_inverse[j, j] = 1.0 / L[j, j]
-            for i in range(j + 1, 6):
-                total = 0.0
-                for k in range(j, i):
-                    total -= L[i, k] * L_inverse[k, j]
-                L_inverse[i, j] = total / L[i, i]
-        G_inverse = L_inverse.T @ L_inverse
-        frobenius = math.sqrt(np.sum(G_inverse * G_inverse))
-        threshold = _MANIPULABILITY_PINV_THRESHOLD
-        if 1.0 / frobenius >= threshold * threshold:
-            mu = 1.0
-            for j in range(6):
-                mu *= L[j, j]
-            J_pinv = bJe.T @ G_inverse
-            for k in range(n):
-                gradient[k] = mu * np.sum(dJdq[k] * J_pinv.T)
-            return mu
-    mu = math.sqrt(max(np.linalg.det(G), 0.0))
-    J_pinv, _ = icat._reg_pinv(np.ascontiguousarray(bJe), _MANIPULABILITY_PINV_LAMBDA, _MANIPULABILITY_PINV_THRESHOLD)
+            mu *= L[j, j]
+        J_pinv = bJe.T @ G_inverse
+    else:
+        mu = math.sqrt(max(np.linalg.det(G), 0.0))
+        J_pinv, _ = icat._reg_pinv(
+            np.ascontiguousarray(bJe), _MANIPULABILITY_PINV_LAMBDA, _MANIPULABILITY_PINV_THRESHOLD
+        )
     for k in range(n):
         gradient[k] = mu * np.sum(dJdq[k] * J_pinv.T)
     return mu

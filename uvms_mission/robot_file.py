@@ -8,9 +8,9 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.errors import InputError, Problem
+from uvms_mission.errors import InputError
 from uvms_mission.robot import Robot, VelocityLimits, mounting_transform
-from uvms_mission.yamlfile import FieldPath, dotted, locate, read_validated, resolve_named_file
+from uvms_mission.yamlfile import FieldPath, located_problem, read_validated, resolve_named_file
 
 BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
 
@@ -150,9 +150,7 @@ def load_robot_file(path: Path) -> RobotFile:
     spec, positions = read_validated(path, RobotFile)
     problems = meaning_problems(spec)
     if problems:
-        raise InputError(
-            [Problem(str(path), *locate(positions, where), dotted(where), message) for where, message in problems]
-        )
+        raise InputError([located_problem(str(path), positions, where, message) for where, message in problems])
     return spec
 
 

@@ -21,16 +21,15 @@ from uvms_mission.environment import (
     Slope,
     resolve_point,
 )
-from uvms_mission.errors import InputError, Problem
+from uvms_mission.errors import InputError
 from uvms_mission.expressions import Number
 from uvms_mission.geometry import rotation_from_rpy, transform
 from uvms_mission.yamlfile import (
     FieldPath,
     Positions,
     UnreadableFileError,
-    dotted,
     file_version,
-    locate,
+    located_problem,
     read_text,
     read_validated,
     resolve_named_file,
@@ -220,9 +219,7 @@ def _seafloor(
     try:
         heights = read_heightmap(grid_path)
     except ValueError as error:
-        raise InputError(
-            [Problem(file, *locate(positions, where), dotted(where), f"heightmap {spec.file}: {error}")]
-        ) from None
+        raise InputError([located_problem(file, positions, where, f"heightmap {spec.file}: {error}")]) from None
     return HeightmapSeafloor(spec.origin[0], spec.origin[1], spec.spacing[0], spec.spacing[1], heights)
 
 
@@ -246,7 +243,7 @@ def environment_from_spec(
         axis = None if obj.axis is None else np.array(obj.axis) / math.hypot(*obj.axis)
         objects.append(SceneObject(obj.name, obj.shape, centre, obj.radius, axis, obj.length))
     if problems:
-        raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])
+        raise InputError([located_problem(file, positions, path, message) for path, message in problems])
     return Environment(
         spec.name, _seafloor(spec.seafloor, base, file, positions, prefix), points, frames, objects, spec.description
     )

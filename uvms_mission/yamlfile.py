@@ -367,6 +367,11 @@ def locate(positions: Positions, path: FieldPath) -> tuple[int, int]:
     return (0, 0)
 
 
+def located_problem(file: str, positions: Positions, path: FieldPath, message: str) -> Problem:
+    """A problem at ``path`` of a file: its line and column (see :func:`locate`) and dotted field."""
+    return Problem(file, *locate(positions, path), dotted(path), message)
+
+
 def _clean_location(loc: tuple[str | int, ...], data: Any, names_field: bool) -> FieldPath:
     """Drop the union tags pydantic puts in error locations, keeping only real data keys."""
     path: list[str | int] = []
@@ -413,8 +418,7 @@ def problems_from_validation(
         The problems, in pydantic's order, without repeats.
     """
     return [
-        Problem(file, *locate(positions, path), dotted(path), message)
-        for path, message in validation_messages(error, data, prefix)
+        located_problem(file, positions, path, message) for path, message in validation_messages(error, data, prefix)
     ]
 
 

@@ -29,7 +29,7 @@ from uvms_mission.yamlfile import (
     Positions,
     dotted,
     load_yaml,
-    locate,
+    located_problem,
     read_yaml,
     validation_messages,
 )
@@ -61,7 +61,7 @@ class LoadedMission:
         """A problem at field path ``where``: against ``--set`` inside an overridden value, else at its file line."""
         if _under(where, self.overridden):
             return Problem(OVERRIDES, 0, 0, dotted(where), message)
-        return Problem(str(self.path), *locate(self.positions, where), dotted(where), message)
+        return located_problem(str(self.path), self.positions, where, message)
 
 
 @dataclass(frozen=True)
@@ -273,18 +273,6 @@ def _validate(data: Any, max_steps: int) -> tuple[MissionSpec | None, list[tuple
     return (None if problems else spec), problems
 
 
-def validate_data(data: Any, file: str, positions: Positions, max_steps: int = DEFAULT_MAX_STEPS) -> MissionSpec:
-    """Validate raw mission data; see :func:`load_mission`.
-
-    Raises:
-        InputError: every schema, reference and work problem, located.
-    """
-    spec, problems = _validate(data, max_steps)
-    if spec is None:
-        raise InputError([Problem(file, *locate(positions, path), dotted(path), message) for path, message in problems])
-    return spec
-
-
 def mission_from_data(
     data: Any,
     positions: Positions,
@@ -338,7 +326,7 @@ def _blame(
         if _under(where, overridden):
             problems.append(Problem(OVERRIDES, 0, 0, dotted(where), message))
         elif (where, message) in in_file or not overrides:
-            problems.append(Problem(file, *locate(positions, where), dotted(where), message))
+            problems.append(located_problem(file, positions, where, message))
         else:
             # The file alone does not have it: name the first override that brings it in.
             culprit = overrides[-1]

@@ -16,12 +16,9 @@ from uvms_mission.names import PlainName
 from uvms_mission.site_file import SiteFile
 from uvms_mission.yamlfile import key_tag
 
-Vector3 = Annotated[list[Number], Field(min_length=3, max_length=3)]
 Vector6 = Annotated[list[Number], Field(min_length=6, max_length=6)]
 PositiveNumber = Annotated[Number, Field(gt=0)]
 NonNegativeNumber = Annotated[Number, Field(ge=0)]
-PointRef = Annotated[Vector3 | str, Field(description="world point [m]: coordinates or a site point name")]
-ActivationKind = Literal["equality", "upper", "lower", "two_sided"]
 
 
 class _Strict(BaseModel):

@@ -160,8 +160,6 @@ def _unknown_type(value: Any, names: list[str]) -> ValidationError:
 class _TaskDefinition:
     """The annotation of a task definition: validated by the model of its ``type``, when validated."""
 
-    include_plugins: ClassVar[bool] = True
-
     @classmethod
     def __get_pydantic_core_schema__(cls, source: Any, handler: Callable[[Any], Any]) -> core_schema.CoreSchema:
         def validate(value: Any) -> TaskSpec:

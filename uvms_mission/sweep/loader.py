@@ -37,7 +37,7 @@ from uvms_mission.yamlfile import (
     dotted,
     is_regular_file,
     load_yaml,
-    locate,
+    located_problem,
     read_text,
     read_yaml,
     validation_messages,
@@ -75,7 +75,7 @@ class SweepSource:
             return Problem(f"--{head}", 0, 0, "", message)
         if not self.positions:
             return Problem(self.file, 0, 0, dotted(where), message)
-        return Problem(self.file, *locate(self.positions, where), dotted(where), message)
+        return located_problem(self.file, self.positions, where, message)
 
 
 @dataclass(frozen=True)

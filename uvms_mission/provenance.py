@@ -6,6 +6,7 @@ so that a run folder found months later says what produced it.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import platform
@@ -20,6 +21,7 @@ from uvms_mission.version import __version__
 PROVENANCE_KEY = "provenance"
 
 
+@functools.cache  # a process does not change its installed packages; a sweep asks per point
 def _installed_version(distribution: str) -> str | None:
     """An installed distribution's version, without importing it (numba is slow to import)."""
     try:

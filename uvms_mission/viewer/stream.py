@@ -50,9 +50,7 @@ class RecordedStates:
         Raises:
             InputError: ``results.csv`` lacks the pose or joint columns.
         """
-        joint_names = sorted(
-            (name for name in run.columns if name[:1] == "q" and name[1:].isdigit()), key=lambda name: int(name[1:])
-        )
+        joint_names = run.joint_names()
         missing = [name for name in ("t", *POSE_COLUMNS) if not run.has(name)] + ([] if joint_names else ["q1"])
         if missing:
             raise InputError(

@@ -54,6 +54,10 @@ class RunData:
         """Whether ``results.csv`` has this column."""
         return name in self.columns
 
+    def joint_names(self) -> list[str]:
+        """The joint columns ``q1``, ``q2``... in joint order."""
+        return sorted((n for n in self.columns if n.startswith("q") and n[1:].isdigit()), key=lambda n: int(n[1:]))
+
     def task_ids(self) -> list[str]:
         """Task ids, in hierarchy order."""
         return [name[2:] for name in self.columns if name.startswith("A.") and not name.startswith("A.tpik2")]

@@ -230,10 +230,6 @@ def altitude(run: RunData) -> Figure | None:
     return _finish(figure, axes, run)
 
 
-def _joint_names(run: RunData) -> list[str]:
-    return sorted((n for n in run.columns if n.startswith("q") and n[1:].isdigit()), key=lambda n: int(n[1:]))
-
-
 def _joint_range(names: list[str]) -> str:
     """``q1-q7`` for three or more consecutive joints, ``q2, q5`` otherwise."""
     numbers = [int(name[1:]) for name in names]
@@ -271,7 +267,7 @@ def joints(run: RunData) -> Figure | None:
     Joints that never move are one legend entry ("q2, q4 constant"); an arm where no joint moves
     is one panel of positions within their limits.
     """
-    names = _joint_names(run)
+    names = run.joint_names()
     if not names:
         return None
     moving = [name for name in names if np.ptp(run.columns[name]) > FLAT_JOINT]

@@ -99,16 +99,48 @@ def cache_dir() -> Path | None:
     return _state["cache_dir"]
 
 
-def _source_hash() -> str:
-    """A hash of every source file of the package (and of Python's version): the cache's key.
+def _package_imports(path: Path, package: Path) -> set[Path]:
+    """The package's modules that the module at ``path`` imports (statically, at any depth of its body)."""
+    import ast
 
-    The whole package, not only the modules imported so far, so that every process finds the same
-    cache whatever it imported first. Kernels of other packages (plug-ins) are cached by numba's own
-    rule: their file's stamp.
+    found: set[Path] = set()
+    tree = ast.parse(path.read_bytes())
+    for node in ast.walk(tree):
+        names: list[str] = []
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        for name in names:
+            head, _, rest = name.partition(".")
+            if head != _PACKAGE or not rest:
+                continue
+            relative = Path(*rest.split("."))
+            for candidate in (package / relative / "__init__.py", package / relative.with_suffix(".py")):
+                if candidate.is_file():
+                    found.add(candidate)
+    return found
+
+
+def _source_hash() -> str:
+    """A hash of the package's kernel modules, what they import from the package, and Python's version.
+
+    Compiled code depends on the kernels' sources and on the constants and types they read from
+    other modules, so the key covers every module that holds a kernel and, transitively, the
+    package modules those import; an edit elsewhere (a command, a help text) keeps the cache.
+    Kernels of other packages (plug-ins) are cached by numba's own rule: their file's stamp.
     """
-    digest = hashlib.sha256()
     package = Path(__file__).parent
-    for path in sorted(package.rglob("*.py")):
+    pending = [path for path in sorted(package.rglob("*.py")) if b"@kernel" in path.read_bytes()]
+    closure: set[Path] = set()
+    while pending:
+        path = pending.pop()
+        if path in closure:
+            continue
+        closure.add(path)
+        pending.extend(_package_imports(path, package) - closure)
+    digest = hashlib.sha256()
+    for path in sorted(closure):
         digest.update(path.relative_to(package).as_posix().encode())
         digest.update(path.read_bytes())
     digest.update(sys.version.encode())

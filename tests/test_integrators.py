@@ -4,7 +4,7 @@ import pytest
 from tests.conftest import relative_error
 from uvms_mission.errors import UnknownNameError
 from uvms_mission.geometry import rotation_from_rpy
-from uvms_mission.integrators import integrate_euler_rpy, integrate_exp, integrator_code
+from uvms_mission.integrators import integrate_euler_rpy, integrate_exp, integrator
 
 
 def test_euler_rpy_matches_reference(kinematics_reference):
@@ -42,4 +42,4 @@ def test_exp_integrator_is_exact_for_constant_rate():
 
 def test_unknown_integrator_lists_choices():
     with pytest.raises(UnknownNameError, match="euler_rpy, exp"):
-        integrator_code("rk4")
+        integrator("rk4")

@@ -77,7 +77,7 @@ def test_without_any_writable_folder_but_a_temporary_one_the_kernels_run(read_on
     value, folder = done.stdout.split()
     assert float(value) == 1.0 and Path(folder).is_relative_to(scratch)
     assert done.stderr.count("\n") == 1
-    assert "is not writable; compiled kernels are cached in" in done.stderr and folder in done.stderr
+    assert "; compiled kernels are cached in" in done.stderr and folder in done.stderr
     assert list(Path(folder).rglob("*.nbi"))
 
 

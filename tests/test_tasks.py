@@ -1,15 +1,8 @@
 """Checks every registered task type must pass, generated from the registry, and type-specific ones.
 
-Each type gives one example instance (its declaration's ``example``); the checks are:
-
-- its declaration is complete and its schema model exists;
-- ``J ydot`` is the rate of its control variable (central finite differences along random
-  motions, in the frame its declaration names), or for velocity tasks a constant full-rank map;
-- the reference drives the error down at the rate the gain sets: moving along
-  ``ydot = J^+ xdot_ref``, ``d|e|/dt = -gain |e|`` (types with a gain), or the reference velocity is
-  what the next step measures (types that give a reference);
-- its constructor rejects a negative gain and vectors of the wrong size, and ``repr`` shows
-  every parameter.
+Each type gives one example instance (its declaration's ``example``) and passes every check of
+:mod:`uvms_mission.testing` (the ones a plug-in's own tests run with ``check_task_type``); its
+constructor also rejects vectors of the wrong size.
 
 A plug-in type registered in a test gets the same checks (see tests/test_registry.py).
 """
@@ -19,52 +12,22 @@ import inspect
 import numpy as np
 import pytest
 
-from uvms_mission.environment import Environment, PlaneSeafloor
 from uvms_mission.geometry import rotation_from_rpy
-from uvms_mission.integrators import integrate_exp
-from uvms_mission.kinematics import Kinematics, State
-from uvms_mission.mission.task_specs import task_spec_model
 from uvms_mission.robot_file import load_robot
-from uvms_mission.tasks import Activation, Task, TaskArgumentError, task_class, task_types
-from uvms_mission.tasks.registry import check_declaration
+from uvms_mission.tasks import Activation, TaskArgumentError, task_class, task_types
+from uvms_mission.testing import CHECKS
+from uvms_mission.testing import kinematics as kinematics_of
+from uvms_mission.testing import random_states as states_of
 
 ROBOT = load_robot("robust")
-FLOOR = Environment("flat", PlaneSeafloor(-40.0))
-H = 1e-6
-# Central differences with h = 1e-6 on quantities of tens of metres: rounding ~1e-9, truncation ~1e-12.
-RATE_TOLERANCE = 2e-7
 
 
-def kinematics(q, pose, measured=None, robot=ROBOT, environment=FLOOR):
-    measured = np.zeros(6) if measured is None else np.asarray(measured, float)
-    return Kinematics.of(robot, environment, State(np.asarray(q, float), np.asarray(pose, float), measured))
-
-
-def moved(q, pose, ydot, step):
-    n = q.size
-    return kinematics(q + step * ydot[:n], integrate_exp(pose, np.ascontiguousarray(ydot[n:]), step))
+def kinematics(q, pose, measured=None, robot=ROBOT):
+    return kinematics_of(q, pose, robot, measured)
 
 
 def random_states(count=6, seed=0):
-    rng = np.random.default_rng(seed)
-    low, high = ROBOT.joint_min + 0.3, ROBOT.joint_max - 0.3
-    for _ in range(count):
-        q = rng.uniform(low, np.maximum(high, low + 0.1))
-        pose = np.concatenate([np.array([3.0, -2.0, -35.0]) + rng.normal(size=3), rng.uniform(-0.4, 0.4, size=3)])
-        yield q, pose, rng.normal(size=q.size + 6)
-
-
-def rate_of(task, q, pose, ydot):
-    """Finite-difference rate of the task's control variable along ``ydot``, in its declared frame."""
-    plus, minus, here = moved(q, pose, ydot, H), moved(q, pose, ydot, -H), kinematics(q, pose)
-    x_plus, x_minus, x_here = (np.asarray(task.control_variable(k)) for k in (plus, minus, here))
-    if x_here.shape == (3, 3):
-        # A rotation: its world angular velocity.
-        rate_matrix = (x_plus - x_minus) / (2 * H) @ x_here.T
-        rate = np.array([rate_matrix[2, 1], rate_matrix[0, 2], rate_matrix[1, 0]])
-    else:
-        rate = (x_plus - x_minus) / (2 * H)
-    return here.vRw @ rate if type(task).rate_frame == "vehicle" else rate
+    return states_of(ROBOT, count, seed)
 
 
 TYPES = sorted(task_types())
@@ -74,58 +37,10 @@ def example(name):
     return task_class(name).example(ROBOT)
 
 
+@pytest.mark.parametrize("check", CHECKS, ids=lambda check: check.__name__)
 @pytest.mark.parametrize("name", TYPES)
-def test_declaration_is_complete(name):
-    cls = task_class(name)
-    check_declaration(cls)
-    assert cls.name == name.lower() and cls.summary and cls.unit
-    model = task_spec_model(cls)
-    assert model.model_fields["type"].is_required()
-    task = example(name)
-    assert task.rows >= 1 and isinstance(task, Task)
-
-
-@pytest.mark.parametrize("name", TYPES)
-def test_jacobian_is_the_rate_of_the_control_variable(name):
-    task = example(name)
-    jacobians = []
-    for q, pose, ydot in random_states():
-        state = task.evaluate(kinematics(q, pose))
-        assert state.jacobian.shape == (task.rows, ROBOT.control_size)
-        jacobians.append(state.jacobian)
-        if type(task).rate_frame == "velocity":
-            continue
-        np.testing.assert_allclose(state.jacobian @ ydot, rate_of(task, q, pose, ydot), atol=RATE_TOLERANCE, rtol=0)
-    if type(task).rate_frame == "velocity":
-        # J ydot is the controlled velocity itself: a fixed map of full row rank.
-        for J in jacobians[1:]:
-            np.testing.assert_array_equal(J, jacobians[0])
-        assert np.linalg.matrix_rank(jacobians[0]) == task.rows
-
-
-def _error_norm(task, k):
-    J, out, bounded = np.zeros((task.rows, ROBOT.control_size)), np.zeros(task.rows), np.zeros(task.rows)
-    task.measure(k, J, out, bounded)
-    return float(np.linalg.norm(out))
-
-
-@pytest.mark.parametrize("name", TYPES)
-def test_reference_drives_the_task_to_its_goal(name):
-    task = example(name)
-    for q, pose, _ in random_states(seed=1):
-        here = kinematics(q, pose)
-        state = task.evaluate(here)
-        ydot = np.linalg.pinv(state.jacobian) @ state.reference
-        if task.uses_gain:
-            error = _error_norm(task, here)
-            rate = (_error_norm(task, moved(q, pose, ydot, H)) - _error_norm(task, moved(q, pose, ydot, -H))) / (2 * H)
-            assert error > 1e-3, "the example state should be away from the goal"
-            assert rate == pytest.approx(-task.gain * error, rel=1e-5, abs=RATE_TOLERANCE)
-        else:
-            # The reference is a velocity: commanding it, the next step measures it.
-            np.testing.assert_allclose(state.jacobian @ ydot, state.reference, atol=1e-12)
-            after = kinematics(q, pose, measured=ydot[ROBOT.joint_count :])
-            assert task.evaluate(after).value == pytest.approx(0.0, abs=1e-12)
+def test_every_type_passes_the_public_checks(name, check):
+    check(task_class(name), ROBOT)
 
 
 def _arguments(task):

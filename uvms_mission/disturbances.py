@@ -54,7 +54,7 @@ def pack_disturbances(disturbances: Sequence[Disturbance]) -> FloatArray:
     return packed
 
 
-@kernel
+@kernel(inline=True)
 def total_disturbance(packed: FloatArray, t: float, vRw: FloatArray) -> FloatArray:
     """Sum of the packed disturbances at time ``t`` [s], in ``<v>``."""
     total = np.zeros(6)

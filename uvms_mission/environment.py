@@ -11,6 +11,7 @@ import abc
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -207,8 +208,8 @@ def ray_altitude(seafloor: Seafloor, origin: FloatArray, direction: FloatArray, 
         kind,
         parameters,
         grid,
-        np.asarray(origin, dtype=np.float64),
-        np.asarray(direction, dtype=np.float64),
+        np.ascontiguousarray(origin, dtype=np.float64),
+        np.ascontiguousarray(direction, dtype=np.float64),
         float(max_range),
     )
     return None if math.isnan(h) else float(h)
@@ -224,7 +225,14 @@ def _gap(
     return origin[2] - length * down - seafloor_height(kind, parameters, grid, x, y)
 
 
-@kernel
+def _ray_signature() -> Any:
+    from numba import types
+
+    vector = types.float64[::1]
+    return types.float64(types.int64, vector, types.float64[:, ::1], vector, vector, types.float64)
+
+
+@kernel(signature=_ray_signature)
 def packed_ray_altitude(
     kind: int, parameters: FloatArray, grid: FloatArray, origin: FloatArray, direction: FloatArray, max_range: float
 ) -> float:

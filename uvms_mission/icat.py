@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -179,7 +179,41 @@ def _gram_gains(M: FloatArray, lambda_: float, threshold: float) -> FloatArray:
     return (U_small * _damped_gains(e_small, lambda_, threshold)) @ U_small.T
 
 
-@kernel
+def level_signature() -> Any:
+    """The numba signature of :func:`_icat_level` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    vector, matrix = types.float64[::1], types.float64[:, ::1]
+    result = types.Tuple((matrix, vector, matrix, matrix))
+    return result(vector, matrix, matrix, vector, vector, types.float64, types.float64, types.float64, types.int64)
+
+
+def chain_signature() -> Any:
+    """The numba signature of :func:`_chain` (a unit: the step loop calls it through a pointer).
+
+    Its last argument is the level (:func:`_icat_level`), itself a pointer: the chain does not
+    carry a copy of the level's code.
+    """
+    from numba import types
+
+    vector, matrix, integers = types.float64[::1], types.float64[:, ::1], types.int64[::1]
+    level = types.FunctionType(level_signature())
+    return vector(matrix, vector, vector, integers, vector, vector, vector, matrix, vector, types.int64, level)
+
+
+def second_chain_signature() -> Any:
+    """The numba signature of :func:`second_chain` (a unit)."""
+    from numba import types
+
+    vector, matrix, integers = types.float64[::1], types.float64[:, ::1], types.int64[::1]
+    level, chain = types.FunctionType(level_signature()), types.FunctionType(chain_signature())
+    return vector(
+        matrix, vector, vector, types.int64, types.int64, integers, vector, vector, vector, integers, matrix, matrix,
+        matrix, level, chain,
+    )  # fmt: skip
+
+
+@kernel(signature=level_signature)
 def _icat_level(
     a: FloatArray,
     J: FloatArray,
@@ -189,7 +223,7 @@ def _icat_level(
     lambda_: float,
     threshold: float,
     weight: float,
-    used_rows: int = -1,
+    used_rows: int,
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """One level: ``(Q_new, rho_new, QP2, W)`` (see the module docstring).
 
@@ -243,7 +277,7 @@ def _icat_task(
     threshold: float,
     weight: float,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    Q_new, rho_new, _, W = _icat_level(a, J, Q, rho, xdot, lambda_, threshold, weight)
+    Q_new, rho_new, _, W = _icat_level(a, J, Q, rho, xdot, lambda_, threshold, weight, -1)
     return Q_new, rho_new, W
 
 
@@ -284,7 +318,7 @@ def well_conditioned_inverse(X: FloatArray, bound: float) -> tuple[bool, FloatAr
 
 
 @kernel
-def _close_chain(Q: FloatArray, rho: FloatArray) -> FloatArray:
+def _close_chain(Q: FloatArray, rho: FloatArray, level: Any) -> FloatArray:
     """The closing minimum-velocity task ``A = I, J = I, xdot = 0`` at ``(1e-4, 1e-2, 10)``.
 
     Its ``X1 = Q^T Q + 10 (I - Q)^T (I - Q)`` is positive definite with every eigenvalue at least
@@ -296,8 +330,8 @@ def _close_chain(Q: FloatArray, rho: FloatArray) -> FloatArray:
     X1 = Q.T @ Q + DEFAULT_WEIGHT * (I_minus_Q.T @ I_minus_Q)
     ok, _, X1_inverse = well_conditioned_inverse(X1, DEFAULT_THRESHOLD)
     if not ok:
-        _, rho_new, _, _ = _icat_level(
-            np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
+        _, rho_new, _, _ = level(
+            np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT, -1
         )
         return rho_new
     QP2 = Q @ (Q.T @ _gram_gains(Q, DEFAULT_LAMBDA, DEFAULT_THRESHOLD))
@@ -305,7 +339,7 @@ def _close_chain(Q: FloatArray, rho: FloatArray) -> FloatArray:
     return rho + QP2 @ (W @ (-rho))
 
 
-@kernel
+@kernel(signature=chain_signature)
 def _chain(
     J_all: FloatArray,
     a_all: FloatArray,
@@ -317,10 +351,12 @@ def _chain(
     Q: FloatArray,
     rho: FloatArray,
     used_rows: int,
+    level: Any,
 ) -> FloatArray:
     """Run the levels from ``(Q, rho)`` and close the chain; the commanded velocity.
 
-    ``used_rows``: the active rows that produced ``Q`` (0 for the identity).
+    ``used_rows``: the active rows that produced ``Q`` (0 for the identity); ``level``: one level
+    (:func:`_icat_level`).
 
     A level whose activation is exactly zero is skipped, and so are the rows with zero
     activation inside a level: they change neither ``Q`` nor ``rho`` (their rows of ``sqrt(A) J Q``
@@ -328,9 +364,9 @@ def _chain(
     """
     n = J_all.shape[1]
     used = used_rows
-    for level in range(level_starts.size - 1):
-        start = level_starts[level]
-        stop = level_starts[level + 1]
+    for index in range(level_starts.size - 1):
+        start = level_starts[index]
+        stop = level_starts[index + 1]
         active = 0
         for row in range(start, stop):
             if a_all[row] != 0.0:
@@ -348,9 +384,9 @@ def _chain(
                     J[kept] = J_all[row]
                     a[kept], xdot[kept] = a_all[row], xdot_all[row]
                     kept += 1
-        Q, rho, _, _ = _icat_level(a, J, Q, rho, xdot, lambdas[level], thresholds[level], weights[level], used)
+        Q, rho, _, _ = level(a, J, Q, rho, xdot, lambdas[index], thresholds[index], weights[index], used)
         used += active
-    return _close_chain(Q, rho)
+    return _close_chain(Q, rho, level)
 
 
 @kernel
@@ -364,7 +400,69 @@ def _solve_stacked(
     weights: FloatArray,
 ) -> FloatArray:
     n = J_all.shape[1]
-    return _chain(J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n), 0)
+    return _chain(
+        J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n), 0, _icat_level
+    )
+
+
+@kernel(signature=second_chain_signature)
+def second_chain(
+    J: FloatArray,
+    activation: FloatArray,
+    reference: FloatArray,
+    top_start: int,
+    top_stop: int,
+    level_starts: NDArray[np.int64],
+    lambdas: FloatArray,
+    thresholds: FloatArray,
+    weights: FloatArray,
+    top_ready: NDArray[np.int64],
+    top_Q: FloatArray,
+    top_QP2: FloatArray,
+    top_W: FloatArray,
+    level: Any,
+    chain: Any,
+) -> FloatArray:
+    """TPIK 2 of parallel coordination: its top task's level first, then the hierarchy's levels.
+
+    ``J``, ``activation``, ``reference``: every stacked row, the top task's at
+    ``top_start:top_stop``; ``level_starts`` and the per-level parameters: the top level's first
+    (offsets over all rows). The top level's ``A``, ``J``, ``Q = I`` and ``rho = 0`` never change, so
+    its ``Q_new``, ``Q P2`` and ``W`` are computed once into ``top_Q``, ``top_QP2``, ``top_W``
+    (``top_ready`` set); each step only applies them to the reference (the same arithmetic as
+    recomputing the level: ``rho_new = 0 + Q P2 (W (xdot - J 0))``).
+    """
+    size = J.shape[1]
+    if not top_ready[0]:
+        Q_top, _, QP2, W = level(
+            activation[top_start:top_stop],
+            np.ascontiguousarray(J[top_start:top_stop]),
+            np.eye(size),
+            np.zeros(size),
+            reference[top_start:top_stop],
+            lambdas[0],
+            thresholds[0],
+            weights[0],
+            0,
+        )
+        top_Q[:, :] = Q_top
+        top_QP2[:, :] = QP2
+        top_W[:, :] = W
+        top_ready[0] = 1
+    rho = top_QP2 @ (top_W @ reference[top_start:top_stop])
+    return chain(
+        J,
+        activation,
+        reference,
+        level_starts[1:],
+        lambdas[1:],
+        thresholds[1:],
+        weights[1:],
+        top_Q.copy(),
+        rho,
+        top_stop - top_start,
+        level,
+    )
 
 
 def _activation_diagonal(A: ArrayLike, rows: int) -> FloatArray:

@@ -16,21 +16,25 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.errors import UnknownNameError
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation
-from uvms_mission.jit import kernel
+from uvms_mission.jit import Kernel, kernel
 
 FloatArray = NDArray[np.float64]
 
 
-EULER_RPY, EXP = 0, 1
+def _integrator_signature() -> Any:
+    from numba import types
+
+    return types.float64[::1](types.float64[::1], types.float64[::1], types.float64)
 
 
-@kernel
+@kernel(signature=_integrator_signature)
 def integrate_euler_rpy(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     """One explicit Euler step of the pose with roll-pitch-yaw rates.
 
@@ -51,7 +55,7 @@ def integrate_euler_rpy(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     return np.concatenate((p[:3] + dt * (wRv @ np.ascontiguousarray(nu[:3])), p[3:] + dt * rpy_rate))
 
 
-@kernel
+@kernel(signature=_integrator_signature)
 def integrate_exp(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     """One step with the exact rotation update ``wRv expm(dt [omega]x)``.
 
@@ -68,19 +72,13 @@ def integrate_exp(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     return np.concatenate((p[:3] + dt * (wRv @ np.ascontiguousarray(nu[:3])), rpy_from_rotation(wRv_next)))
 
 
-@kernel
-def integrate(code: int, p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
-    """One step of the integrator ``code`` (:data:`EULER_RPY` or :data:`EXP`)."""
-    if code == EXP:
-        return integrate_exp(p, nu, dt)
-    return integrate_euler_rpy(p, nu, dt)
+# Every integrator by its name in mission files (``simulation.integrator``): a unit each, with
+# the signature ``(pose, body velocity, dt) -> next pose``.
+INTEGRATORS: dict[str, Kernel] = {"euler_rpy": integrate_euler_rpy, "exp": integrate_exp}
 
 
-INTEGRATORS: dict[str, int] = {"euler_rpy": EULER_RPY, "exp": EXP}
-
-
-def integrator_code(name: str) -> int:
-    """The code of the integrator registered under ``name``.
+def integrator(name: str) -> Kernel:
+    """The integrator registered under ``name``.
 
     Raises:
         UnknownNameError: an unknown name; the message lists the valid ones.

@@ -3,90 +3,123 @@
 A *kernel* is a plain Python function written in the subset numba compiles, marked with
 :func:`kernel`. Until the first computation that needs compiled code calls :func:`activate`,
 nothing imports numba: ``uvms validate``, ``uvms tasks``, ``uvms schema`` and ``uvms --help`` stay
-quick, and a kernel called from Python in that state runs as plain Python (the same code).
-:func:`activate` imports numba once per process and replaces every marked function, in every
-module that holds it, by its compiled dispatcher; compilation (or loading from the disk cache)
-then happens at each kernel's first call, so a run loads only the kernels it uses.
+quick, and a kernel called from Python in that state runs as plain Python (the same code). Once
+active, calling a kernel runs its compiled form; compiled code that calls a kernel by name (in its
+own module or after a from-import) is typed as a call of that compiled form, so no module's names
+are ever rebound.
 
-Kernels call each other by plain names (``cross3(a, b)``) or through their module; both resolve
-to the dispatchers once active.
+A kernel marked with a ``signature`` is a *unit*: compiled for that one signature, it can be
+handed to compiled code as a function pointer (:mod:`uvms_mission.parts`). Compiled code that
+calls a kernel directly carries a copy of it; a unit is compiled once and only called.
 
-The disk cache lives in a directory named after a hash of the package's sources (and of the
-Python version): numba's own cache does not notice that a kernel called from another file
-changed, so a change anywhere compiles everything afresh instead of running stale code. The
-directory is the user's cache folder (``$XDG_CACHE_HOME`` or ``~/.cache``) under ``uvms-mission``,
-or ``$NUMBA_CACHE_DIR`` when the user set it; where neither can be written (a read-only install
-for a user without a writable home), a temporary folder, and failing that no disk cache, each
-said once on stderr.
+Every kernel is cached on disk under a key of its own code and of everything it reads at compile
+time: the constants of its module and, recursively, the kernels it calls (:func:`content_key`).
+An edit to a module without kernels changes no key; an edit to a kernel recompiles it and the
+kernels that call it, nothing else; a second install of the same sources finds the same entries.
+The cache folder is the user's (``$NUMBA_CACHE_DIR``, ``$XDG_CACHE_HOME`` or ``~/.cache``, under
+``uvms-mission/kernels``), used only when the user owns it and nobody else may write it; else a
+private temporary folder of the same kind; else none (kernels compile in memory), each said in
+one ``note:`` line. A cache entry that cannot be read (corrupt, truncated) is compiled again.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import stat
 import sys
 import tempfile
+import types as python_types
+import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, TypeVar, cast
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
 
 F = TypeVar("F", bound=Callable[..., Any])
 
 _PACKAGE = __name__.partition(".")[0]
+# Bumped when the way keys are made changes: old entries are then never matched.
+_KEY_VERSION = b"uvms-kernel-key-2"
 
 
-class _Kernel:
-    """A marked function: plain Python until :func:`activate`, then its compiled dispatcher."""
+class Kernel:
+    """A marked function: plain Python until :func:`activate`, then run by its compiled dispatcher.
 
-    def __init__(self, function: Callable[..., Any], inline: bool = False) -> None:
+    Attributes:
+        py_func: the Python function.
+        signature: a callable returning the numba signature of a unit (None: compiled per call types).
+        inline: compiled callers take the body in whole instead of calling it.
+    """
+
+    def __init__(
+        self, function: Callable[..., Any], signature: Callable[[], Any] | None = None, inline: bool = False
+    ) -> None:
         self.py_func = function
+        self.signature = signature
         self.inline = inline
-        self.compiled: Any = None
+        self._dispatcher: Any = None
+        # What numba's inliner reads of a dispatcher, so that it inlines a marked helper in whole.
+        self.targetoptions = {"inline": "always"} if inline else {}
+        self.locals: dict[str, Any] = {}
         self.__name__ = function.__name__
         self.__qualname__ = function.__qualname__
         self.__module__ = function.__module__
         self.__doc__ = function.__doc__
         self.__wrapped__ = function
 
+    def dispatcher(self) -> Any:
+        """The compiled form (numba's dispatcher); activates the core, compiles a unit on first use."""
+        if self._dispatcher is None:
+            activate()
+            self._dispatcher = _make_dispatcher(self)
+        return self._dispatcher
+
+    @property
+    def is_compiled(self) -> bool:
+        """Whether the compiled form exists in this process."""
+        return self._dispatcher is not None
+
     def __call__(self, *args: Any) -> Any:
-        if self.compiled is not None:
-            return self.compiled(*args)
+        """Run the kernel: compiled once the core is active, else as plain Python."""
+        if _state["active"]:
+            return self.dispatcher()(*args)
         return self.py_func(*args)
 
     def __repr__(self) -> str:
-        state = "compiled" if self.compiled is not None else "not compiled"
+        state = "compiled" if self._dispatcher is not None else "not compiled"
         return f"<kernel {self.__module__}.{self.__qualname__} ({state})>"
 
 
-_KERNELS: list[_Kernel] = []
-_state: dict[str, Any] = {"active": False, "cache_dir": None, "note": None}
-
-
-def kernel(function: F | None = None, *, inline: bool = False) -> Any:
+def kernel(function: F | None = None, *, signature: Callable[[], Any] | None = None, inline: bool = False) -> Any:
     """Mark a function as a kernel (see the module docstring); returns the marked function.
 
-    ``@kernel(inline=True)`` marks a small helper that compiled callers take in whole instead of
-    calling: no call boundary, no reference counting of the arrays it is given, in a hot loop.
+    Args:
+        function: the function (``@kernel``), or None (``@kernel(...)``).
+        signature: for a unit, a callable returning its numba signature (called once numba is loaded).
+        inline: for a small helper of a hot loop: compiled callers take it in whole (no call, no
+            reference counting of the arrays it is given).
     """
 
     def mark(target: F) -> F:
-        marked = _Kernel(target, inline)
-        _KERNELS.append(marked)
-        if _state["active"]:
-            # Marked after activate() (a module imported later): activate() will not rebind this
-            # name, so hand out the dispatcher itself: compiled callers can only type that.
-            _compile(marked)
-            return cast(F, marked.compiled)
-        return cast(F, marked)
+        return Kernel(target, signature, inline)  # type: ignore[return-value]
 
     return mark if function is None else mark(function)
 
 
-def compiled_form(function: Any) -> Any:
-    """A kernel's compiled dispatcher once the core is active (compiled code can call it); else itself."""
-    if isinstance(function, _Kernel) and function.compiled is not None:
-        return function.compiled
-    return function
+def as_kernel(function: Any, signature: Callable[[], Any] | None = None) -> Kernel:
+    """``function`` as a kernel (a plain function is marked; a kernel without a signature gets one)."""
+    if isinstance(function, Kernel):
+        if function.signature is None and signature is not None:
+            if function.is_compiled:
+                raise TypeError(f"{function!r} is already compiled without a signature")
+            function.signature = signature
+        return function
+    return Kernel(function, signature)
+
+
+_state: dict[str, Any] = {"active": False, "cache_dir": None, "note": None, "chosen": False}
 
 
 def is_active() -> bool:
@@ -99,177 +132,256 @@ def cache_dir() -> Path | None:
     return _state["cache_dir"]
 
 
-def _package_imports(path: Path, package: Path) -> set[Path]:
-    """The package's modules that the module at ``path`` imports (statically, at any depth of its body)."""
-    import ast
+# ------------------------------------------------------------------------------ content keys
 
-    found: set[Path] = set()
-    tree = ast.parse(path.read_bytes())
-    for node in ast.walk(tree):
-        names: list[str] = []
-        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
-        elif isinstance(node, ast.Import):
-            names = [alias.name for alias in node.names]
-        for name in names:
-            head, _, rest = name.partition(".")
-            if head != _PACKAGE or not rest:
-                continue
-            relative = Path(*rest.split("."))
-            for candidate in (package / relative / "__init__.py", package / relative.with_suffix(".py")):
-                if candidate.is_file():
-                    found.add(candidate)
-    return found
+_keys: dict[int, str] = {}
 
 
-def _source_hash() -> str:
-    """A hash of the package's kernel modules, what they import from the package, and Python's version.
+def _code_digest(code: python_types.CodeType, digest: Any) -> None:
+    digest.update(code.co_code)
+    digest.update(repr(code.co_names).encode())
+    for constant in code.co_consts:
+        if isinstance(constant, python_types.CodeType):
+            _code_digest(constant, digest)
+        else:
+            digest.update(repr(constant).encode())
 
-    Compiled code depends on the kernels' sources and on the constants and types they read from
-    other modules, so the key covers every module that holds a kernel and, transitively, the
-    package modules those import; an edit elsewhere (a command, a help text) keeps the cache.
-    Kernels of other packages (plug-ins) are cached by numba's own rule: their file's stamp.
-    """
-    package = Path(__file__).parent
-    pending = [path for path in sorted(package.rglob("*.py")) if b"@kernel" in path.read_bytes()]
-    closure: set[Path] = set()
-    while pending:
-        path = pending.pop()
-        if path in closure:
-            continue
-        closure.add(path)
-        pending.extend(_package_imports(path, package) - closure)
-    digest = hashlib.sha256()
-    for path in sorted(closure):
-        digest.update(path.relative_to(package).as_posix().encode())
-        digest.update(path.read_bytes())
+
+def _names(code: python_types.CodeType) -> set[str]:
+    names = set(code.co_names)
+    for constant in code.co_consts:
+        if isinstance(constant, python_types.CodeType):
+            names |= _names(constant)
+    return names
+
+
+def _value_digest(value: Any, digest: Any, visiting: set[int]) -> None:
+    """What compiled code may freeze of a global: kernels by key, constants by value."""
+    if isinstance(value, Kernel):
+        digest.update(_content_key(value.py_func, visiting).encode())
+    elif isinstance(value, python_types.ModuleType):
+        # ``module.name`` reads: the module's kernels and constants, by name.
+        if value.__name__.partition(".")[0] == _PACKAGE:
+            for name, member in sorted(vars(value).items()):
+                if isinstance(member, Kernel | int | float | str | bool | tuple | np.ndarray):
+                    digest.update(name.encode())
+                    _value_digest(member, digest, visiting)
+        else:
+            digest.update(value.__name__.encode())
+    elif isinstance(value, np.ndarray):
+        digest.update(str(value.dtype).encode() + repr(value.shape).encode() + value.tobytes())
+    elif isinstance(value, int | float | str | bool | bytes | complex) or value is None:
+        digest.update(repr(value).encode())
+    elif isinstance(value, tuple):
+        for item in value:
+            _value_digest(item, digest, visiting)
+    elif isinstance(value, type):
+        digest.update(f"{value.__module__}.{value.__qualname__}{getattr(value, '_fields', '')}".encode())
+    elif callable(value) and hasattr(value, "__code__"):
+        digest.update(_content_key(value, visiting).encode())
+    else:
+        digest.update(type(value).__qualname__.encode())
+
+
+def _content_key(function: Any, visiting: set[int]) -> str:
+    cached = _keys.get(id(function))
+    if cached is not None:
+        return cached
+    if id(function) in visiting:  # recursion: the cycle is covered by the outer key
+        return function.__qualname__
+    visiting = visiting | {id(function)}
+    digest = hashlib.sha256(_KEY_VERSION)
+    digest.update(f"{function.__module__}.{function.__qualname__}".encode())
+    code = function.__code__
+    _code_digest(code, digest)
+    namespace = function.__globals__
+    for name in sorted(_names(code)):
+        if name in namespace:
+            digest.update(name.encode())
+            _value_digest(namespace[name], digest, visiting)
+    if function.__closure__:
+        for cell in function.__closure__:
+            _value_digest(cell.cell_contents, digest, visiting)
     digest.update(sys.version.encode())
-    return digest.hexdigest()[:16]
+    key = digest.hexdigest()[:20]
+    _keys[id(function)] = key
+    return key
 
 
-def _writable(directory: Path) -> bool:
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=directory, prefix=".probe-"):
-            pass
-    except OSError:
-        return False
-    return True
+def content_key(function: Callable[..., Any]) -> str:
+    """The cache key of a kernel: its code, the constants it reads and, recursively, the kernels it calls."""
+    target = function.py_func if isinstance(function, Kernel) else function
+    return _content_key(target, set())
 
+
+# ------------------------------------------------------------------------------ the cache folder
 
 # Set by activate(): the folder this process chose, inherited by the processes it starts (sweep
-# workers), so that they use the same one instead of nesting a new one in NUMBA_CACHE_DIR.
+# workers), so that they use the same one.
 _CHOSEN = "UVMS_MISSION_KERNEL_CACHE"
 
 
-def _choose_cache_dir(source_hash: str) -> tuple[Path | None, str | None]:
-    """Where the compiled kernels are cached, and a note for the user when it is not the usual place."""
-    leaf = f"kernels-{source_hash}"
-    inherited = os.environ.get(_CHOSEN)
-    if inherited and Path(inherited).name == leaf and _writable(Path(inherited)):
-        return Path(inherited), None
-    given = os.environ.get("NUMBA_CACHE_DIR") if not inherited else None
-    if given:
-        usual = Path(given) / "uvms-mission" / leaf
-    else:
-        base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-        usual = base / "uvms-mission" / leaf
-    if _writable(usual):
-        return usual, None
-    temporary = Path(tempfile.gettempdir()) / f"uvms-mission-{os.getuid() if hasattr(os, 'getuid') else 'user'}" / leaf
-    if _writable(temporary):
-        return temporary, f"note: {usual.parent} is not writable; compiled kernels are cached in {temporary}"
-    return None, f"note: no writable cache folder ({usual.parent}, {temporary.parent}); kernels compile in every run"
+def private_folder(path: Path, create: bool = True) -> str | None:
+    """Make sure ``path`` is a folder only this user may write; why not (None: it is one).
 
-
-def _install_package_locator(directory: Path, source_hash: str) -> None:
-    """Cache the package's kernels by module, not by where the package is installed.
-
-    numba keys a cache by the source file's path and modification time, so a second install of
-    the same sources (a wheel next to a checkout, another virtual environment) would compile
-    everything again. The folder is already named after the package's content: inside it, a
-    kernel is found by its module's path within the package and its freshness is that content.
-    Other files (plug-ins, the generated dispatch) keep numba's own rule.
+    A missing folder is created with mode 0700 (its missing parents too, with the same mode). An
+    existing one must be a real directory (not a symbolic link), owned by this user and writable by
+    nobody else; a folder of ours with looser bits is tightened.
     """
+    uid = os.getuid() if hasattr(os, "getuid") else None
+    try:
+        if create and not os.path.lexists(path):
+            os.makedirs(path, mode=0o700, exist_ok=True)
+        info = os.lstat(path)
+    except OSError as error:
+        return f"{path}: {error.strerror or error}"
+    if stat.S_ISLNK(info.st_mode):
+        return f"{path} is a symbolic link"
+    if not stat.S_ISDIR(info.st_mode):
+        return f"{path} is not a directory"
+    if uid is not None and info.st_uid != uid:
+        return f"{path} belongs to another user"
+    if info.st_mode & 0o077:
+        try:
+            os.chmod(path, 0o700)
+        except OSError as error:
+            return f"{path} is writable by others and cannot be restricted ({error.strerror})"
+    if not os.access(path, os.W_OK | os.X_OK):
+        return f"{path} is not writable"
+    return None
+
+
+def _choose_cache_dir() -> tuple[Path | None, str | None]:
+    """Where compiled kernels are cached, and a note for the user when it is not the usual place."""
+    inherited = os.environ.get(_CHOSEN)
+    if inherited and private_folder(Path(inherited), create=False) is None:
+        return Path(inherited), None
+    given = os.environ.get("NUMBA_CACHE_DIR")
+    base = Path(given) if given else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    usual = base / "uvms-mission"
+    problem = private_folder(usual)
+    if problem is None and private_folder(usual / "kernels") is None:
+        return usual / "kernels", None
+    user = os.getuid() if hasattr(os, "getuid") else "user"
+    temporary = Path(tempfile.gettempdir()) / f"uvms-mission-{user}"
+    fallback = private_folder(temporary)
+    if fallback is None and private_folder(temporary / "kernels") is None:
+        return temporary / "kernels", f"note: {problem}; compiled kernels are cached in {temporary}"
+    return None, f"note: no private cache folder ({problem}; {fallback}); kernels compile in memory in every run"
+
+
+# ------------------------------------------------------------------------------ numba's side
+
+
+def _make_dispatcher(marked: Kernel) -> Any:
+    import numba
+
+    options: dict[str, Any] = {"inline": "always"} if marked.inline else {}
+    signature = marked.signature() if marked.signature is not None else None
+    if signature is None:
+        dispatcher = numba.njit(**options)(marked.py_func)
+        _attach_cache(dispatcher, marked)
+        return dispatcher
+    dispatcher = numba.njit(**options)(marked.py_func)
+    _attach_cache(dispatcher, marked)
+    dispatcher.compile(signature)
+    dispatcher.disable_compile()
+    return dispatcher
+
+
+def _attach_cache(dispatcher: Any, marked: Kernel) -> None:
+    directory = _state["cache_dir"]
+    if directory is None or not os.path.isfile(marked.py_func.__code__.co_filename):
+        return  # code built in memory (no source file) is compiled in memory
+    dispatcher._cache = _state["cache_class"](marked.py_func)
+
+
+def _define_cache_classes(directory: Path) -> type:
+    """Our cache: numba's classes, subclassed (nothing of numba is modified), keyed by content."""
     from numba.core import caching
 
-    package = Path(__file__).resolve().parent
+    class ContentLocator(caching._CacheLocator):
+        """Entries in one private folder, by module, stamped with the kernel's content key."""
 
-    class PackageCacheLocator(caching._CacheLocator):  # type: ignore[misc, name-defined]
-        def __init__(self, py_func: Any, py_file: str) -> None:
-            self._py_file = py_file
-            self._lineno = py_func.__code__.co_firstlineno
-            relative = Path(py_file).resolve().relative_to(package)
-            self._cache_path = str(directory / "package" / relative.parent)
+        def __init__(self, py_func: Any) -> None:
+            self._key = content_key(py_func)
+            module = py_func.__module__ or "module"
+            self._cache_path = str(directory / module)
+
+        def ensure_cache_path(self) -> None:
+            problem = private_folder(Path(self._cache_path))
+            if problem is not None:
+                raise OSError(problem)
 
         def get_cache_path(self) -> str:
             return self._cache_path
 
         def get_source_stamp(self) -> str:
-            return source_hash
+            return self._key
 
         def get_disambiguator(self) -> str:
-            return str(self._lineno)
+            return self._key[:12]
 
         @classmethod
         def from_function(cls, py_func: Any, py_file: str) -> Any:
-            try:
-                Path(py_file).resolve().relative_to(package)
-            except ValueError:
-                return None
-            locator = cls(py_func, py_file)
+            locator = cls(py_func)
             try:
                 locator.ensure_cache_path()
             except OSError:
                 return None
             return locator
 
-    implementation = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # type: ignore[attr-defined]
-    implementation._locator_classes.insert(0, PackageCacheLocator)
+    class ContentCacheImpl(caching.CompileResultCacheImpl):  # type: ignore[misc, name-defined]
+        _locator_classes: ClassVar[list[type]] = [ContentLocator]
 
+    class ContentCache(caching.FunctionCache):  # type: ignore[misc, name-defined]
+        _impl_class = ContentCacheImpl
 
-def _compile(marked: _Kernel) -> None:
-    import numba
+        def load_overload(self, sig: Any, target_context: Any) -> Any:
+            try:
+                return super().load_overload(sig, target_context)
+            except Exception:  # a corrupt or truncated entry: compile again (and overwrite it)
+                return None
 
-    # Code built in memory (no source file) cannot be cached on disk.
-    cacheable = _state["cache_dir"] is not None and os.path.isfile(marked.py_func.__code__.co_filename)
-    options: dict[str, Any] = {"inline": "always"} if marked.inline else {}
-    marked.compiled = numba.njit(cache=cacheable, **options)(marked.py_func)
+    return ContentCache
 
 
 def activate() -> None:
-    """Load numba and switch every kernel to its compiled form (once per process; cheap afterwards)."""
+    """Load numba and let kernels run compiled (once per process; cheap afterwards)."""
     if _state["active"]:
         return
-    source_hash = _source_hash()
-    directory, note = _choose_cache_dir(source_hash)
+    import numba
+    from numba.core.errors import NumbaExperimentalFeatureWarning
+    from numba.extending import typeof_impl
+
+    # Units are passed as first-class functions, which numba calls experimental.
+    warnings.filterwarnings("ignore", category=NumbaExperimentalFeatureWarning)
+    directory, note = _choose_cache_dir()
     _state["cache_dir"], _state["note"] = directory, note
     if directory is not None:
-        os.environ["NUMBA_CACHE_DIR"] = str(directory)
         os.environ[_CHOSEN] = str(directory)
-        _install_package_locator(directory, source_hash)
+        _state["cache_class"] = _define_cache_classes(directory)
     if note is not None:
         print(note, file=sys.stderr)
-    for marked in _KERNELS:
-        _compile(marked)
-    compiled = {id(marked): marked.compiled for marked in _KERNELS}
-    # Rebind every name that holds a marked function, so that compiled code calling it by
-    # name (in its own module or after a from-import) finds the dispatcher.
-    holders = {marked.__module__ for marked in _KERNELS}
-    for name, module in list(sys.modules.items()):
-        if module is None or not (name == _PACKAGE or name.startswith(_PACKAGE + ".") or name in holders):
-            continue
-        namespace = vars(module)
-        for attribute, value in list(namespace.items()):
-            if isinstance(value, _Kernel):
-                namespace[attribute] = compiled[id(value)]
+
+    @typeof_impl.register(Kernel)
+    def _typeof_kernel(value: Kernel, context: Any) -> Any:
+        return numba.types.Dispatcher(value.dispatcher())
+
     _state["active"] = True
 
 
-def has_cached(marked: Callable[..., Any]) -> bool:
-    """Whether a kernel's compiled code is already in the disk cache (so its first call loads, not compiles)."""
+def is_cached(marked: Kernel, signature: Any = None) -> bool:
+    """Whether a kernel's compiled code is in the disk cache (so that its first use loads, not compiles).
+
+    For a unit, its signature; for another kernel, one compiled for ``signature`` (or for any).
+    """
     directory = _state["cache_dir"]
+    if marked.is_compiled and (signature is None or tuple(signature) in marked.dispatcher().overloads):
+        return True
     if directory is None:
         return False
-    stem = f"{marked.__module__.rpartition('.')[2]}.{marked.__qualname__}"
-    return any(path.name.startswith(stem + "-") and path.suffix == ".nbi" for path in Path(directory).rglob("*.nbi"))
+    key = content_key(marked.py_func)
+    folder = directory / (marked.py_func.__module__ or "module")
+    stem = Path(marked.py_func.__code__.co_filename).stem
+    return any(folder.glob(f"{stem}.{marked.py_func.__qualname__}-{key[:12]}.py*.nbi"))

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -132,11 +132,15 @@ def snapshot_frames(
 ) -> None:
     """Start a step: copy the state, compute the vehicle and arm frames and ``bJe``."""
     s = snapshot
-    s.q[:] = q
-    s.pose[:] = pose
-    s.measured_velocity[:] = measured_velocity
-    s.position_vehicle_in_world[:] = pose[:3]
-    s.ready[:] = 0
+    for i in range(q.size):
+        s.q[i] = q[i]
+    for i in range(6):
+        s.pose[i] = pose[i]
+        s.measured_velocity[i] = measured_velocity[i]
+    for i in range(3):
+        s.position_vehicle_in_world[i] = pose[i]
+    for i in range(4):
+        s.ready[i] = 0
     rotation_from_rpy_into(s.wRv, pose[3], pose[4], pose[5])
     for i in range(3):
         for j in range(3):
@@ -150,6 +154,27 @@ def snapshot_frames(
     s.ready[FRAMES] = 1
 
 
+def snapshot_type() -> Any:
+    """The numba type of a :class:`Snapshot` (the same for every arm: only array sizes differ)."""
+    import numba
+
+    return numba.typeof(new_snapshot(1))
+
+
+def _manipulability_signature() -> Any:
+    import numba
+
+    return numba.types.none(snapshot_type())
+
+
+@kernel(signature=_manipulability_signature)
+def manipulability_part(snapshot: Snapshot) -> None:
+    """The manipulability and its gradient, from the frames of this step already in the snapshot."""
+    s = snapshot
+    dh_arm_derivatives_into(s.bTe, s.axes, s.origins, s.dJdq)
+    s.manipulability[0] = manipulability_into(s.bJe, s.dJdq, s.manipulability_gradient)
+
+
 @kernel
 def snapshot_complete(
     robot: RobotArrays,
@@ -158,20 +183,23 @@ def snapshot_complete(
     needs: int,
     reading_given: bool,
     altitude_reading: float,
+    manipulability: Any,
+    altitude: Any,
 ) -> None:
     """Fill the parts in ``needs`` (bits ``NEEDS_*``) not yet computed this step.
 
-    With ``reading_given``, ``altitude_reading`` (NaN: no reading) comes from outside (a live link)
-    and replaces the ray, for a robot with an altitude sensor.
+    ``manipulability`` and ``altitude`` compute those parts (:func:`manipulability_part`,
+    :func:`~uvms_mission.environment.packed_ray_altitude`; compiled code passes them as function
+    pointers, so that it does not carry their code). With ``reading_given``, ``altitude_reading``
+    (NaN: no reading) comes from outside (a live link) and replaces the ray, for a robot with an
+    altitude sensor.
     """
     s = snapshot
     if needs & NEEDS_TOOL_JACOBIAN and not s.ready[TOOL_JACOBIAN]:
         tool_jacobian_into(robot.vRb, s.vTe, s.vTt, s.bJe, s.tool_jacobian)
         s.ready[TOOL_JACOBIAN] = 1
     if needs & NEEDS_MANIPULABILITY and not s.ready[MANIPULABILITY]:
-        # The frames of this step are in the snapshot: only the derivatives are left to compute.
-        dh_arm_derivatives_into(s.bTe, s.axes, s.origins, s.dJdq)
-        s.manipulability[0] = manipulability_into(s.bJe, s.dJdq, s.manipulability_gradient)
+        manipulability(s)
         s.ready[MANIPULABILITY] = 1
     if needs & NEEDS_ALTITUDE and not s.ready[ALTITUDE]:
         if math.isnan(robot.altitude_range):
@@ -182,7 +210,7 @@ def snapshot_complete(
             direction = np.empty(3)
             for i in range(3):
                 direction[i] = -s.wRv[i, 2]
-            s.altitude[0] = packed_ray_altitude(
+            s.altitude[0] = altitude(
                 seafloor.kind,
                 seafloor.parameters,
                 seafloor.grid,
@@ -194,6 +222,45 @@ def snapshot_complete(
 
 
 ALL_NEEDS = NEEDS_TOOL_JACOBIAN | NEEDS_MANIPULABILITY | NEEDS_ALTITUDE
+# The snapshot (and Kinematics) attributes filled on demand, and the part each belongs to.
+NEEDS_OF_ATTRIBUTE = {
+    "tool_jacobian": NEEDS_TOOL_JACOBIAN,
+    "manipulability": NEEDS_MANIPULABILITY,
+    "manipulability_gradient": NEEDS_MANIPULABILITY,
+    "dJdq": NEEDS_MANIPULABILITY,
+    "altitude": NEEDS_ALTITUDE,
+}
+
+
+def needs_read_by(*functions: Any, owner: type | None = None) -> int:
+    """The snapshot parts functions read (``NEEDS_*`` bits), found in their code and their callees'.
+
+    Every attribute name the code uses counts (``snapshot.tool_jacobian``, ``kinematics.altitude``),
+    in the functions and, recursively, in the functions and kernels they reach through their
+    globals (and, with ``owner``, that class's methods): reading a part cannot go unnoticed, at
+    the price of computing one that a name only resembles.
+    """
+    needs = 0
+    seen: set[int] = set()
+    pending = list(functions)
+    while pending:
+        current = pending.pop()
+        current = getattr(current, "py_func", current)
+        code = getattr(current, "__code__", None)
+        if code is None or id(current) in seen:
+            continue
+        seen.add(id(current))
+        namespace = getattr(current, "__globals__", {})
+        codes = [code]
+        while codes:
+            code = codes.pop()
+            for name in code.co_names:
+                needs |= NEEDS_OF_ATTRIBUTE.get(name, 0)
+                for value in (namespace.get(name), getattr(owner, name, None) if owner is not None else None):
+                    if callable(value) and hasattr(getattr(value, "py_func", value), "__code__"):
+                        pending.append(value)
+            codes.extend(constant for constant in code.co_consts if hasattr(constant, "co_names"))
+    return needs
 
 
 def pack_seafloor(environment: Environment) -> SeafloorArrays:
@@ -236,7 +303,16 @@ class Kinematics:
         snapshot_frames(arrays, snapshot, *as_array)
         given = altitude_reading is not None
         reading = float(altitude_reading) if altitude_reading is not None else math.nan
-        snapshot_complete(arrays, pack_seafloor(environment), snapshot, ALL_NEEDS, given, reading)
+        snapshot_complete(
+            arrays,
+            pack_seafloor(environment),
+            snapshot,
+            ALL_NEEDS,
+            given,
+            reading,
+            manipulability_part,
+            packed_ray_altitude,
+        )
         return cls(robot, environment, State(*as_array), snapshot)
 
     @property

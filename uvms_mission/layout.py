@@ -15,20 +15,18 @@ task's level first and then the same levels, on the same rows (evaluated once fo
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.disturbances import pack_disturbances
 from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
-from uvms_mission.integrators import integrator_code
 from uvms_mission.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
 from uvms_mission.phases import ConditionProgram, pack_conditions
 from uvms_mission.plan import Plan
 from uvms_mission.robot import RobotArrays
 from uvms_mission.run_result import column_layout
-from uvms_mission.tasks.registry import dispatch_code
 from uvms_mission.tasks.task import Task
 
 FloatArray = NDArray[np.float64]
@@ -40,7 +38,7 @@ class Layout(NamedTuple):
 
     robot: RobotArrays
     seafloor: SeafloorArrays
-    task_code: IntArray  # (T,) compiled dispatch code; -1: measured in Python
+    task_code: IntArray  # (T,) slot of the task's measurement in the run's parts; -1: measured in Python
     row_start: IntArray  # (T + 1,) rows of task i: row_start[i]:row_stop[i]
     row_stop: IntArray
     parameter_start: IntArray  # (T + 1,) into parameters
@@ -76,7 +74,6 @@ class Layout(NamedTuple):
     steps: int  # the last step index (duration / dt)
     log_every: int
     disturbances: FloatArray  # (count, 10), see uvms_mission.disturbances
-    integrator: int
     column_source: IntArray  # (columns,) see uvms_mission.run_result
     column_index: IntArray
     always_needs: int  # snapshot parts every step needs (the altitude of a robot with a sensor)
@@ -124,7 +121,7 @@ class RunState(NamedTuple):
     top_W: FloatArray  # (6, 6)
 
 
-def _stacked(tasks: list[Task], starts: list[int]) -> dict[str, np.ndarray]:
+def _stacked(tasks: list[Task], starts: list[int], slots: list[type[Task]]) -> dict[str, np.ndarray]:
     """Per-task and per-row arrays; task ``i``'s rows start at ``starts[i]``."""
     rows = sum(task.rows for task in tasks)
     packed = [task.pack() for task in tasks]
@@ -136,7 +133,9 @@ def _stacked(tasks: list[Task], starts: list[int]) -> dict[str, np.ndarray]:
         bounds[:, start : start + task.rows] = task.activation.bounds(task.rows)
         row_task[start : start + task.rows] = index
     return {
-        "task_code": np.array([dispatch_code(type(task)) for task in tasks], dtype=np.int64),
+        "task_code": np.array(
+            [slots.index(type(task)) if type(task) in slots else -1 for task in tasks], dtype=np.int64
+        ),
         "row_start": np.array(starts, dtype=np.int64),
         "row_stop": np.array([start + task.rows for task, start in zip(tasks, starts, strict=True)], dtype=np.int64),
         "parameter_start": np.cumsum([0] + [p.size for p in parameters]).astype(np.int64),
@@ -154,6 +153,35 @@ def _stacked(tasks: list[Task], starts: list[int]) -> dict[str, np.ndarray]:
         "lower_end": np.ascontiguousarray(bounds[3]),
         "row_task": row_task,
     }
+
+
+def compiled_types(plan: Plan) -> list[type[Task]]:
+    """The task types of a plan with a compiled measurement, in the order of their slots (``task_code``)."""
+    found: list[type[Task]] = []
+    for task in [*plan.tasks, *([] if plan.tpik2_top is None else [plan.tpik2_top])]:
+        if type(task).compiled is not None and type(task) not in found:
+            found.append(type(task))
+    return found
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as the one type the compiled step is compiled for.
+
+    Arrays become writable, C-contiguous copies (a read-only or strided array is another type to
+    numba, and would compile the whole step again); numbers become Python ``int``, ``float`` and
+    ``bool``; tuples of arrays are normalised field by field.
+    """
+    if isinstance(value, np.ndarray):
+        return np.array(value, order="C", copy=True)
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, int | np.integer):
+        return int(value)
+    if isinstance(value, float | np.floating):
+        return float(value)
+    if isinstance(value, tuple) and hasattr(value, "_fields"):
+        return type(value)(*(_plain(item) for item in value))
+    return value
 
 
 def lay_out(plan: Plan) -> Layout:
@@ -177,10 +205,10 @@ def lay_out(plan: Plan) -> Layout:
         for task_index in phase.condition_tasks():
             reads[index, task_index] = 1
     columns = column_layout(plan)
-    return Layout(
+    layout = Layout(
         robot=plan.robot.pack(),
         seafloor=pack_seafloor(plan.environment),
-        **_stacked(tasks, starts),
+        **_stacked(tasks, starts, compiled_types(plan)),
         hierarchy_tasks=hierarchy,
         first_row=first_row,
         level_starts=level_starts,
@@ -200,11 +228,11 @@ def lay_out(plan: Plan) -> Layout:
         steps=max(1, round(plan.duration / plan.dt)),
         log_every=int(plan.log_every),
         disturbances=pack_disturbances(plan.disturbances),
-        integrator=integrator_code(plan.integrator),
         column_source=np.array([column.source for column in columns], dtype=np.int64),
         column_index=np.array([column.index for column in columns], dtype=np.int64),
         always_needs=NEEDS_ALTITUDE if plan.robot.has_altitude_sensor else 0,
     )
+    return _plain(layout)
 
 
 def new_run_state(plan: Plan, layout: Layout) -> RunState:

@@ -153,7 +153,7 @@ def pack_conditions(phases: Sequence[Phase]) -> ConditionProgram:
     )
 
 
-@kernel
+@kernel(inline=True)
 def condition_holds(
     program: ConditionProgram, phase: int, values: FloatArray, altitude: float, time_in_phase: float
 ) -> bool:
@@ -185,19 +185,14 @@ def condition_holds(
     return bool(stack[0])
 
 
-@kernel
+@kernel(inline=True)
 def phase_activations_into(
     out: FloatArray, start: FloatArray, target: FloatArray, switched_at: float, transition_time: float, t: float
 ) -> None:
     """Every task's phase activation at time ``t`` [s] into ``out`` (see the module docstring)."""
-    if transition_time <= 0.0:
-        out[:] = target
-        return
-    progress = _bell_increasing(t - switched_at, 0.0, transition_time, 0.0, 1.0)
-    if progress >= 1.0:
-        out[:] = target
-        return
-    out[:] = start + (target - start) * progress
+    progress = 1.0 if transition_time <= 0.0 else _bell_increasing(t - switched_at, 0.0, transition_time, 0.0, 1.0)
+    for i in range(out.size):
+        out[i] = target[i] if progress >= 1.0 else start[i] + (target[i] - start[i]) * progress
 
 
 def has_condition_program(phases: Sequence[Phase]) -> bool:

@@ -21,47 +21,71 @@ from typing import Any
 import numpy as np
 
 from uvms_mission import jit, step
+from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.errors import SimulationError
-from uvms_mission.kinematics import Kinematics, Snapshot, State, new_snapshot, snapshot_complete
+from uvms_mission.kinematics import Kinematics, Snapshot, State, manipulability_part, new_snapshot, snapshot_complete
 from uvms_mission.layout import Layout, RunState, lay_out, new_run_state
 from uvms_mission.live import LiveLink
 from uvms_mission.plan import Plan
 from uvms_mission.run_result import RunResult, column_layout
-from uvms_mission.tasks import registry
 
 ProgressCallback = Callable[[float, str], None]
 NoticeCallback = Callable[[str], None]
 
 
 def prepare_kernels(notice: NoticeCallback | None = None) -> float:
-    """Load numba and the kernels' cache before a run (and say so if they must be compiled); seconds taken.
+    """Load numba before runs (a sweep does this first, so that its notes come before its workers start).
 
-    Runs do this themselves; a sweep calls it first so that the message comes before its workers start.
+    Returns:
+        The seconds it took.
     """
-    return _bind_kernels(notice)
-
-
-def _bind_kernels(notice: NoticeCallback | None) -> float:
-    """Bind the task dispatch, activate the kernels and load (or compile) the step; its duration [s]."""
     started = time.perf_counter()
-    if step.measure_task is None:
-        # Bound before activation when possible, so that the dispatch's source is in the cache key.
-        step.measure_task = jit.compiled_form(registry.compiled_dispatch().measure)
-    fresh = not jit.is_active()
     jit.activate()
-    if fresh and notice is not None and not jit.has_cached(step.run_steps):
-        notice("compiling the numeric kernels (the first run after installing takes a couple of minutes; then cached)")
     return time.perf_counter() - started
 
 
-def _warm_up(layout: Layout, state: RunState, snapshot: Snapshot, stepwise: bool) -> None:
+def _bind_parts(
+    plan: Plan, layout: Layout, state: RunState, snapshot: Snapshot, stepwise: bool, notice: NoticeCallback | None
+) -> tuple[Any, float]:
+    """The run's compiled parts and step (compiling what is not cached yet); the seconds it took.
+
+    What must be compiled is compiled in two processes at once: a worker takes every other unit,
+    this process the step loop and the other units.
+    """
+    started = time.perf_counter()
+    jit.activate()
+    from numba import typeof, types
+
+    from uvms_mission import parts
+
+    units = parts.units_for(plan)
+    entries = [step.run_steps, *([step.begin_step, step.end_step] if stepwise else [])]
+    # Argument types only (no return type): the key a later call from Python looks the cache up by.
+    core = (typeof(layout), typeof(state), typeof(snapshot), parts.PARTS_TYPE)
+    signatures = {step.run_steps: (*core, types.int64), step.begin_step: core, step.end_step: core}
+
+    def compile_step() -> None:
+        for entry in entries:
+            entry.dispatcher().compile(signatures[entry])
+
+    def announce() -> None:
+        if notice is not None:
+            notice("compiling the numeric kernels this mission needs (once; then cached)")
+
+    cached = all(entry.is_compiled or jit.is_cached(entry, signatures[entry]) for entry in entries)
+    parts.compile_units(parts.unit_list(units), parts.default_workers(), announce, None if cached else compile_step)
+    loaded = parts.parts_for(units)
+    _warm_up(layout, new_run_state(plan, layout), snapshot, loaded, stepwise)
+    return loaded, time.perf_counter() - started
+
+
+def _warm_up(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, stepwise: bool) -> None:
     """Load the step's compiled code without running a step of the real state."""
-    step.run_steps(layout, state, snapshot, -1)
+    step.run_steps(layout, state, snapshot, parts, -1)
     if stepwise:
-        scratch = RunState._make(np.array(part, copy=True) for part in state)
-        step.begin_step(layout, scratch, snapshot)
-        step.end_step(layout, scratch, snapshot)
-        step.finish_task(layout, scratch, 0, False)
+        step.begin_step(layout, state, snapshot, parts)
+        step.end_step(layout, state, snapshot, parts)
+        step.finish_task(layout, state, 0, False)
 
 
 class _PythonTasks:
@@ -78,7 +102,14 @@ class _PythonTasks:
 
     def measure(self, layout: Layout, state: RunState, snapshot: Snapshot) -> None:
         snapshot_complete(
-            layout.robot, layout.seafloor, snapshot, self.needs, bool(state.reading_given[0]), float(state.reading[0])
+            layout.robot,
+            layout.seafloor,
+            snapshot,
+            self.needs,
+            bool(state.reading_given[0]),
+            float(state.reading[0]),
+            manipulability_part,
+            packed_ray_altitude,
         )
         kinematics = Kinematics(
             self.plan.robot,
@@ -121,25 +152,28 @@ def simulate(
         SimulationError: a task's rows, the command or the state stopped being finite (the message
             names the step, the time, the phase and the task).
     """
-    startup = _bind_kernels(notice)
     layout = lay_out(plan)
     state = new_run_state(plan, layout)
     snapshot = new_snapshot(plan.robot.joint_count)
     python_tasks = _PythonTasks(plan, layout)
     stepwise = bool(python_tasks.indices) or link is not None
-    loading = time.perf_counter()
-    _warm_up(layout, new_run_state(plan, layout), snapshot, stepwise)
-    startup += time.perf_counter() - loading
+    parts, startup = _bind_parts(plan, layout, state, snapshot, stepwise, notice)
+    if python_tasks.indices and notice is not None:
+        names = ", ".join(sorted({type(task).name for task in python_tasks.tasks}))
+        notice(
+            f"task type {names} has no compiled measurement: this run steps through Python, several times "
+            "slower (a type that declares `compiled` runs at full speed; see docs/plugins.md)"
+        )
 
     started = time.perf_counter()
     phase_names = [phase.name for phase in plan.phases]
     every = max(1, int(progress_every))
     while not state.finished[0]:
         if stepwise:
-            _one_step(plan, layout, state, snapshot, python_tasks, link, phase_names)
+            _one_step(plan, layout, state, snapshot, parts, python_tasks, link, phase_names)
         else:
             next_stop = 0 if state.step[0] == 0 else (int(state.step[0]) // every + 1) * every
-            step.run_steps(layout, state, snapshot, min(next_stop, layout.steps))
+            step.run_steps(layout, state, snapshot, parts, min(next_stop, layout.steps))
         _raise_on_error(plan, layout, state)
         k = int(state.step[0]) - (0 if state.finished[0] else 1)
         if progress is not None and (state.finished[0] or k % every == 0):
@@ -155,6 +189,7 @@ def _one_step(
     layout: Layout,
     state: RunState,
     snapshot: Snapshot,
+    parts: Any,
     python_tasks: _PythonTasks,
     link: LiveLink | None,
     phase_names: list[str],
@@ -164,11 +199,11 @@ def _one_step(
         reading = link.altitude(t)
         state.reading_given[0] = 1
         state.reading[0] = math.nan if reading is None else float(reading)
-    step.begin_step(layout, state, snapshot)
+    step.begin_step(layout, state, snapshot, parts)
     if python_tasks.indices and not state.error[0]:
         python_tasks.measure(layout, state, snapshot)
     if not state.error[0]:
-        step.end_step(layout, state, snapshot)
+        step.end_step(layout, state, snapshot, parts)
     if link is not None and not state.error[0]:
         link.publish(t, np.array(snapshot.q), np.array(snapshot.pose), phase_names[int(state.phase[0])])
 

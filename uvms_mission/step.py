@@ -12,7 +12,7 @@ One step at time ``t = k dt`` (:func:`begin_step`, then the tasks measured in Py
    condition ends the mission;
 4. total activation = internal x phase; the iCAT chain gives ``ydot``. With parallel coordination
    a second chain puts ``vehicle_velocity = measured`` on top and the command is
-   ``[qdot of chain 2, nu of chain 1]``;
+   ``[qdot of chain 2, nu of chain 1]`` (:func:`~uvms_mission.icat.second_chain`);
 5. uniform scaling into the robot's velocity limits;
 6. the logged row (on every ``log_every``-th step, a phase switch and the last step);
 7. the disturbance is added to the vehicle velocity; the state is integrated; the applied vehicle
@@ -33,8 +33,6 @@ import numpy as np
 
 from uvms_mission.disturbances import total_disturbance
 from uvms_mission.geometry import rpy_from_rotation
-from uvms_mission.icat import _chain, _icat_level, _solve_stacked
-from uvms_mission.integrators import integrate
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
 from uvms_mission.layout import Layout, RunState
@@ -58,10 +56,6 @@ from uvms_mission.run_result import (
 )
 from uvms_mission.tasks.joint_limits import joint_margin
 from uvms_mission.tasks.task import finish_rows
-
-# The compiled measurement of every task type with one (the registry's generated dispatch):
-# bound by uvms_mission.simulate before the kernels are activated.
-measure_task: Any = None
 
 OK, TASK_NOT_FINITE, COMMAND_NOT_FINITE, STATE_NOT_FINITE, LOG_NOT_FINITE = 0, 1, 2, 3, 4
 
@@ -95,6 +89,28 @@ def finish_task(layout: Layout, state: RunState, index: int, active: bool) -> No
 
 
 @kernel(inline=True)
+def _copy(target: np.ndarray, source: np.ndarray) -> None:
+    """``target[:] = source`` for vectors of the same size (a plain loop: no broadcasting code)."""
+    for i in range(target.size):
+        target[i] = source[i]
+
+
+@kernel(inline=True)
+def _copy2(target: np.ndarray, source: np.ndarray) -> None:
+    """``target[:, :] = source`` for matrices of the same shape."""
+    for i in range(target.shape[0]):
+        for j in range(target.shape[1]):
+            target[i, j] = source[i, j]
+
+
+@kernel(inline=True)
+def _fill(target: np.ndarray, value: float) -> None:
+    """``target[:] = value``."""
+    for i in range(target.size):
+        target[i] = value
+
+
+@kernel(inline=True)
 def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
     """Record the first error of the run: ``(code, step, index)``."""
     if error[0] == OK:
@@ -103,23 +119,30 @@ def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
         error[2] = index
 
 
-@kernel(inline=True)
-def _measure(layout: Layout, state: RunState, snapshot: Snapshot, index: int) -> None:
+@kernel
+def _measure(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, index: int) -> None:
     """Measure a task with a compiled measurement (one of type code -1 is left to Python)."""
     code = layout.task_code[index]
     if code < 0 or state.measured[index]:
         return
     # A measurement writes only what it sets: its rows start from zero.
     for row in range(layout.row_start[index], layout.row_stop[index]):
-        state.J[row, :] = 0.0
+        for column in range(state.J.shape[1]):
+            state.J[row, column] = 0.0
         state.out[row] = 0.0
         state.bounded[row] = 0.0
     snapshot_complete(
-        layout.robot, layout.seafloor, snapshot, layout.needs[index], state.reading_given[0] != 0, state.reading[0]
+        layout.robot,
+        layout.seafloor,
+        snapshot,
+        layout.needs[index],
+        state.reading_given[0] != 0,
+        state.reading[0],
+        parts.manipulability,
+        parts.altitude,
     )
     start, stop = layout.row_start[index], layout.row_stop[index]
-    value, active = measure_task(
-        code,
+    value, active = parts.measures[code](
         snapshot,
         layout.parameters[layout.parameter_start[index] : layout.parameter_start[index + 1]],
         layout.integers[layout.integer_start[index] : layout.integer_start[index + 1]],
@@ -131,16 +154,24 @@ def _measure(layout: Layout, state: RunState, snapshot: Snapshot, index: int) ->
     finish_task(layout, state, index, active)
 
 
-@kernel
-def begin_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
+@kernel(inline=True)
+def begin_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) -> None:
     """Steps 1-2 of the module docstring for the step ``state.step``."""
     step = state.step[0]
     t = step * layout.dt
     snapshot_frames(layout.robot, snapshot, state.q, state.pose, state.measured_velocity)
     snapshot_complete(
-        layout.robot, layout.seafloor, snapshot, layout.always_needs, state.reading_given[0] != 0, state.reading[0]
+        layout.robot,
+        layout.seafloor,
+        snapshot,
+        layout.always_needs,
+        state.reading_given[0] != 0,
+        state.reading[0],
+        parts.manipulability,
+        parts.altitude,
     )
-    state.measured[:] = 0
+    for index in range(state.measured.size):
+        state.measured[index] = 0
     phase_activations_into(
         state.phase_activation,
         state.start_activation,
@@ -153,12 +184,12 @@ def begin_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
     phase = state.phase[0]
     for index in range(layout.hierarchy_tasks):
         if logged or state.phase_activation[index] != 0.0 or layout.condition_reads[phase, index]:
-            _measure(layout, state, snapshot, index)
+            _measure(layout, state, snapshot, parts, index)
     if layout.parallel:
-        _measure(layout, state, snapshot, layout.hierarchy_tasks)
+        _measure(layout, state, snapshot, parts, layout.hierarchy_tasks)
 
 
-@kernel
+@kernel(inline=True)
 def _velocity_scale(joint_limit: np.ndarray, linear_limit: float, angular_limit: float, command: np.ndarray) -> float:
     """Largest factor <= 1 that brings the command into the robot's velocity limits (inf: no limit)."""
     n = joint_limit.size
@@ -232,49 +263,7 @@ def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, alti
     state.log_count[0] += 1
 
 
-@kernel
-def _second_chain(layout: Layout, state: RunState) -> np.ndarray:
-    """TPIK 2: ``vehicle_velocity = measured`` on top, then the hierarchy, on the same rows.
-
-    The top level's ``A``, ``J``, ``Q = I`` and ``rho = 0`` never change, so its ``Q_new``, ``Q P2``
-    and ``W`` are computed once; each step only applies them to the measured velocity (the same
-    arithmetic as recomputing the level: ``rho_new = 0 + Q P2 (W (xdot - J 0))``).
-    """
-    top = layout.hierarchy_tasks
-    start, stop = layout.row_start[top], layout.row_stop[top]
-    size = state.J.shape[1]
-    if not state.top_ready[0]:
-        Q_top, _, QP2, W = _icat_level(
-            state.activation[start:stop],
-            np.ascontiguousarray(state.J[start:stop]),
-            np.eye(size),
-            np.zeros(size),
-            state.reference[start:stop],
-            layout.lambdas_2[0],
-            layout.thresholds_2[0],
-            layout.weights_2[0],
-            0,
-        )
-        state.top_Q[:, :] = Q_top
-        state.top_QP2[:, :] = QP2
-        state.top_W[:, :] = W
-        state.top_ready[0] = 1
-    rho = state.top_QP2 @ (state.top_W @ state.reference[start:stop])
-    return _chain(
-        state.J,
-        state.activation,
-        state.reference,
-        layout.level_starts_2[1:],
-        layout.lambdas_2[1:],
-        layout.thresholds_2[1:],
-        layout.weights_2[1:],
-        state.top_Q.copy(),
-        rho,
-        stop - start,
-    )
-
-
-@kernel
+@kernel(inline=True)
 def _statistics(layout: Layout, state: RunState, q: np.ndarray, altitude: float, has_sensor: bool) -> None:
     """The summary's running figures: the lowest altitude, steps without a reading, the joint margin."""
     if has_sensor:
@@ -286,7 +275,7 @@ def _statistics(layout: Layout, state: RunState, q: np.ndarray, altitude: float,
     state.min_margin[0] = min(state.min_margin[0], joint_margin(q, robot.joint_min, robot.joint_max))
 
 
-@kernel
+@kernel(inline=True)
 def _switch_phase(layout: Layout, state: RunState, t: float, altitude: float) -> tuple[bool, bool]:
     """Step 3: the running phase's exit condition; ``(mission completed, phase switched)``."""
     phase = state.phase[0]
@@ -295,19 +284,19 @@ def _switch_phase(layout: Layout, state: RunState, t: float, altitude: float) ->
     if phase == layout.members.shape[0] - 1:
         state.completed[0] = 1
         return True, False
-    state.start_activation[:] = state.phase_activation
+    _copy(state.start_activation, state.phase_activation)
     phase += 1
     state.phase[0] = phase
     state.switched_at[0] = t
     state.entered_at[phase] = t
-    state.target_activation[:] = layout.members[phase]
+    _copy(state.target_activation, layout.members[phase])
     phase_activations_into(
         state.phase_activation, state.start_activation, state.target_activation, t, layout.transition_time, t
     )
     return False, True
 
 
-@kernel
+@kernel(inline=True)
 def _total_activations(layout: Layout, state: RunState) -> None:
     """Internal x phase activation, row by row (TPIK 2's top task is always on; skipped tasks are off)."""
     for row in range(state.activation.size):
@@ -321,12 +310,13 @@ def _total_activations(layout: Layout, state: RunState) -> None:
 
 
 @kernel
-def _command(layout: Layout, state: RunState, snapshot: Snapshot, t: float) -> None:
+def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t: float) -> None:
     """Steps 4-5: the chain(s), the velocity limits; and the disturbance of this step."""
     robot = layout.robot
     n = robot.dh_d.size
     first = layout.first_row
-    state.command[:] = _solve_stacked(
+    size = state.command.size
+    command = parts.chain(
         state.J[first:],
         state.activation[first:],
         state.reference[first:],
@@ -334,40 +324,71 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, t: float) -> N
         layout.lambdas,
         layout.thresholds,
         layout.weights,
+        np.eye(size),
+        np.zeros(size),
+        0,
+        parts.level,
     )
+    _copy(state.command, command)
     if layout.parallel:
-        state.command[:n] = _second_chain(layout, state)[:n]
+        top = layout.hierarchy_tasks
+        arm = parts.second(
+            state.J,
+            state.activation,
+            state.reference,
+            layout.row_start[top],
+            layout.row_stop[top],
+            layout.level_starts_2,
+            layout.lambdas_2,
+            layout.thresholds_2,
+            layout.weights_2,
+            state.top_ready,
+            state.top_Q,
+            state.top_QP2,
+            state.top_W,
+            parts.level,
+            parts.chain,
+        )
+        for i in range(n):
+            state.command[i] = arm[i]
     for i in range(state.command.size):
         if not math.isfinite(state.command[i]):
             _fail(state.error, state.step[0], COMMAND_NOT_FINITE, -1)
             return
     scale = _velocity_scale(robot.joint_speed_limit, robot.linear_speed_limit, robot.angular_speed_limit, state.command)
     if scale < 1.0:
-        state.command[:] = state.command * scale
+        for i in range(size):
+            state.command[i] = state.command[i] * scale
         state.limited_steps[0] += 1
     state.scale[0] = scale
-    state.disturbance[:] = total_disturbance(layout.disturbances, t, snapshot.vRw)
+    _copy(state.disturbance, total_disturbance(layout.disturbances, t, snapshot.vRw))
 
 
-@kernel
-def _integrate(layout: Layout, state: RunState) -> None:
+@kernel(inline=True)
+def _integrate(layout: Layout, state: RunState, parts: Any) -> None:
     """Step 7: add the disturbance, integrate, and keep the applied velocity as the next measured one."""
     n = state.q.size
-    applied = state.command[n:] + state.disturbance
-    q_next = state.q + layout.dt * state.command[:n]
-    pose_next = integrate(layout.integrator, state.pose, applied, layout.dt)
-    for value in np.concatenate((q_next, pose_next)):
-        if not math.isfinite(value):
+    applied = np.empty(6)
+    for i in range(6):
+        applied[i] = state.command[n + i] + state.disturbance[i]
+    pose_next = parts.integrate(state.pose, applied, layout.dt)
+    for i in range(6):
+        if not math.isfinite(pose_next[i]):
             _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
             return
-    state.q[:] = q_next
-    state.pose[:] = pose_next
-    state.measured_velocity[:] = applied
+    for i in range(n):
+        if not math.isfinite(state.q[i] + layout.dt * state.command[i]):
+            _fail(state.error, state.step[0], STATE_NOT_FINITE, -1)
+            return
+    for i in range(n):
+        state.q[i] = state.q[i] + layout.dt * state.command[i]
+    _copy(state.pose, pose_next)
+    _copy(state.measured_velocity, applied)
     state.step[0] += 1
 
 
-@kernel
-def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
+@kernel(inline=True)
+def end_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) -> None:
     """Steps 3-7 of the module docstring; the measurements of the step are in ``state``."""
     step = state.step[0]
     t = step * layout.dt
@@ -379,15 +400,15 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
     logged = step % layout.log_every == 0 or finished or switched
     for index in range(layout.hierarchy_tasks):
         if logged or state.phase_activation[index] != 0.0:
-            _measure(layout, state, snapshot, index)
+            _measure(layout, state, snapshot, parts, index)
     _total_activations(layout, state)
     if state.error[0] != OK:
         return
-    state.command[:] = 0.0
-    state.disturbance[:] = 0.0
+    _fill(state.command, 0.0)
+    _fill(state.disturbance, 0.0)
     state.scale[0] = 1.0
     if not finished:
-        _command(layout, state, snapshot, t)
+        _command(layout, state, snapshot, parts, t)
         if state.error[0] != OK:
             return
     if logged:
@@ -395,14 +416,14 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot) -> None:
     if finished:
         state.finished[0] = 1
     elif state.error[0] == OK:
-        _integrate(layout, state)
+        _integrate(layout, state, parts)
 
 
 @kernel
-def run_steps(layout: Layout, state: RunState, snapshot: Snapshot, last_step: int) -> None:
+def run_steps(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, last_step: int) -> None:
     """Run steps up to ``last_step`` (included), or until the mission ends or an error stops it."""
     while state.step[0] <= last_step:
-        begin_step(layout, state, snapshot)
-        end_step(layout, state, snapshot)
+        begin_step(layout, state, snapshot, parts)
+        end_step(layout, state, snapshot, parts)
         if state.error[0] != OK or state.finished[0]:
             return

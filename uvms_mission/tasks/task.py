@@ -77,6 +77,21 @@ KIND_CODES: dict[str, int] = {"equality": 0, "upper": 1, "lower": 2, "two_sided"
 EQUALITY, UPPER, LOWER, TWO_SIDED = 0, 1, 2, 3
 
 
+def measure_signature() -> Any:
+    """The numba signature every compiled measurement has (see ``compiled`` in the module docstring).
+
+    ``(snapshot, parameters, integers, J, out, bounded) -> (value, active)``; the arrays are
+    C-contiguous float64 (``integers``: int64).
+    """
+    from numba import types
+
+    from uvms_mission.kinematics import snapshot_type
+
+    vector = types.float64[::1]
+    result = types.Tuple((types.float64, types.boolean))
+    return result(snapshot_type(), vector, types.int64[::1], types.float64[:, ::1], vector, vector)
+
+
 class TaskArgumentError(UvmsMissionError, ValueError):
     """A task was constructed with an argument it cannot take (a negative gain, a 2-vector for a 3-vector...)."""
 

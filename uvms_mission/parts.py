@@ -1,0 +1,303 @@
+"""The compiled parts a run plugs into the step loop: its units, handed over as function pointers.
+
+The step loop (:mod:`uvms_mission.step`) is compiled once, whatever a mission holds. What varies
+between missions reaches it as data (the :class:`~uvms_mission.layout.Layout`) and as *units*:
+kernels compiled for one fixed signature (:func:`uvms_mission.jit.kernel` with ``signature``),
+gathered here in one :class:`Parts` record of function pointers:
+
+``measures``
+    the compiled measurement of each task type the mission uses, by slot
+    (``Layout.task_code``); unused slots hold a stub;
+``altitude``
+    the altitude ray over a packed seafloor (a stub for a robot without altitude sensor);
+``manipulability``
+    the manipulability part of the snapshot (a stub when no task needs it);
+``integrate``
+    the vehicle pose integrator the mission names;
+``chain``
+    the iCAT chain (levels from a given ``(Q, rho)``, then the closing task);
+``level``
+    one iCAT level (the chain is given it: the chain's code does not carry a copy of it);
+``second``
+    TPIK 2 of parallel coordination (a stub otherwise).
+
+Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
+generates machine code for the whole copy again at every level of calls; through a pointer a
+unit is compiled once, cached on its own, and only the units a mission uses are compiled. An
+indirect call costs a few nanoseconds. Units that are not compiled yet can be compiled in
+parallel worker processes (:func:`compile_units`), which leave them in the disk cache.
+
+This module imports numba: only the code that runs a mission imports it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from numba import types
+from numba.experimental import structref
+
+from uvms_mission import jit
+from uvms_mission.environment import packed_ray_altitude
+from uvms_mission.icat import (
+    _chain,
+    _icat_level,
+    chain_signature,
+    level_signature,
+    second_chain,
+    second_chain_signature,
+)
+from uvms_mission.integrators import integrator
+from uvms_mission.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
+from uvms_mission.layout import compiled_types
+from uvms_mission.plan import Plan
+from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
+
+MAX_TASK_TYPES = 16  # task types in one mission (a mission names a handful; the record has fixed slots)
+
+
+@structref.register
+class PartsType(types.StructRef):
+    """The numba type of :class:`Parts`."""
+
+    def preprocess_fields(self, fields: Any) -> Any:
+        """Fields as plain (not literal) types."""
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
+class Parts(structref.StructRefProxy):
+    """A run's units as function pointers (see the module docstring); made by :func:`parts_for`."""
+
+
+_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second")
+structref.define_proxy(Parts, PartsType, list(_FIELDS))
+
+
+def _function_types() -> tuple[Any, ...]:
+    altitude = jit.as_kernel(packed_ray_altitude).signature
+    manipulability = jit.as_kernel(manipulability_part).signature
+    integrate = integrator("euler_rpy").signature
+    assert altitude is not None and manipulability is not None and integrate is not None
+    measures = types.UniTuple(types.FunctionType(measure_signature()), MAX_TASK_TYPES)
+    return (
+        measures,
+        types.FunctionType(altitude()),
+        types.FunctionType(manipulability()),
+        types.FunctionType(integrate()),
+        types.FunctionType(chain_signature()),
+        types.FunctionType(level_signature()),
+        types.FunctionType(second_chain_signature()),
+    )
+
+
+_FUNCTION_TYPES = _function_types()
+PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
+
+
+@jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
+def _make_parts(measures, altitude, manipulability, integrate, chain, level, second):  # type: ignore[no-untyped-def]
+    return Parts(measures, altitude, manipulability, integrate, chain, level, second)
+
+
+# ------------------------------------------------------------------------------ stubs
+
+
+@jit.kernel(signature=measure_signature)
+def _no_measure(
+    snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
+) -> tuple[float, bool]:
+    """An unused slot: never called (no task has its code)."""
+    return np.nan, False
+
+
+def _altitude_signature() -> Any:
+    signature = jit.as_kernel(packed_ray_altitude).signature
+    assert signature is not None
+    return signature()
+
+
+@jit.kernel(signature=_altitude_signature)
+def _no_altitude(
+    kind: int, parameters: FloatArray, grid: FloatArray, origin: FloatArray, direction: FloatArray, max_range: float
+) -> float:
+    """A robot without altitude sensor: never called (its altitude is NaN without a ray)."""
+    return np.nan
+
+
+def _manipulability_signature() -> Any:
+    signature = jit.as_kernel(manipulability_part).signature
+    assert signature is not None
+    return signature()
+
+
+@jit.kernel(signature=_manipulability_signature)
+def _no_manipulability(snapshot: Snapshot) -> None:
+    """No task of the mission needs the manipulability: never called."""
+    snapshot.manipulability[0] = np.nan
+
+
+@jit.kernel(signature=second_chain_signature)
+def _no_second_chain(
+    J: FloatArray,
+    activation: FloatArray,
+    reference: FloatArray,
+    top_start: int,
+    top_stop: int,
+    level_starts: IntArray,
+    lambdas: FloatArray,
+    thresholds: FloatArray,
+    weights: FloatArray,
+    top_ready: IntArray,
+    top_Q: FloatArray,
+    top_QP2: FloatArray,
+    top_W: FloatArray,
+    level: Any,
+    chain: Any,
+) -> FloatArray:
+    """A mission without parallel coordination: never called."""
+    return np.full(J.shape[1], np.nan)
+
+
+# ------------------------------------------------------------------------------ a plan's parts
+
+
+class TooManyTypesError(ValueError):
+    """A mission uses more task types than the parts record has slots."""
+
+
+def units_for(plan: Plan) -> dict[str, Any]:
+    """The units a plan's run needs, by field of :class:`Parts` (``measures``: a list, by slot)."""
+    measures = [cls.compiled for cls in compiled_types(plan)]
+    if len(measures) > MAX_TASK_TYPES:
+        raise TooManyTypesError(f"a mission may use at most {MAX_TASK_TYPES} task types, this one uses {len(measures)}")
+    tasks = [*plan.tasks, *([] if plan.tpik2_top is None else [plan.tpik2_top])]
+    needs = 0
+    for task in tasks:
+        needs |= type(task).needs
+    return {
+        "measures": measures,
+        "altitude": packed_ray_altitude if plan.robot.has_altitude_sensor else _no_altitude,
+        "manipulability": manipulability_part if needs & NEEDS_MANIPULABILITY else _no_manipulability,
+        "integrate": integrator(plan.integrator),
+        "chain": _chain,
+        "level": _icat_level,
+        "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
+    }
+
+
+def unit_list(units: dict[str, Any]) -> list[jit.Kernel]:
+    """Every kernel of :func:`units_for`'s result, each once."""
+    found: list[jit.Kernel] = []
+    for value in units.values():
+        for marked in value if isinstance(value, list) else [value]:
+            if marked not in found:
+                found.append(marked)
+    return found
+
+
+def parts_for(units: dict[str, Any]) -> Parts:
+    """The :class:`Parts` record of :func:`units_for`'s units (compiling or loading each)."""
+    measures = [marked.dispatcher() for marked in units["measures"]]
+    measures += [_no_measure.dispatcher()] * (MAX_TASK_TYPES - len(measures))
+    return _make_parts(
+        tuple(measures),
+        *(units[name].dispatcher() for name in _FIELDS[1:]),
+    )
+
+
+# ------------------------------------------------------------------------------ compiling in parallel
+
+
+def compile_in_this_process(names: Sequence[tuple[str, str]]) -> None:
+    """Compile kernels given by ``(module, name)`` here (a worker's job): they land in the disk cache."""
+    import importlib
+
+    jit.activate()
+    for module_name, name in names:
+        getattr(importlib.import_module(module_name), name).dispatcher()
+
+
+def _owner(marked: jit.Kernel) -> tuple[str, str] | None:
+    """Where another process finds a kernel: its module and its name there (None: nowhere)."""
+    module = sys.modules.get(marked.__module__)
+    for name, value in vars(module).items() if module is not None else ():
+        if value is marked:
+            return marked.__module__, name
+    return None
+
+
+def _start_worker(names: list[tuple[str, str]]) -> subprocess.Popen[bytes] | None:
+    """A fresh interpreter compiling ``names`` (None if it cannot be started).
+
+    A plain subprocess, not multiprocessing: that would import the caller's main script again.
+    """
+    code = (
+        "import json, sys; from uvms_mission.parts import compile_in_this_process; "
+        "compile_in_this_process(json.loads(sys.argv[1]))"
+    )
+    environment = dict(os.environ, PYTHONPATH=os.pathsep.join(path for path in sys.path if path))
+    try:
+        return subprocess.Popen(
+            [sys.executable, "-c", code, json.dumps(names)],
+            env=environment,
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    except OSError:
+        return None
+
+
+def compile_units(
+    units: Sequence[jit.Kernel],
+    workers: int,
+    started: Callable[[], None],
+    compile_here: Callable[[], None] | None = None,
+) -> None:
+    """Compile the units that are neither compiled nor in the disk cache, up to ``workers`` at once.
+
+    With ``workers`` > 1 a second process compiles units (heaviest first, the share that leaves
+    this one the rest and ``compile_here``) and leaves them in the disk cache, from which this
+    process then loads them.
+
+    Args:
+        units: the kernels to have compiled.
+        workers: the most processes compiling at once (this one included).
+        started: called once before compiling anything, when something must be compiled.
+        compile_here: other compiling this process does meanwhile (the step loop), if any.
+    """
+    missing = [marked for marked in units if not marked.is_compiled and not jit.is_cached(marked)]
+    if not missing and compile_here is None:
+        return
+    started()
+    missing.sort(key=lambda marked: -len(marked.py_func.__code__.co_code))
+    # The step loop outweighs every unit together: the worker then takes all of them; else every other.
+    remote = [marked for marked in (missing if compile_here else missing[1::2]) if _owner(marked) is not None]
+    worker = None
+    if workers > 1 and remote and jit.cache_dir() is not None:
+        worker = _start_worker([owner for owner in map(_owner, remote) if owner is not None])
+    if compile_here is not None:
+        compile_here()
+    for marked in missing:
+        if worker is None or marked not in remote:
+            marked.dispatcher()
+    if worker is not None:
+        # A worker that failed (no memory, killed) leaves its units to this process.
+        worker.wait()
+    for marked in missing:
+        marked.dispatcher()
+
+
+def default_workers() -> int:
+    """How many processes may compile at once: the cores this process may use, at most 2."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(2, cores))

@@ -1,0 +1,349 @@
+"""The compiled dynamic plant: what the step loop calls once per step, over plain arrays.
+
+The step loop hands the plant the kinematic layer's command ``ydot = [qdot (n), v, omega]``
+(body velocity in the product's vehicle frame ``<v>``, FLU), the current in the product's world
+and the pose; :func:`advance` runs ``sub_steps`` sub-steps of, in order: the velocity
+controller on the body velocity relative to the water, the thrust allocation with saturation,
+the thrusters' lag, the vehicle's equations of motion (fourth-order Runge-Kutta in NED/FRD, the
+wrench and current held over the sub-step) and the arm's joint servo. It returns the new pose,
+joints and actual velocities in the product's frames and one row of log entries
+(:func:`plant_columns`). Everything it needs is packed once by :func:`pack_plant`:
+
+- ``parameters`` (float64): the packed model, then ``kp (6), ki (6), controlled (6)``, the
+  configuration matrix ``B`` (6 x k), the allocation ``A`` (k x 6), ``force_min (k),
+  force_max (k), time_constant (k)``, the servo's time constant and speed limits (n), and the
+  divergence bounds on the linear and angular speed.
+- ``integers`` (int64): ``[n joints, k thrusters, sub_steps, feed_forward]``.
+- ``plant_state`` (float64, changed in place): ``nu (6, FRD), integral (6), thrust (k),
+  joint rates (n)``.
+
+A non-zero return code says what diverged (:func:`plant_failure`); the outputs are then not
+to be used.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uvms_mission.dynamics.controller import integrate_error_into, pi_command_into, servo_into
+from uvms_mission.dynamics.frames import eta_from_pose, eta_from_pose_into, flip_into, pose_from_eta_into
+from uvms_mission.dynamics.model import (
+    MODEL_SIZE,
+    derivatives_into,
+    hydrodynamic_load_into,
+    ned_rotation_into,
+    pack_model,
+)
+from uvms_mission.dynamics.profile import DynamicPlant
+from uvms_mission.dynamics.thrusters import allocate_into, allocation_matrix, lag_into
+from uvms_mission.jit import kernel
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+
+# Return codes of advance().
+OK = 0
+VELOCITY_NOT_FINITE = 1
+POSE_NOT_FINITE = 2
+LINEAR_SPEED_BEYOND_BOUND = 3
+ANGULAR_SPEED_BEYOND_BOUND = 4
+PITCH_AT_SINGULARITY = 5
+JOINTS_NOT_FINITE = 6
+COMMAND_NOT_FINITE = 7
+
+# A vehicle this fast has diverged (the model is not meant for it): [m/s], [rad/s].
+DIVERGED_LINEAR_SPEED = 100.0
+DIVERGED_ANGULAR_SPEED = 100.0
+# |cos(pitch)| below this: the Euler-angle rates are singular.
+PITCH_SINGULARITY_COS = 1e-6
+
+VELOCITY_AXES = ("vx", "vy", "vz", "wx", "wy", "wz")
+WRENCH_AXES = ("fx", "fy", "fz", "mx", "my", "mz")
+
+_FAILURES = {
+    VELOCITY_NOT_FINITE: "the vehicle velocity is not finite",
+    POSE_NOT_FINITE: "the vehicle pose is not finite",
+    LINEAR_SPEED_BEYOND_BOUND: f"the vehicle speed exceeds {DIVERGED_LINEAR_SPEED:g} m/s",
+    ANGULAR_SPEED_BEYOND_BOUND: f"the vehicle angular rate exceeds {DIVERGED_ANGULAR_SPEED:g} rad/s",
+    PITCH_AT_SINGULARITY: "the vehicle pitch reached +-90 degrees (the roll-pitch-yaw rates are singular)",
+    JOINTS_NOT_FINITE: "the arm joints or their rates are not finite",
+    COMMAND_NOT_FINITE: "the commanded velocity or the current is not finite",
+}
+
+
+def plant_failure(code: int) -> str:
+    """What a non-zero return code of :func:`advance` means: the quantity that diverged."""
+    return _FAILURES.get(code, f"unknown plant failure code {code}")
+
+
+@kernel
+def _runge_kutta_into(
+    model: FloatArray, eta: FloatArray, nu: FloatArray, current_ned: FloatArray, wrench: FloatArray, h: float
+) -> None:
+    """One classical Runge-Kutta step of ``(eta, nu)`` over ``h`` with the wrench and current held."""
+    k_nu = np.empty((4, 6))
+    k_eta = np.empty((4, 6))
+    eta_stage = eta.copy()
+    nu_stage = nu.copy()
+    for stage in range(4):
+        if stage > 0:
+            fraction = h if stage == 3 else 0.5 * h
+            for i in range(6):
+                eta_stage[i] = eta[i] + fraction * k_eta[stage - 1, i]
+                nu_stage[i] = nu[i] + fraction * k_nu[stage - 1, i]
+        derivatives_into(model, eta_stage, nu_stage, current_ned, wrench, k_nu[stage], k_eta[stage])
+    for i in range(6):
+        eta[i] += h / 6.0 * (k_eta[0, i] + 2.0 * k_eta[1, i] + 2.0 * k_eta[2, i] + k_eta[3, i])
+        nu[i] += h / 6.0 * (k_nu[0, i] + 2.0 * k_nu[1, i] + 2.0 * k_nu[2, i] + k_nu[3, i])
+
+
+@kernel
+def advance(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    pose: FloatArray,
+    q: FloatArray,
+    command: FloatArray,
+    current_world: FloatArray,
+    dt: float,
+    pose_out: FloatArray,
+    q_out: FloatArray,
+    velocity_out: FloatArray,
+    log_out: FloatArray,
+) -> int:
+    """One simulation step of the dynamic plant (see the module docstring).
+
+    Args:
+        parameters: from :func:`pack_plant`.
+        integers: from :func:`pack_plant`.
+        plant_state: from :func:`pack_plant`, advanced in place.
+        pose: ``[x, y, z, roll, pitch, yaw]`` in the product's world (z up) [m, rad].
+        q: arm joints (n) [rad].
+        command: ``[qdot (n), v (3), omega (3)]``, the body velocity in ``<v>`` (FLU) [rad/s, m/s, rad/s].
+        current_world: water velocity in the product's world (3) [m/s].
+        dt: the simulation step [s].
+        pose_out: the new pose (6).
+        q_out: the new joints (n).
+        velocity_out: the actual ``[qdot (n), v, omega]`` after the step, in ``<v>``.
+        log_out: the log entries of :func:`plant_columns`.
+
+    Returns:
+        0, or a failure code (:func:`plant_failure`).
+    """
+    n = integers[0]
+    k = integers[1]
+    sub_steps = integers[2]
+    feed_forward = integers[3] != 0
+    model = parameters[:MODEL_SIZE]
+    offset = MODEL_SIZE
+    kp = parameters[offset : offset + 6]
+    ki = parameters[offset + 6 : offset + 12]
+    controlled = parameters[offset + 12 : offset + 18]
+    offset += 18
+    B = parameters[offset : offset + 6 * k].reshape((6, k))
+    offset += 6 * k
+    A = parameters[offset : offset + 6 * k].reshape((k, 6))
+    offset += 6 * k
+    force_min = parameters[offset : offset + k]
+    force_max = parameters[offset + k : offset + 2 * k]
+    time_constants = parameters[offset + 2 * k : offset + 3 * k]
+    offset += 3 * k
+    servo_time_constant = parameters[offset]
+    speed_limits = parameters[offset + 1 : offset + 1 + n]
+    offset += 1 + n
+    max_linear = parameters[offset]
+    max_angular = parameters[offset + 1]
+
+    nu = plant_state[0:6]
+    integral = plant_state[6:12]
+    forces = plant_state[12 : 12 + k]
+    rates = plant_state[12 + k : 12 + k + n]
+
+    for i in range(command.size):
+        if not math.isfinite(command[i]):
+            return COMMAND_NOT_FINITE
+    for i in range(3):
+        if not math.isfinite(current_world[i]):
+            return COMMAND_NOT_FINITE
+    eta = np.empty(6)
+    eta_from_pose_into(pose, eta)
+    current_ned = np.empty(3)
+    flip_into(current_world, current_ned)
+    reference = np.empty(6)
+    flip_into(command[n : n + 6], reference)
+    joint_commands = command[:n]
+    for i in range(n):
+        q_out[i] = q[i]
+
+    h = dt / sub_steps
+    R = np.empty((3, 3))
+    error = np.empty(6)
+    relative_reference = np.empty(6)
+    load = np.zeros(6)
+    tau = np.empty(6)
+    thrust_commands = np.empty(k)
+    flags = np.empty(k)
+    saturated = np.zeros(k)
+    mean = np.empty(k)
+    wrench = np.empty(6)
+    for _ in range(sub_steps):
+        roll, pitch = eta[3], eta[4]
+        ned_rotation_into(roll, pitch, eta[5], R)
+        for i in range(6):
+            error[i] = reference[i] - nu[i]
+            relative_reference[i] = reference[i]
+        # The current in the body frame is R^T current.
+        for i in range(3):
+            relative_reference[i] -= R[0, i] * current_ned[0] + R[1, i] * current_ned[1] + R[2, i] * current_ned[2]
+        if feed_forward:
+            hydrodynamic_load_into(model, relative_reference, roll, pitch, load)
+        pi_command_into(kp, ki, integral, error, load, controlled, tau)
+        scale = allocate_into(A, tau, force_min, force_max, thrust_commands, flags)
+        for i in range(k):
+            saturated[i] = max(saturated[i], flags[i])
+        if scale >= 1.0:
+            integrate_error_into(integral, error, controlled, h)
+        lag_into(forces, thrust_commands, time_constants, h, mean)
+        for i in range(6):
+            total = 0.0
+            for j in range(k):
+                total += B[i, j] * mean[j]
+            wrench[i] = total
+        _runge_kutta_into(model, eta, nu, current_ned, wrench, h)
+        servo_into(rates, joint_commands, speed_limits, servo_time_constant, h, q_out)
+
+        linear = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
+        angular = math.sqrt(nu[3] ** 2 + nu[4] ** 2 + nu[5] ** 2)
+        if not (math.isfinite(linear) and math.isfinite(angular)):
+            return VELOCITY_NOT_FINITE
+        for i in range(6):
+            if not math.isfinite(eta[i]):
+                return POSE_NOT_FINITE
+        if linear > max_linear:
+            return LINEAR_SPEED_BEYOND_BOUND
+        if angular > max_angular:
+            return ANGULAR_SPEED_BEYOND_BOUND
+        if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
+            return PITCH_AT_SINGULARITY
+        for i in range(n):
+            if not (math.isfinite(q_out[i]) and math.isfinite(rates[i])):
+                return JOINTS_NOT_FINITE
+
+    pose_from_eta_into(eta, pose_out)
+    actual = np.empty(6)
+    flip_into(nu, actual)
+    for i in range(n):
+        velocity_out[i] = rates[i]
+    for i in range(6):
+        velocity_out[n + i] = actual[i]
+        log_out[i] = actual[i]
+        log_out[6 + i] = command[n + i] - actual[i]
+    for j in range(k):
+        log_out[12 + j] = forces[j]
+        log_out[18 + k + j] = saturated[j]
+    for i in range(6):
+        total = 0.0
+        for j in range(k):
+            total += B[i, j] * forces[j]
+        wrench[i] = total
+    final_wrench = np.empty(6)
+    flip_into(wrench, final_wrench)
+    for i in range(6):
+        log_out[12 + k + i] = final_wrench[i]
+    return OK
+
+
+def pack_plant(
+    plant: DynamicPlant, joint_count: int, pose: ArrayLike | None = None
+) -> tuple[FloatArray, IntArray, FloatArray]:
+    """``(parameters, integers, plant_state)`` for :func:`advance`.
+
+    The initial state is at rest and trimmed: the thrusters already hold the restoring load at
+    ``pose`` (the product's pose; default level), as far as their limits allow, so that a
+    vehicle that is not neutrally buoyant does not start by sinking or rising; without
+    feed-forward the integral holds it instead.
+
+    Args:
+        plant: the dynamic plant (profile, servo, sub-steps).
+        joint_count: the arm's joints (n).
+        pose: initial product pose ``[x, y, z, roll, pitch, yaw]``.
+    """
+    profile = plant.profile
+    controller = profile.controller
+    thrusters = profile.thrusters
+    k = len(thrusters)
+    model = pack_model(
+        profile.rigid_body_mass_matrix,
+        profile.added_mass,
+        profile.linear_damping,
+        profile.quadratic_damping,
+        profile.weight,
+        profile.buoyancy,
+        profile.center_of_gravity,
+        profile.center_of_buoyancy,
+    )
+    B = profile.configuration_matrix
+    A = allocation_matrix(B, [thruster.weight for thruster in thrusters], controller.controlled_axes)
+    controlled = np.zeros(6)
+    controlled[list(controller.controlled_axes)] = 1.0
+    limits = plant.arm_servo.speed_limits
+    speed_limits = np.full(joint_count, np.inf) if limits is None else np.broadcast_to(limits, (joint_count,))
+    parameters = np.concatenate(
+        (
+            model,
+            controller.kp,
+            controller.ki,
+            controlled,
+            B.ravel(),
+            A.ravel(),
+            [thruster.force_min for thruster in thrusters],
+            [thruster.force_max for thruster in thrusters],
+            [thruster.time_constant for thruster in thrusters],
+            [plant.arm_servo.time_constant],
+            speed_limits,
+            [DIVERGED_LINEAR_SPEED, DIVERGED_ANGULAR_SPEED],
+        )
+    ).astype(np.float64)
+    integers = np.array([joint_count, k, plant.sub_steps, int(controller.feed_forward)], dtype=np.int64)
+
+    state = np.zeros(12 + k + joint_count)
+    eta = eta_from_pose(np.zeros(6) if pose is None else pose)
+    restoring = np.empty(6)
+    hydrodynamic_load_into(model, np.zeros(6), float(eta[3]), float(eta[4]), restoring)
+    restoring *= controlled
+    forces = np.empty(k)
+    allocate_into(
+        A,
+        restoring,
+        np.array([t.force_min for t in thrusters]),
+        np.array([t.force_max for t in thrusters]),
+        forces,
+        np.empty(k),
+    )
+    state[12 : 12 + k] = forces
+    if not controller.feed_forward:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            state[6:12] = np.where(controller.ki > 0, restoring / controller.ki, 0.0)
+    return parameters, integers, state
+
+
+def plant_columns(plant: DynamicPlant) -> list[str]:
+    """Names of the ``log_out`` entries of :func:`advance`, in order (product frames, SI).
+
+    ``actual_vx ... actual_wz`` the actual body velocity in ``<v>``; ``velocity_error_*`` the
+    command minus the actual; ``thrust.NAME`` each thruster's force [N]; ``wrench_fx ...
+    wrench_mz`` the thrusters' wrench in ``<v>`` [N, N m]; ``saturated.NAME`` 1 when the
+    thruster's demand exceeded its limit in any sub-step of the step, else 0.
+    """
+    names = [thruster.name for thruster in plant.profile.thrusters]
+    return (
+        [f"actual_{axis}" for axis in VELOCITY_AXES]
+        + [f"velocity_error_{axis}" for axis in VELOCITY_AXES]
+        + [f"thrust.{name}" for name in names]
+        + [f"wrench_{axis}" for axis in WRENCH_AXES]
+        + [f"saturated.{name}" for name in names]
+    )

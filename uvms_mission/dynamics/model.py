@@ -9,7 +9,7 @@ World: NED (x north, y east, z down); body: FRD (x forward, y starboard, z down)
     C      = m2c(M_RB, nu_r) + m2c(M_A, nu_r)                   Coriolis-centripetal, both from M
     D      = diag(linear_damping) + diag(quadratic_damping * |nu_r|)
     g      = restoring forces of weight W at r_g and buoyancy B at r_b
-    nu_dot = [(R^T v_c) x omega; 0] + M^-1 (tau - C nu_r - D nu_r - g)
+    nu_dot = [(R^T v_c) x omega + R^T v_c'; 0] + M^-1 (tau - C nu_r - D nu_r - g)
     eta_dot = [R nu_1; T(phi, theta) nu_2]
 
 ``M_RB = [[m I, -m S(r_g)], [m S(r_g), I_g - m S(r_g)^2]]`` is the rigid body about the body
@@ -18,8 +18,12 @@ parametrisation of C from a mass matrix: with ``a = M11 nu_1 + M12 nu_2`` and
 ``b = M21 nu_1 + M22 nu_2`` (of the symmetric part of M), ``C = [[0, -S(a)], [-S(a), -S(b)]]``,
 skew-symmetric, so ``nu^T C(nu) nu = 0``. The first term of ``nu_dot`` is the rate of the
 current seen in the rotating body frame: the relative velocity, not the ground velocity, obeys
-the hydrodynamic equations. ``M`` is constant: its inverse is computed once, and the
-acceleration is always solved with ``M`` on the left (never added mass as a force).
+the hydrodynamic equations. For a current that changes in the world (``v_c' != 0``, the
+sinusoidal disturbances) its world acceleration joins it: the water's pressure gradient carries
+a neutrally buoyant body with it (Froude-Krylov), and the added mass follows the relative
+acceleration; for a constant current the term vanishes and this is Fossen's model exactly.
+``M`` is constant: its inverse is computed once, and the acceleration is always solved with
+``M`` on the left (never added mass as a force).
 
 A model is packed into one float array (:func:`pack_model`, offsets ``MODEL_*``) for the kernels.
 """
@@ -206,6 +210,7 @@ def derivatives_into(
     eta: FloatArray,
     nu: FloatArray,
     current_ned: FloatArray,
+    current_rate_ned: FloatArray,
     tau: FloatArray,
     nu_dot: FloatArray,
     eta_dot: FloatArray,
@@ -217,6 +222,7 @@ def derivatives_into(
         eta: ``[x, y, z, phi, theta, psi]`` in NED [m, rad].
         nu: body velocity ``[u, v, w, p, q, r]`` in FRD [m/s, rad/s].
         current_ned: water velocity in NED [m/s].
+        current_rate_ned: its rate of change in the world [m/s^2] (0 for a constant current).
         tau: thrust and external wrench in FRD [N, N m].
         nu_dot: out, [m/s^2, rad/s^2].
         eta_dot: out.
@@ -242,6 +248,8 @@ def derivatives_into(
     nu_dot[0] += current_body[1] * r - current_body[2] * q
     nu_dot[1] += current_body[2] * p - current_body[0] * r
     nu_dot[2] += current_body[0] * q - current_body[1] * p
+    for i in range(3):
+        nu_dot[i] += R[0, i] * current_rate_ned[0] + R[1, i] * current_rate_ned[1] + R[2, i] * current_rate_ned[2]
     for i in range(3):
         eta_dot[i] = R[i, 0] * nu[0] + R[i, 1] * nu[1] + R[i, 2] * nu[2]
     sphi, cphi = math.sin(roll), math.cos(roll)
@@ -293,6 +301,7 @@ def vehicle_acceleration(
         np.ascontiguousarray(eta, dtype=np.float64),
         np.ascontiguousarray(nu, dtype=np.float64),
         np.ascontiguousarray(current, dtype=np.float64),
+        np.zeros(3),
         np.ascontiguousarray(tau, dtype=np.float64),
         nu_dot,
         eta_dot,

@@ -5,7 +5,8 @@ The step loop hands the plant the kinematic layer's command ``ydot = [qdot (n), 
 and the pose; :func:`advance` runs ``sub_steps`` sub-steps of, in order: the velocity
 controller on the body velocity relative to the water, the thrust allocation with saturation,
 the thrusters' lag, the vehicle's equations of motion (fourth-order Runge-Kutta in NED/FRD, the
-wrench and current held over the sub-step) and the arm's joint servo. It returns the new pose,
+wrench held over the sub-step, the current interpolated linearly from the previous step's
+value, its world acceleration included) and the arm's joint servo. It returns the new pose,
 joints and actual velocities in the product's frames and one row of log entries
 (:func:`plant_columns`). Everything it needs is packed once by :func:`pack_plant`:
 
@@ -14,8 +15,8 @@ joints and actual velocities in the product's frames and one row of log entries
   force_max (k), time_constant (k)``, the servo's time constant and speed limits (n), and the
   divergence bounds on the linear and angular speed.
 - ``integers`` (int64): ``[n joints, k thrusters, sub_steps, feed_forward]``.
-- ``plant_state`` (float64, changed in place): ``nu (6, FRD), integral (6), thrust (k),
-  joint rates (n)``.
+- ``plant_state`` (float64, changed in place): ``nu (6, FRD), integral (6), the previous
+  step's current (3, NED), whether there is one (1), thrust (k), joint rates (n)``.
 
 A non-zero return code says what diverged (:func:`plant_failure`); the outputs are then not
 to be used.
@@ -57,6 +58,8 @@ COMMAND_NOT_FINITE = 7
 # A vehicle this fast has diverged (the model is not meant for it): [m/s], [rad/s].
 DIVERGED_LINEAR_SPEED = 100.0
 DIVERGED_ANGULAR_SPEED = 100.0
+# plant_state: nu (6), integral (6), previous current (3), has a previous current (1), then thrust and joint rates.
+STATE_HEAD = 16
 # |cos(pitch)| below this: the Euler-angle rates are singular.
 PITCH_SINGULARITY_COS = 1e-6
 
@@ -81,20 +84,29 @@ def plant_failure(code: int) -> str:
 
 @kernel
 def _runge_kutta_into(
-    model: FloatArray, eta: FloatArray, nu: FloatArray, current_ned: FloatArray, wrench: FloatArray, h: float
+    model: FloatArray,
+    eta: FloatArray,
+    nu: FloatArray,
+    current_ned: FloatArray,
+    current_rate_ned: FloatArray,
+    wrench: FloatArray,
+    h: float,
 ) -> None:
-    """One classical Runge-Kutta step of ``(eta, nu)`` over ``h`` with the wrench and current held."""
+    """One classical Runge-Kutta step of ``(eta, nu)`` over ``h``; wrench and current rate held, the current linear."""
     k_nu = np.empty((4, 6))
     k_eta = np.empty((4, 6))
     eta_stage = eta.copy()
     nu_stage = nu.copy()
+    current_stage = current_ned.copy()
     for stage in range(4):
         if stage > 0:
             fraction = h if stage == 3 else 0.5 * h
             for i in range(6):
                 eta_stage[i] = eta[i] + fraction * k_eta[stage - 1, i]
                 nu_stage[i] = nu[i] + fraction * k_nu[stage - 1, i]
-        derivatives_into(model, eta_stage, nu_stage, current_ned, wrench, k_nu[stage], k_eta[stage])
+            for i in range(3):
+                current_stage[i] = current_ned[i] + fraction * current_rate_ned[i]
+        derivatives_into(model, eta_stage, nu_stage, current_stage, current_rate_ned, wrench, k_nu[stage], k_eta[stage])
     for i in range(6):
         eta[i] += h / 6.0 * (k_eta[0, i] + 2.0 * k_eta[1, i] + 2.0 * k_eta[2, i] + k_eta[3, i])
         nu[i] += h / 6.0 * (k_nu[0, i] + 2.0 * k_nu[1, i] + 2.0 * k_nu[2, i] + k_nu[3, i])
@@ -160,8 +172,9 @@ def advance(
 
     nu = plant_state[0:6]
     integral = plant_state[6:12]
-    forces = plant_state[12 : 12 + k]
-    rates = plant_state[12 + k : 12 + k + n]
+    previous_current = plant_state[12:15]
+    forces = plant_state[STATE_HEAD : STATE_HEAD + k]
+    rates = plant_state[STATE_HEAD + k : STATE_HEAD + k + n]
 
     for i in range(command.size):
         if not math.isfinite(command[i]):
@@ -171,8 +184,17 @@ def advance(
             return COMMAND_NOT_FINITE
     eta = np.empty(6)
     eta_from_pose_into(pose, eta)
-    current_ned = np.empty(3)
-    flip_into(current_world, current_ned)
+    current_end = np.empty(3)
+    flip_into(current_world, current_end)
+    if plant_state[15] == 0.0:  # the first step: no earlier current to change from
+        for i in range(3):
+            previous_current[i] = current_end[i]
+        plant_state[15] = 1.0
+    current_ned = previous_current.copy()
+    current_rate = np.empty(3)
+    for i in range(3):
+        current_rate[i] = (current_end[i] - previous_current[i]) / dt
+        previous_current[i] = current_end[i]
     reference = np.empty(6)
     flip_into(command[n : n + 6], reference)
     joint_commands = command[:n]
@@ -213,8 +235,10 @@ def advance(
             for j in range(k):
                 total += B[i, j] * mean[j]
             wrench[i] = total
-        _runge_kutta_into(model, eta, nu, current_ned, wrench, h)
+        _runge_kutta_into(model, eta, nu, current_ned, current_rate, wrench, h)
         servo_into(rates, joint_commands, speed_limits, servo_time_constant, h, q_out)
+        for i in range(3):
+            current_ned[i] += h * current_rate[i]
 
         linear = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
         angular = math.sqrt(nu[3] ** 2 + nu[4] ** 2 + nu[5] ** 2)
@@ -310,7 +334,7 @@ def pack_plant(
     ).astype(np.float64)
     integers = np.array([joint_count, k, plant.sub_steps, int(controller.feed_forward)], dtype=np.int64)
 
-    state = np.zeros(12 + k + joint_count)
+    state = np.zeros(STATE_HEAD + k + joint_count)
     eta = eta_from_pose(np.zeros(6) if pose is None else pose)
     restoring = np.empty(6)
     hydrodynamic_load_into(model, np.zeros(6), float(eta[3]), float(eta[4]), restoring)
@@ -324,7 +348,7 @@ def pack_plant(
         forces,
         np.empty(k),
     )
-    state[12 : 12 + k] = forces
+    state[STATE_HEAD : STATE_HEAD + k] = forces
     if not controller.feed_forward:
         with np.errstate(divide="ignore", invalid="ignore"):
             state[6:12] = np.where(controller.ki > 0, restoring / controller.ki, 0.0)

@@ -1,4 +1,4 @@
-"""Summary figures of a dynamic-plant run, from its logged columns (:func:`~uvms_mission.dynamics.plant.plant_columns`)."""
+"""Summary figures of a dynamic-plant run, from its logged columns (see ``plant.plant_columns``)."""
 
 from __future__ import annotations
 

@@ -7,6 +7,7 @@ a mission file, or received by a sweep worker, and the step loop reads only this
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -15,6 +16,9 @@ from uvms_mission.environment import Environment
 from uvms_mission.phases import Phase
 from uvms_mission.robot import Robot
 from uvms_mission.tasks.task import Task
+
+if TYPE_CHECKING:
+    from uvms_mission.dynamics.profile import DynamicPlant
 
 
 @dataclass(frozen=True)
@@ -49,6 +53,8 @@ class Plan:
     disturbances: tuple[Disturbance, ...]
     # Parallel coordination: the top task of TPIK 2 (vehicle_velocity pinned to the measured velocity).
     tpik2_top: Task | None = None
+    # plant: dynamic: the vehicle profile, servo and sub-steps; None: the kinematic plant (the command is the motion).
+    plant: DynamicPlant | None = None
 
     @property
     def task_types(self) -> tuple[str, ...]:

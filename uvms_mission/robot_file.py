@@ -82,6 +82,10 @@ class RobotFile(_Strict):
     tool: Frame = Field(default_factory=Frame, description="eTt: the tool in the end-effector frame")
     altitude_sensor: AltitudeSensor | None = None
     velocity_limits: VelocityLimitsFile | None = None
+    dynamics: Annotated[str, Field(min_length=1)] | None = Field(
+        default=None,
+        description="default vehicle profile of plant: dynamic: a built-in name or a path relative to this file",
+    )
 
 
 def meaning_problems(spec: RobotFile) -> list[tuple[FieldPath, str]]:
@@ -152,6 +156,23 @@ def load_robot_file(path: Path) -> RobotFile:
     if problems:
         raise InputError([located_problem(str(path), positions, where, message) for where, message in problems])
     return spec
+
+
+def robot_dynamics_profile(name_or_path: str | Path) -> str | Path | None:
+    """The vehicle profile a robot file names for ``plant: dynamic`` (a path is made relative to the file).
+
+    Returns:
+        A built-in profile name, a path, or ``None`` when the robot names none.
+
+    Raises:
+        UnknownNameError: a name that is neither built in nor an existing file.
+        InputError: the file is not a valid robot description.
+    """
+    path = resolve_named_file(name_or_path, BUILTIN_ROBOTS_DIR, "robot")
+    named = load_robot_file(path).dynamics
+    if named is None or ("/" not in named and not named.endswith((".yaml", ".yml"))):
+        return named
+    return path.parent / named
 
 
 def load_robot(name_or_path: str | Path) -> Robot:

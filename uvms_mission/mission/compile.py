@@ -6,9 +6,11 @@ hierarchy order, the priority levels, the phases and the simulation settings, an
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
@@ -29,6 +31,9 @@ from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef
 from uvms_mission.tasks.task import Task, TaskArgumentError
 from uvms_mission.tasks.vehicle_velocity import VehicleVelocity
 from uvms_mission.yamlfile import FieldPath, is_regular_file
+
+if TYPE_CHECKING:
+    from uvms_mission.dynamics.profile import DynamicPlant, VehicleProfile
 
 Loaded = TypeVar("Loaded")
 
@@ -122,19 +127,139 @@ def _condition(spec: Any, task_index: dict[str, int]) -> Condition | None:
     return AnyOf(tuple(c for c in (_condition(item, task_index) for item in spec.any) if c is not None))
 
 
+def _named(loaded: LoadedMission, name: str) -> str | Path:
+    """A file a mission names: relative to the mission file when that is a YAML file, else the name as given."""
+    relative = loaded.path.parent / name
+    return relative if relative.suffix in (".yaml", ".yml") and is_regular_file(relative) else name
+
+
 def _load_named(
     loaded: LoadedMission, field: str, load: Callable[[str | Path], Loaded], problems: list[Problem]
 ) -> Loaded | None:
     """Load the robot or site a mission names: relative to the mission file first, then built in."""
-    name = getattr(loaded.spec, field)
-    relative = loaded.path.parent / name
     try:
-        return load(relative if relative.suffix in (".yaml", ".yml") and is_regular_file(relative) else name)
+        return load(_named(loaded, getattr(loaded.spec, field)))
     except InputError as error:
         problems.extend(error.problems)
     except UvmsMissionError as error:
         problems.append(loaded.problem((field,), str(error)))
     return None
+
+
+def _per_item(value: float | list[float] | None, count: int, what: str, where: FieldPath, ctx: _Context) -> list[float]:
+    """An override given once for all or once per item, as one value per item ([] when not given or wrong)."""
+    if value is None:
+        return []
+    if not isinstance(value, list):
+        return [float(value)] * count
+    if len(value) != count:
+        ctx.problem(where, f"has {len(value)} entries; give one, or one per {what} ({count})")
+        return []
+    return [float(item) for item in value]
+
+
+def _profile_with_overrides(profile: VehicleProfile, spec: schema.PlantSpec, ctx: _Context) -> VehicleProfile:
+    """The profile with the mission's controller and thruster overrides applied."""
+    from uvms_mission.dynamics.controller import gains_from_bandwidth
+
+    given = spec.controller
+    controller = profile.controller
+    if given.bandwidth is not None:
+        kp, ki = gains_from_bandwidth(profile.mass_matrix, given.bandwidth, given.damping_ratio or 1.0)
+        controller = dataclasses.replace(controller, kp=kp, ki=ki)
+    for gain in ("kp", "ki"):
+        if getattr(given, gain) is not None:
+            controller = dataclasses.replace(controller, **{gain: np.array(getattr(given, gain), dtype=np.float64)})
+    if given.feed_forward is not None:
+        controller = dataclasses.replace(controller, feed_forward=given.feed_forward)
+    thrusters = list(profile.thrusters)
+    for field in ("force_max", "force_min", "time_constant"):
+        where = ("plant", "thrusters", field)
+        values = _per_item(getattr(spec.thrusters, field), len(thrusters), "thruster", where, ctx)
+        if values:
+            thrusters = [dataclasses.replace(t, **{field: v}) for t, v in zip(thrusters, values, strict=True)]
+    for index, thruster in enumerate(thrusters):
+        if not thruster.force_min < thruster.force_max:
+            ctx.problem(
+                ("plant", "thrusters"),
+                f"thruster {thruster.name} (#{index}): force_min {thruster.force_min:g} N is not below "
+                f"force_max {thruster.force_max:g} N",
+            )
+    return dataclasses.replace(profile, controller=controller, thrusters=tuple(thrusters))
+
+
+def _stability_problems(profile: VehicleProfile, spec: schema.PlantSpec, dt: float, ctx: _Context) -> None:
+    """One problem per velocity loop the sub-step makes unstable: the axis, its gains, the largest stable step."""
+    from uvms_mission.dynamics.profile import unstable_loops
+
+    given = spec.controller
+    where: FieldPath = ("plant",)
+    for field in ("kp", "ki", "bandwidth"):
+        if getattr(given, field) is not None:
+            where = ("plant", "controller", field)
+            break
+    step = dt / spec.sub_steps
+    for loop in unstable_loops(profile, step):
+        gains = f"kp[{loop.axis}] = {loop.kp:g}, ki[{loop.axis}] = {loop.ki:g}, profile {profile.name}"
+        if loop.largest_step <= 0.0:
+            ctx.problem(
+                where,
+                f"the {loop.axis_name} velocity loop ({gains}) is unstable at any step, with the thrusters' lag; "
+                "lower ki or raise kp",
+            )
+            continue
+        needed = math.ceil(dt / loop.largest_step)
+        ctx.problem(
+            where,
+            f"the {loop.axis_name} velocity loop ({gains}) is unstable at the sub-step "
+            f"{step:g} s (dt / plant.sub_steps); the largest stable step is {loop.largest_step:.3g} s: set "
+            f"plant.sub_steps to {needed} or more, or lower the gains",
+        )
+
+
+def _plant(loaded: LoadedMission, robot: Robot, ctx: _Context) -> DynamicPlant | None:
+    """The dynamic plant of the mission (None for the kinematic one); problems go to ``ctx``."""
+    spec = loaded.spec
+    if spec.plant == "kinematic":
+        return None
+    from uvms_mission.dynamics.profile import ArmServo, DynamicPlant
+    from uvms_mission.robot_file import robot_dynamics_profile
+    from uvms_mission.vehicle_file import BUILTIN_VEHICLES_DIR, load_vehicle_profile
+
+    settings = spec.plant if isinstance(spec.plant, schema.PlantSpec) else schema.PlantSpec()
+    where: FieldPath = ("plant", "profile") if settings.profile is not None else ("plant",)
+    try:
+        name = (
+            _named(loaded, settings.profile)
+            if settings.profile is not None
+            else robot_dynamics_profile(_named(loaded, spec.robot))
+        )
+        if name is None:
+            builtin = ", ".join(sorted(path.stem for path in BUILTIN_VEHICLES_DIR.glob("*.yaml")))
+            ctx.problem(
+                ("plant",),
+                f"robot {robot.name} names no vehicle profile (robot file field dynamics); "
+                f"give plant.profile: one of {builtin}, or a profile file",
+            )
+            return None
+        profile = load_vehicle_profile(name)
+    except InputError as error:
+        ctx.problems.extend(error.problems)
+        return None
+    except UvmsMissionError as error:
+        ctx.problem(where, str(error))
+        return None
+    profile = _profile_with_overrides(profile, settings, ctx)
+    _stability_problems(profile, settings, spec.simulation.dt, ctx)
+    joints = robot.joint_count
+    speed = settings.arm_servo.speed_limit
+    limits = _per_item(speed, joints, "joint", ("plant", "arm_servo", "speed_limit"), ctx)
+    speed_limits = np.array(limits) if limits else robot.velocity_limits.joint
+    return DynamicPlant(
+        profile=profile,
+        sub_steps=settings.sub_steps,
+        arm_servo=ArmServo(settings.arm_servo.time_constant, None if speed_limits is None else speed_limits.copy()),
+    )
 
 
 def compile_mission(loaded: LoadedMission) -> Plan:
@@ -191,6 +316,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     joints = robot.q0 if spec.initial_state.joints is None else np.array(spec.initial_state.joints, dtype=np.float64)
     if joints.size != robot.joint_count:
         ctx.problem(("initial_state", "joints"), f"has {joints.size} entries, the robot has {robot.joint_count} joints")
+    plant = _plant(loaded, robot, ctx)
     if ctx.problems:
         raise InputError(ctx.problems)
 
@@ -218,4 +344,5 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         coordination=spec.coordination,
         disturbances=disturbances,
         tpik2_top=VehicleVelocity(measured=True) if spec.coordination == "parallel" else None,
+        plant=plant,
     )

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, SerializerFunctionWrapHandler, Tag, model_serializer
 
 from uvms_mission.expressions import Number
 from uvms_mission.mission.task_specs import TaskDefinition, json_schema_with
@@ -143,6 +143,56 @@ class DisturbanceSpec(_Strict):
     frame: Literal["world", "body"] = Field(default="world", description="frame of the amplitude vector")
 
 
+Positive6 = Annotated[list[PositiveNumber], Field(min_length=6, max_length=6)]
+NonNegative6 = Annotated[list[NonNegativeNumber], Field(min_length=6, max_length=6)]
+NonPositiveNumber = Annotated[Number, Field(le=0)]
+
+
+class PlantControllerSpec(_Strict):
+    """Overrides of the profile's velocity controller."""
+
+    bandwidth: PositiveNumber | Positive6 | None = Field(
+        default=None, description="closed-loop natural frequency [rad/s], one or per axis; places kp and ki"
+    )
+    damping_ratio: PositiveNumber | None = Field(default=None, description="closed-loop damping ratio with bandwidth")
+    kp: NonNegative6 | None = Field(default=None, description="proportional gains per axis [N s/m, N m s/rad]")
+    ki: NonNegative6 | None = Field(default=None, description="integral gains per axis [N/m, N m/rad]")
+    feed_forward: bool | None = Field(default=None, description="add the model's damping, Coriolis and restoring load")
+
+
+class PlantThrustersSpec(_Strict):
+    """Overrides of every thruster, one value for all or one per thruster (in the profile's order)."""
+
+    force_max: PositiveNumber | list[PositiveNumber] | None = Field(default=None, description="[N]")
+    force_min: NonPositiveNumber | list[NonPositiveNumber] | None = Field(default=None, description="[N]")
+    time_constant: NonNegativeNumber | list[NonNegativeNumber] | None = Field(
+        default=None, description="first-order lag [s]"
+    )
+
+
+class ArmServoSpec(_Strict):
+    """The arm joints' first-order servo."""
+
+    time_constant: NonNegativeNumber = Field(default=0.05, description="[s]; 0 follows the command at once")
+    speed_limit: PositiveNumber | list[PositiveNumber] | None = Field(
+        default=None, description="[rad/s], one or per joint; default the robot's joint velocity limits, else none"
+    )
+
+
+class PlantSpec(_Strict):
+    """The dynamic plant with overrides (``plant: dynamic`` takes every default)."""
+
+    profile: Annotated[str, Field(min_length=1)] | None = Field(
+        default=None, description="vehicle profile: built-in name or file path; default the robot's"
+    )
+    sub_steps: Annotated[int, Field(ge=1, le=1000)] = Field(
+        default=1, description="controller and integration sub-steps per simulation step"
+    )
+    controller: PlantControllerSpec = Field(default_factory=PlantControllerSpec)
+    thrusters: PlantThrustersSpec = Field(default_factory=PlantThrustersSpec)
+    arm_servo: ArmServoSpec = Field(default_factory=ArmServoSpec)
+
+
 class MissionSpec(_Strict):
     """A whole mission."""
 
@@ -165,6 +215,19 @@ class MissionSpec(_Strict):
         default="single", description="one TPIK, or parallel arm-vehicle coordination"
     )
     disturbances: list[DisturbanceSpec] = Field(default_factory=list)
+    plant: Literal["kinematic", "dynamic"] | PlantSpec = Field(
+        default="kinematic",
+        description="kinematic: the command is the motion; dynamic (or a mapping of overrides): "
+        "the vehicle's dynamics, thrusters and velocity controller turn it into motion",
+    )
+
+    @model_serializer(mode="wrap")
+    def _without_default_plant(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
+        # The default plant is left out, so that a kinematic mission dumps (and hashes) as before.
+        data: dict[str, Any] = handler(self)
+        if data.get("plant") == "kinematic":
+            del data["plant"]
+        return data
 
 
 def level_task_ids(entry: str | list[str] | LevelSpec) -> list[str]:

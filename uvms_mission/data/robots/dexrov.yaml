@@ -18,3 +18,4 @@ tool:
   rpy: [0.0, 0.0, 0.0]
   xyz: [0.0, 0.0, 0.0]
 altitude_sensor: null
+dynamics: rexrov      # vehicle profile of plant: dynamic (a work-class ROV, uvms_mission/data/vehicles)

@@ -19,3 +19,4 @@ tool:                # eTt: tool in the end-effector frame
   xyz: [0.0, 0.0, 0.0]
 altitude_sensor:
   range: 50.0        # [m] longest ray that still reports a hit
+dynamics: rexrov      # vehicle profile of plant: dynamic (a work-class ROV, uvms_mission/data/vehicles)

@@ -18,7 +18,7 @@ MAX_JOINTS = 64
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 PositiveFloat = Annotated[float, Field(gt=0)]
-JointValues = Annotated[list[float], Field(min_length=1, max_length=MAX_JOINTS)]
+JointValues = Annotated[list[float], Field(min_length=0, max_length=MAX_JOINTS)]
 
 
 class _Strict(BaseModel):

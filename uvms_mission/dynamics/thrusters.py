@@ -41,26 +41,27 @@ def configuration_matrix(positions: ArrayLike, directions: ArrayLike) -> FloatAr
 
 
 def missing_axes(B: ArrayLike, axes: Sequence[int]) -> list[str]:
-    """What a layout cannot produce on the controlled ``axes``: one entry per missing direction.
+    """The controlled ``axes`` a layout cannot produce on their own, each named.
 
-    Each entry names the axes a missing wrench direction involves (``"heave"``, or
-    ``"roll and pitch (only together)"`` when only a combination is missing). Empty when
+    An axis whose unit wrench is out of reach of ``B[axes]`` is named alone (``"heave"``); one
+    that comes only with others, as ``"surge (only together with pitch)"``. Empty when
     ``B[axes]`` has full row rank.
     """
     rows = np.asarray(B, dtype=np.float64)[list(axes)]
-    if rows.shape[1] == 0:
-        return [AXIS_NAMES[axis] for axis in axes]
-    U, singular, _ = np.linalg.svd(rows)
-    largest = singular[0] if singular.size else 0.0
-    rank = int(np.sum(singular > RANK_TOLERANCE * max(largest, 1e-300))) if largest > 0 else 0
+    U, singular, _ = np.linalg.svd(rows) if rows.size else (np.eye(len(axes)), np.zeros(0), None)
+    largest = float(singular[0]) if singular.size else 0.0
+    rank = int(np.sum(singular > RANK_TOLERANCE * largest)) if largest > 0 else 0
+    reach = U[:, :rank] @ U[:, :rank].T  # projector onto the wrenches the layout can produce
     missing = []
-    for column in range(rank, len(axes)):
-        direction = U[:, column]
-        involved = [AXIS_NAMES[axes[i]] for i in np.flatnonzero(np.abs(direction) > 1e-6)]
-        if len(involved) == 1:
-            missing.append(involved[0])
+    for index, axis in enumerate(axes):
+        produced = reach[:, index]  # the nearest producible wrench to the unit wrench on `axis`
+        if abs(1.0 - produced[index]) <= 1e-9:
+            continue
+        partners = [AXIS_NAMES[axes[j]] for j in np.flatnonzero(np.abs(produced) > 1e-9) if j != index]
+        if not partners:
+            missing.append(AXIS_NAMES[axis])
         else:
-            missing.append(" and ".join([", ".join(involved[:-1]), involved[-1]]) + " (only together)")
+            missing.append(f"{AXIS_NAMES[axis]} (only together with {', '.join(partners)})")
     return missing
 
 

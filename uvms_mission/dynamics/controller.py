@@ -32,6 +32,8 @@ FloatArray = NDArray[np.float64]
 
 # The largest stable step is searched down to this [s]; below it a loop counts as unstable at any step.
 SMALLEST_STEP = 1e-6
+# A spectral radius up to this is stable: a mode at exactly 1 (an integrator nothing feeds back) stays bounded.
+MARGINAL = 1.0 + 1e-12
 
 
 def gains_from_bandwidth(
@@ -54,7 +56,8 @@ def loop_spectral_radius(inertia: float, damping: float, kp: float, ki: float, t
 
     The map is the plant's own sub-step, linearised at rest: the PI command held over the step,
     the exact thrust lag, and the fourth-order Runge-Kutta update of ``m v' = f - d v``.
-    Stable when below 1.
+    Stable when at most 1 (:data:`MARGINAL`): an integral with ``ki = 0``, or an axis with no
+    gain and no damping, keeps a mode at exactly 1 that does not grow.
     """
     x = h * damping / inertia
     decay = math.exp(-h / time_constant) if time_constant > 0 else 0.0
@@ -79,15 +82,15 @@ def largest_stable_step(
 
     Returns 0 when no step down to :data:`SMALLEST_STEP` is stable.
     """
-    if loop_spectral_radius(inertia, damping, kp, ki, time_constant, upper) < 1.0:
+    if loop_spectral_radius(inertia, damping, kp, ki, time_constant, upper) <= MARGINAL:
         return upper
     low, high = SMALLEST_STEP, upper
-    if loop_spectral_radius(inertia, damping, kp, ki, time_constant, low) >= 1.0:
+    if loop_spectral_radius(inertia, damping, kp, ki, time_constant, low) > MARGINAL:
         return 0.0
     # Stable at `low`, unstable at `high`: bisect on the logarithm of the step.
     for _ in range(60):
         middle = math.sqrt(low * high)
-        if loop_spectral_radius(inertia, damping, kp, ki, time_constant, middle) < 1.0:
+        if loop_spectral_radius(inertia, damping, kp, ki, time_constant, middle) <= MARGINAL:
             low = middle
         else:
             high = middle

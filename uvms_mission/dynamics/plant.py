@@ -235,6 +235,8 @@ def advance(
             for j in range(k):
                 total += B[i, j] * mean[j]
             wrench[i] = total
+        if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
+            return PITCH_AT_SINGULARITY
         _runge_kutta_into(model, eta, nu, current_ned, current_rate, wrench, h)
         servo_into(rates, joint_commands, speed_limits, servo_time_constant, h, q_out)
         for i in range(3):

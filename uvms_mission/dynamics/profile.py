@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from uvms_mission.dynamics.controller import largest_stable_step, loop_spectral_radius
+from uvms_mission.dynamics.controller import MARGINAL, largest_stable_step, loop_spectral_radius
 from uvms_mission.dynamics.model import rigid_body_mass
 from uvms_mission.dynamics.thrusters import AXIS_NAMES, configuration_matrix
 
@@ -173,6 +173,6 @@ def unstable_loops(profile: VehicleProfile, step: float) -> list[UnstableLoop]:
             float(profile.controller.ki[axis]),
             slowest,
         )
-        if loop_spectral_radius(*arguments, step) >= 1.0:
+        if loop_spectral_radius(*arguments, step) > MARGINAL:
             found.append(UnstableLoop(axis, arguments[2], arguments[3], largest_stable_step(*arguments)))
     return found

@@ -138,7 +138,7 @@ def meaning_problems(spec: VehicleFile) -> list[tuple[FieldPath, str]]:
             problems.append(
                 (
                     ("thrusters", index, "name"),
-                    f"thruster name {thruster.name!r} is used by thruster {names[thruster.name]}",
+                    f"name {thruster.name!r} is taken by thruster {names[thruster.name]}",
                 )
             )
         names.setdefault(thruster.name, index)

@@ -193,6 +193,16 @@ class PlantSpec(_Strict):
     arm_servo: ArmServoSpec = Field(default_factory=ArmServoSpec)
 
 
+def _plant_tag(value: Any) -> str:
+    return "plant-overrides" if isinstance(value, dict | PlantSpec) else "plant-name"
+
+
+PlantField = Annotated[
+    Annotated[Literal["kinematic", "dynamic"], Tag("plant-name")] | Annotated[PlantSpec, Tag("plant-overrides")],
+    Discriminator(_plant_tag),
+]
+
+
 class MissionSpec(_Strict):
     """A whole mission."""
 
@@ -215,7 +225,7 @@ class MissionSpec(_Strict):
         default="single", description="one TPIK, or parallel arm-vehicle coordination"
     )
     disturbances: list[DisturbanceSpec] = Field(default_factory=list)
-    plant: Literal["kinematic", "dynamic"] | PlantSpec = Field(
+    plant: PlantField = Field(
         default="kinematic",
         description="kinematic: the command is the motion; dynamic (or a mapping of overrides): "
         "the vehicle's dynamics, thrusters and velocity controller turn it into motion",

@@ -94,7 +94,8 @@ def test_profile_problems_and_sizes_are_located(tmp_path):
     assert any("plant.arm_servo.speed_limit: has 2 entries; give one, or one per joint (7)" in p for p in problems)
     path = _mission_file(tmp_path, {"thrusters": {"force_min": -50, "force_max": 1e-9}})
     assert compile(load(path)).plant is not None  # a tiny limit is a choice, not an error
-    assert "plant.thrusters.force_max: expected a finite number" in _problems(path, ["plant.thrusters.force_max=.inf"])[0]
+    infinite = _problems(path, ["plant.thrusters.force_max=.inf"])
+    assert "plant.thrusters.force_max: expected a finite number" in infinite[0]
 
 
 def test_a_profile_file_next_to_the_mission(tmp_path):

@@ -38,6 +38,7 @@ NonNegativeFloat = Annotated[float, Field(ge=0)]
 NonNegative6 = Annotated[list[NonNegativeFloat], Field(min_length=6, max_length=6)]
 Positive6 = Annotated[list[PositiveFloat], Field(min_length=6, max_length=6)]
 AxisName = Literal["surge", "sway", "heave", "roll", "pitch", "yaw"]
+_ALL_AXES: tuple[AxisName, ...] = ("surge", "sway", "heave", "roll", "pitch", "yaw")
 
 # Relative tolerance of the symmetry check of inertia and added mass.
 SYMMETRY_TOLERANCE = 1e-9
@@ -79,7 +80,7 @@ class ControllerFile(_Strict):
     ki: NonNegative6 | None = Field(default=None, description="integral gains per axis (overrides bandwidth)")
     feed_forward: bool = Field(default=True, description="add the model's damping, Coriolis and restoring load")
     axes: list[AxisName] = Field(
-        default_factory=lambda: list(AXIS_NAMES), min_length=1, description="axes the thrusters control"
+        default_factory=lambda: list(_ALL_AXES), min_length=1, description="axes the thrusters control"
     )
 
 

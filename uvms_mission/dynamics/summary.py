@@ -47,7 +47,7 @@ def peak_thrust(thrusts: ArrayLike, names: Sequence[str]) -> tuple[float, str]:
     if forces.size == 0:
         return 0.0, ""
     row, column = np.unravel_index(int(np.argmax(forces)), forces.shape)
-    return float(forces[row, column]), names[column]
+    return float(forces[row, column]), names[int(column)]
 
 
 def plant_summary(columns: Mapping[str, ArrayLike], thruster_names: Sequence[str]) -> dict[str, Any]:

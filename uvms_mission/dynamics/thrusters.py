@@ -57,7 +57,7 @@ def missing_axes(B: ArrayLike, axes: Sequence[int]) -> list[str]:
         produced = reach[:, index]  # the nearest producible wrench to the unit wrench on `axis`
         if abs(1.0 - produced[index]) <= 1e-9:
             continue
-        partners = [AXIS_NAMES[axes[j]] for j in np.flatnonzero(np.abs(produced) > 1e-9) if j != index]
+        partners = [AXIS_NAMES[axes[int(j)]] for j in np.flatnonzero(np.abs(produced) > 1e-9) if j != index]
         if not partners:
             missing.append(AXIS_NAMES[axis])
         else:

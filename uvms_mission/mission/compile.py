@@ -167,9 +167,10 @@ def _profile_with_overrides(profile: VehicleProfile, spec: schema.PlantSpec, ctx
     if given.bandwidth is not None:
         kp, ki = gains_from_bandwidth(profile.mass_matrix, given.bandwidth, given.damping_ratio or 1.0)
         controller = dataclasses.replace(controller, kp=kp, ki=ki)
-    for gain in ("kp", "ki"):
-        if getattr(given, gain) is not None:
-            controller = dataclasses.replace(controller, **{gain: np.array(getattr(given, gain), dtype=np.float64)})
+    if given.kp is not None:
+        controller = dataclasses.replace(controller, kp=np.array(given.kp, dtype=np.float64))
+    if given.ki is not None:
+        controller = dataclasses.replace(controller, ki=np.array(given.ki, dtype=np.float64))
     if given.feed_forward is not None:
         controller = dataclasses.replace(controller, feed_forward=given.feed_forward)
     thrusters = list(profile.thrusters)
@@ -177,7 +178,8 @@ def _profile_with_overrides(profile: VehicleProfile, spec: schema.PlantSpec, ctx
         where = ("plant", "thrusters", field)
         values = _per_item(getattr(spec.thrusters, field), len(thrusters), "thruster", where, ctx)
         if values:
-            thrusters = [dataclasses.replace(t, **{field: v}) for t, v in zip(thrusters, values, strict=True)]
+            changes: list[dict[str, Any]] = [{field: value} for value in values]
+            thrusters = [dataclasses.replace(t, **change) for t, change in zip(thrusters, changes, strict=True)]
     for index, thruster in enumerate(thrusters):
         if not thruster.force_min < thruster.force_max:
             ctx.problem(

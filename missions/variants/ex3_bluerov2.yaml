@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../../schemas/mission.schema.json
 # Exercise 3.1 on a small vehicle - navigation, then landing aligned to the rock, BlueROV2 Heavy dynamics.
 # The mission of ex3.yaml flown by the bluerov2_heavy robot (the vehicle alone: the course's arm is
-# far too heavy for a 13.5 kg vehicle, see docs/dynamics.md) on the dynamic plant: von Benzon et
+# far too big for a 13.5 kg vehicle, see docs/dynamics.md) on the dynamic plant: von Benzon et
 # al.'s model, 8 thrusters of 30 N with a lag, a velocity controller. The landing stops 0.15 m
 # above the floor: the hull's bottom is 0.127 m below the vehicle origin.
 # Shows: the kinematic layer's references are tracked with a lag; the vehicle still touches down

@@ -1,6 +1,6 @@
 # BlueROV2 Heavy without an arm: the vehicle alone, its tool frame fixed on the hull.
-# The course's 7-DOF arm weighs far more than this 13.5 kg vehicle can carry, and the dynamic
-# plant does not model an arm's reaction on the vehicle; so this robot has no joints. With none,
+# The course's 7-DOF arm (1.27 m of reach) is far beyond what this 13.5 kg, 0.457 m vehicle can
+# carry, and the dynamic plant does not model an arm's reaction on the vehicle; so no joints. With none,
 # the end-effector is the arm base (mounting) and the tool is eTt from there: the front of the hull
 # at its bottom, from Blue Robotics' Heavy configuration dimensions (length 457 mm, height 254 mm;
 # the origin taken at the hull's centre). The altitude sensor stands for the Ping echosounder.

@@ -35,6 +35,16 @@ def relative_error(actual, expected) -> float:
     return float(np.linalg.norm(actual - expected) / (scale if scale > 0 else 1.0))
 
 
+def changed_copy(source: Path, change, target: Path) -> Path:
+    """``source`` (YAML) read, changed in place by ``change(data)`` and written to ``target``."""
+    import yaml
+
+    data = yaml.safe_load(source.read_text())
+    change(data)
+    target.write_text(yaml.safe_dump(data, sort_keys=False))
+    return target
+
+
 _MISSION_RUNS: dict = {}
 
 

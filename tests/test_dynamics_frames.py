@@ -3,8 +3,7 @@
 import numpy as np
 
 from uvms_mission.dynamics.frames import eta_from_pose, flu_from_frd, matrix_between, pose_from_eta
-from uvms_mission.dynamics.model import ned_rotation_into
-from uvms_mission.geometry import rotation_from_rpy
+from uvms_mission.geometry import rotation_from_rpy, rotation_from_rpy_into
 
 F = np.diag([1.0, -1.0, -1.0])
 
@@ -26,7 +25,7 @@ def test_the_orientation_is_the_same_rotation_in_both_frames():
         pose = _random_pose(rng)
         eta = eta_from_pose(pose)
         R_ned_frd = np.empty((3, 3))
-        ned_rotation_into(eta[3], eta[4], eta[5], R_ned_frd)
+        rotation_from_rpy_into(R_ned_frd, eta[3], eta[4], eta[5])
         np.testing.assert_allclose(R_ned_frd, F @ rotation_from_rpy(*pose[3:]) @ F, atol=1e-15)
         np.testing.assert_allclose(eta[:3], F @ pose[:3], atol=0)
 
@@ -39,7 +38,7 @@ def test_a_body_velocity_moves_the_vehicle_the_same_way():
         nu_frd = flu_from_frd(nu_flu)
         eta = eta_from_pose(pose)
         R = np.empty((3, 3))
-        ned_rotation_into(eta[3], eta[4], eta[5], R)
+        rotation_from_rpy_into(R, eta[3], eta[4], eta[5])
         world_velocity = rotation_from_rpy(*pose[3:]) @ nu_flu[:3]
         np.testing.assert_allclose(F @ (R @ nu_frd[:3]), world_velocity, atol=1e-14)
         np.testing.assert_array_equal(flu_from_frd(nu_frd), nu_flu)

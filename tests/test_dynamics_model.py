@@ -69,10 +69,10 @@ def _without_restoring(model: dict) -> dict:
 
 
 def _kinetic_energy(M, eta, nu, current):
-    from uvms_mission.dynamics.model import ned_rotation_into
+    from uvms_mission.geometry import rotation_from_rpy_into
 
     R = np.empty((3, 3))
-    ned_rotation_into(eta[3], eta[4], eta[5], R)
+    rotation_from_rpy_into(R, eta[3], eta[4], eta[5])
     nu_r = nu - np.concatenate((R.T @ current, np.zeros(3)))
     return 0.5 * nu_r @ M @ nu_r
 
@@ -152,7 +152,7 @@ def test_cb_below_cg_capsizes():
 def test_current_carries_a_vehicle_without_thrust():
     # In a constant current the relative velocity decays: the vehicle ends moving with the water
     # (it may turn on the way: the Munk moment of the added mass).
-    from uvms_mission.dynamics.model import ned_rotation_into
+    from uvms_mission.geometry import rotation_from_rpy_into
 
     model = _neutral("bluerov2_heavy")
     packed = model_from_mapping({**model, "r_b": model["r_g"]})
@@ -161,7 +161,7 @@ def test_current_carries_a_vehicle_without_thrust():
     for _ in range(5000):  # 100 s
         _runge_kutta_into(packed, eta, nu, current, np.zeros(3), np.zeros(6), 0.02)
     R = np.empty((3, 3))
-    ned_rotation_into(eta[3], eta[4], eta[5], R)
+    rotation_from_rpy_into(R, eta[3], eta[4], eta[5])
     np.testing.assert_allclose(R @ nu[:3], current, atol=2e-3)
 
 

@@ -22,6 +22,17 @@ def _layout(name):
     return profile.configuration_matrix, limits
 
 
+def _allocate(name, wrenches):
+    """Each wrench allocated on the profile's layout: ``(B, limits, [(wrench, forces, flags, scale)])``."""
+    B, (low, high) = _layout(name)
+    A = allocation_matrix(B, np.ones(B.shape[1]), AXES)
+    results = []
+    for tau in wrenches(B, low, high):
+        forces, flags = np.empty(B.shape[1]), np.empty(B.shape[1])
+        results.append((tau, forces, flags, allocate_into(A, tau, low, high, forces, flags)))
+    return B, (low, high), results
+
+
 def test_bluerov2_heavy_layout_gives_the_papers_moment_arms():
     B, _ = _layout("bluerov2_heavy")
     c = np.sqrt(0.5)
@@ -37,27 +48,21 @@ def test_bluerov2_heavy_layout_gives_the_papers_moment_arms():
 
 @pytest.mark.parametrize("name", ["bluerov2_heavy", "rexrov"])
 def test_an_achievable_wrench_is_allocated_exactly(name):
-    B, (low, high) = _layout(name)
-    A = allocation_matrix(B, np.ones(B.shape[1]), AXES)
     rng = np.random.default_rng(7)
-    for _ in range(50):
-        forces = rng.uniform(0.2 * low, 0.2 * high)
-        tau = B @ forces
-        out, flags = np.empty(B.shape[1]), np.empty(B.shape[1])
-        assert allocate_into(A, tau, low, high, out, flags) == 1.0
+    B, _, results = _allocate(name, lambda B, low, high: [B @ rng.uniform(0.2 * low, 0.2 * high) for _ in range(50)])
+    for tau, out, flags, scale in results:
+        assert scale == 1.0
         np.testing.assert_allclose(B @ out, tau, atol=1e-9 * np.linalg.norm(tau))
         assert not flags.any()
 
 
 @pytest.mark.parametrize("name", ["bluerov2_heavy", "rexrov"])
 def test_a_saturated_wrench_keeps_its_direction(name):
-    B, (low, high) = _layout(name)
-    A = allocation_matrix(B, np.ones(B.shape[1]), AXES)
     rng = np.random.default_rng(8)
-    for _ in range(50):
-        tau = rng.normal(size=6) * 50 * np.abs(high).max()
-        out, flags = np.empty(B.shape[1]), np.empty(B.shape[1])
-        scale = allocate_into(A, tau, low, high, out, flags)
+    B, (low, high), results = _allocate(
+        name, lambda B, low, high: [rng.normal(size=6) * 50 * np.abs(high).max() for _ in range(50)]
+    )
+    for tau, out, flags, scale in results:
         assert 0 < scale < 1
         produced = B @ out
         np.testing.assert_allclose(produced, scale * tau, atol=1e-9 * np.linalg.norm(tau))

@@ -5,8 +5,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
+from tests.conftest import changed_copy
 from uvms_mission.api import compile, load
 from uvms_mission.errors import InputError
 from uvms_mission.provenance import mission_hash
@@ -56,11 +56,9 @@ def test_overrides_reach_the_plan():
 
 
 def _mission_file(tmp_path: Path, plant) -> Path:
-    data = yaml.safe_load((REPO / "missions" / "ex6.yaml").read_text())
-    data["plant"] = plant
-    path = tmp_path / "mission.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return changed_copy(
+        REPO / "missions" / "ex6.yaml", lambda data: data.update(plant=plant), tmp_path / "mission.yaml"
+    )
 
 
 def _problems(path: Path, overrides=()) -> list[str]:

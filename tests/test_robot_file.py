@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.conftest import changed_copy
 from uvms_mission.errors import InputError
 from uvms_mission.robot_file import BUILTIN_ROBOTS_DIR, load_robot
 
@@ -12,11 +13,7 @@ ROBUST = yaml.safe_load((BUILTIN_ROBOTS_DIR / "robust.yaml").read_text())
 
 
 def _robot_file(tmp_path: Path, change) -> Path:
-    data = yaml.safe_load((BUILTIN_ROBOTS_DIR / "robust.yaml").read_text())
-    change(data)
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return changed_copy(BUILTIN_ROBOTS_DIR / "robust.yaml", change, tmp_path / "robot.yaml")
 
 
 def _problems(path: Path) -> list[str]:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from tests.conftest import reference_file
+from tests.conftest import changed_copy, reference_file
 from uvms_mission.errors import InputError, UnknownNameError
 from uvms_mission.robot_file import robot_dynamics_profile
 from uvms_mission.vehicle_file import BUILTIN_VEHICLES_DIR, load_vehicle_profile
@@ -54,11 +54,7 @@ def test_the_shipped_robots_name_a_profile():
 
 
 def _profile_file(tmp_path: Path, change) -> Path:
-    data = yaml.safe_load((BUILTIN_VEHICLES_DIR / "bluerov2_heavy.yaml").read_text())
-    change(data)
-    path = tmp_path / "vehicle.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return changed_copy(BUILTIN_VEHICLES_DIR / "bluerov2_heavy.yaml", change, tmp_path / "vehicle.yaml")
 
 
 def _drop_vertical_thrusters(data):

@@ -8,9 +8,8 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.errors import InputError
 from uvms_mission.robot import Robot, VelocityLimits, mounting_transform
-from uvms_mission.yamlfile import FieldPath, located_problem, read_validated, resolve_named_file
+from uvms_mission.yamlfile import FieldPath, read_checked, resolve_named_file
 
 BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
 
@@ -151,11 +150,7 @@ def load_robot_file(path: Path) -> RobotFile:
     Raises:
         InputError: every problem, located.
     """
-    spec, positions = read_validated(path, RobotFile)
-    problems = meaning_problems(spec)
-    if problems:
-        raise InputError([located_problem(str(path), positions, where, message) for where, message in problems])
-    return spec
+    return read_checked(path, RobotFile, meaning_problems)
 
 
 def robot_dynamics_profile(name_or_path: str | Path) -> str | Path | None:

@@ -22,9 +22,8 @@ from uvms_mission.dynamics.frames import AXIS_SIGNS, matrix_between
 from uvms_mission.dynamics.model import rigid_body_mass
 from uvms_mission.dynamics.profile import Thruster, VehicleProfile, VelocityController
 from uvms_mission.dynamics.thrusters import AXIS_NAMES, configuration_matrix, missing_axes
-from uvms_mission.errors import InputError
 from uvms_mission.names import PlainName
-from uvms_mission.yamlfile import FieldPath, located_problem, read_validated, resolve_named_file
+from uvms_mission.yamlfile import FieldPath, read_checked, resolve_named_file
 
 BUILTIN_VEHICLES_DIR = Path(__file__).parent / "data" / "vehicles"
 
@@ -239,11 +238,7 @@ def load_vehicle_file(path: Path) -> VehicleFile:
     Raises:
         InputError: every problem, located.
     """
-    spec, positions = read_validated(path, VehicleFile)
-    problems = meaning_problems(spec)
-    if problems:
-        raise InputError([located_problem(str(path), positions, where, message) for where, message in problems])
-    return spec
+    return read_checked(path, VehicleFile, meaning_problems)
 
 
 def load_vehicle_profile(name_or_path: str | Path) -> VehicleProfile:

@@ -525,6 +525,24 @@ _VALIDATED: dict[tuple[type, tuple[str, int, int, int]], tuple[Any, Positions]] 
 _VALIDATED_CACHE_SIZE = 16
 
 
+def read_checked(path: Path, model: type[Model], sense: Callable[[Model], list[tuple[FieldPath, str]]]) -> Model:
+    """Read and validate a file (:func:`read_validated`), then check it for sense.
+
+    Args:
+        path: the file.
+        model: its pydantic model.
+        sense: the problems the schema cannot see, each a field path and a message.
+
+    Raises:
+        InputError: every problem, located.
+    """
+    spec, positions = read_validated(path, model)
+    problems = sense(spec)
+    if problems:
+        raise InputError([located_problem(str(path), positions, where, message) for where, message in problems])
+    return spec
+
+
 def read_validated(path: Path, model: type[Model]) -> tuple[Model, Positions]:
     """Read a YAML file and validate it against a pydantic model.
 

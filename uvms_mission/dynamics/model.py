@@ -37,6 +37,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uvms_mission.geometry import rotation_from_rpy_into
 from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
@@ -165,23 +166,6 @@ def restoring_into(
 
 
 @kernel
-def ned_rotation_into(roll: float, pitch: float, yaw: float, R: FloatArray) -> None:
-    """Fossen's ``Rzyx(phi, theta, psi)``: body FRD to NED, into ``R`` (3x3)."""
-    cphi, sphi = math.cos(roll), math.sin(roll)
-    cth, sth = math.cos(pitch), math.sin(pitch)
-    cpsi, spsi = math.cos(yaw), math.sin(yaw)
-    R[0, 0] = cpsi * cth
-    R[0, 1] = -spsi * cphi + cpsi * sth * sphi
-    R[0, 2] = spsi * sphi + cpsi * cphi * sth
-    R[1, 0] = spsi * cth
-    R[1, 1] = cpsi * cphi + sphi * sth * spsi
-    R[1, 2] = -cpsi * sphi + sth * spsi * cphi
-    R[2, 0] = -sth
-    R[2, 1] = cth * sphi
-    R[2, 2] = cth * cphi
-
-
-@kernel
 def hydrodynamic_load_into(model: FloatArray, nu_r: FloatArray, roll: float, pitch: float, load: FloatArray) -> None:
     """``C(nu_r) nu_r + D(nu_r) nu_r + g(eta)`` into ``load`` (6): what the thrusters must balance."""
     mass_matrix = model[MODEL_MASS_MATRIX : MODEL_MASS_MATRIX + 36].reshape((6, 6))
@@ -229,7 +213,7 @@ def derivatives_into(
     """
     roll, pitch, yaw = eta[3], eta[4], eta[5]
     R = np.empty((3, 3))
-    ned_rotation_into(roll, pitch, yaw, R)
+    rotation_from_rpy_into(R, roll, pitch, yaw)  # Fossen's Rzyx(phi, theta, psi): FRD to NED
     current_body = np.zeros(3)
     for i in range(3):
         for j in range(3):

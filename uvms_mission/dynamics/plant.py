@@ -35,11 +35,11 @@ from uvms_mission.dynamics.model import (
     MODEL_SIZE,
     derivatives_into,
     hydrodynamic_load_into,
-    ned_rotation_into,
     pack_model,
 )
 from uvms_mission.dynamics.profile import DynamicPlant
 from uvms_mission.dynamics.thrusters import allocate_into, allocation_matrix, lag_into
+from uvms_mission.geometry import rotation_from_rpy_into
 from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
@@ -214,7 +214,7 @@ def advance(
     wrench = np.empty(6)
     for _ in range(sub_steps):
         roll, pitch = eta[3], eta[4]
-        ned_rotation_into(roll, pitch, eta[5], R)
+        rotation_from_rpy_into(R, roll, pitch, eta[5])
         for i in range(6):
             error[i] = reference[i] - nu[i]
             relative_reference[i] = reference[i]

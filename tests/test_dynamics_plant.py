@@ -155,3 +155,21 @@ def test_the_compiled_plant_computes_what_the_python_one_does():
     compiled = run()
     np.testing.assert_allclose(compiled.pose, plain.pose, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(np.array(compiled.rows), np.array(plain.rows), rtol=1e-10, atol=1e-9)
+
+
+def test_the_current_comes_from_the_disturbances_in_the_world():
+    from uvms_mission.disturbances import Disturbance, pack_disturbances
+    from uvms_mission.dynamics.plant import current_in_world_into
+    from uvms_mission.geometry import rotation_from_rpy
+
+    wRv = rotation_from_rpy(0.1, -0.2, 0.7)
+    packed = pack_disturbances(
+        [
+            Disturbance(np.array([0.5, 0.0, 0.0, 0, 0, 0]), 0.5, 0.0, True, True),  # world, sinusoidal
+            Disturbance(np.array([0.0, 0.2, 0.0, 0, 0, 0]), in_world=False),  # body, constant
+        ]
+    )
+    current = np.empty(3)
+    current_in_world_into(packed, 0.5, wRv, current)
+    expected = np.array([0.5 * np.sin(2 * np.pi * 0.5 * 0.5), 0, 0]) + wRv @ np.array([0, 0.2, 0])
+    np.testing.assert_allclose(current, expected, atol=1e-15)

@@ -101,3 +101,12 @@ def test_a_profile_file_next_to_the_mission(tmp_path):
     (tmp_path / "mine.yaml").write_text(profile.replace("name: bluerov2_heavy", "name: mine"))
     plan = compile(load(_mission_file(tmp_path, {"profile": "mine.yaml"})))
     assert plan.plant.profile.name == "mine"
+
+
+def test_the_dynamic_plant_takes_currents_without_an_angular_part(tmp_path):
+    path = _mission_file(tmp_path, "dynamic")
+    problems = _problems(path, ["disturbances.0.amplitude=[0.5, 0.5, 0, 0, 0, 0.1]"])
+    assert (
+        len(problems) == 1
+        and "disturbances[0].amplitude: with plant: dynamic a disturbance is a current" in problems[0]
+    )

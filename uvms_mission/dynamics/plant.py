@@ -29,6 +29,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uvms_mission.disturbances import total_disturbance
 from uvms_mission.dynamics.controller import integrate_error_into, pi_command_into, servo_into
 from uvms_mission.dynamics.frames import eta_from_pose, eta_from_pose_into, flip_into, pose_from_eta_into
 from uvms_mission.dynamics.model import (
@@ -281,6 +282,20 @@ def advance(
     for i in range(6):
         log_out[12 + k + i] = final_wrench[i]
     return OK
+
+
+@kernel
+def current_in_world_into(
+    packed_disturbances: FloatArray, t: float, wRv: FloatArray, current_world: FloatArray
+) -> None:
+    """The water velocity [m/s] in the product's world at time ``t`` [s], from the packed disturbances.
+
+    With the dynamic plant a disturbance is a current: its linear part, in the world or in
+    ``<v>`` (rotated to the world here); the compiler refuses angular parts for that plant.
+    """
+    body = total_disturbance(packed_disturbances, t, np.ascontiguousarray(wRv.T))
+    for i in range(3):
+        current_world[i] = wRv[i, 0] * body[0] + wRv[i, 1] * body[1] + wRv[i, 2] * body[2]
 
 
 def pack_plant(

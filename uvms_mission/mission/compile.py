@@ -251,6 +251,13 @@ def _plant(loaded: LoadedMission, robot: Robot, ctx: _Context) -> DynamicPlant |
     except UvmsMissionError as error:
         ctx.problem(where, str(error))
         return None
+    for index, disturbance in enumerate(spec.disturbances):
+        if any(float(value) != 0.0 for value in disturbance.amplitude[3:]):
+            ctx.problem(
+                ("disturbances", index, "amplitude"),
+                "with plant: dynamic a disturbance is a current (irrotational): its angular part "
+                "(the last three entries) must be 0",
+            )
     profile = _profile_with_overrides(profile, settings, ctx)
     _stability_problems(profile, settings, spec.simulation.dt, ctx)
     joints = robot.joint_count

@@ -58,3 +58,9 @@ def test_robot_files_are_checked_for_sense(tmp_path, change, expected):
     problems = _problems(path)
     assert any(re.search(expected, p) for p in problems), problems
     assert all(p.startswith(f"{path}:") for p in problems)
+
+
+def test_a_robot_may_have_no_arm_joints():
+    robot = load_robot("bluerov2_heavy")
+    assert robot.joint_count == 0 and robot.control_size == 6
+    np.testing.assert_allclose(robot.vTb[:3, 3], [0.2285, 0.0, -0.127])

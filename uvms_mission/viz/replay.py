@@ -83,7 +83,10 @@ def replay_data(run: RunData) -> dict[str, Any]:
     pose_names = ("x", "y", "z", "roll", "pitch", "yaw")
     poses = np.column_stack([run.columns[name] for name in pose_names])[rows]
     joint_count = len(run.scene["robot"]["dh_d"])
-    joints = np.column_stack([run.columns[f"q{i + 1}"] for i in range(joint_count)])[rows]
+    joints = np.zeros((run.t.size, joint_count))  # no columns for a robot without arm joints
+    for i in range(joint_count):
+        joints[:, i] = run.columns[f"q{i + 1}"]
+    joints = joints[rows]
     arms = []
     for pose, q in zip(poses, joints, strict=True):
         wTb = robot.wTv(pose) @ robot.vTb

@@ -69,4 +69,5 @@ phases:
     action: land
     until: {altitude_below: 0.2}
 transition_time: 2.0
-plant: dynamic         # the robot's vehicle profile: bluerov2_heavy
+plant:                 # the dynamic plant; a mapping, so that --set plant.sub_steps=2 and the like apply
+  profile: bluerov2_heavy    # the robot's own

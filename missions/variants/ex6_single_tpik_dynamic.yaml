@@ -84,4 +84,5 @@ disturbances:
     amplitude: [0.5, 0.5, 0, 0, 0, 0]
     frequency: 0.5       # [Hz]
     frame: world
-plant: dynamic         # the robot's vehicle profile (rexrov), its thrusters and velocity controller
+plant:                 # the dynamic plant; a mapping, so that --set plant.sub_steps=2 and the like apply
+  profile: rexrov            # the robot's own (dynamics: rexrov)

@@ -47,5 +47,8 @@ def test_wheel_holds_the_examples_the_schemas_and_the_license(wheel):
             assert archive.read(shipped) == path.read_bytes(), shipped
         for path in (REPO / "schemas").glob("*.json"):
             assert archive.read(f"uvms_mission/data/schemas/{path.name}") == path.read_bytes()
+        for folder in ("robots", "vehicles", "sites"):
+            for path in (REPO / "uvms_mission" / "data" / folder).glob("*.yaml"):
+                assert archive.read(f"uvms_mission/data/{folder}/{path.name}") == path.read_bytes(), path
         metadata = archive.read(f"uvms_mission-{__version__}.dist-info/METADATA").decode()
     assert "License-Expression: MIT" in metadata and "Provides-Extra: pandas" in metadata

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 import yaml
 
+from tests.conftest import changed_copy
 from uvms_mission.errors import InputError
 from uvms_mission.robot_file import BUILTIN_ROBOTS_DIR, load_robot
 
@@ -12,11 +13,7 @@ ROBUST = yaml.safe_load((BUILTIN_ROBOTS_DIR / "robust.yaml").read_text())
 
 
 def _robot_file(tmp_path: Path, change) -> Path:
-    data = yaml.safe_load((BUILTIN_ROBOTS_DIR / "robust.yaml").read_text())
-    change(data)
-    path = tmp_path / "robot.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return changed_copy(BUILTIN_ROBOTS_DIR / "robust.yaml", change, tmp_path / "robot.yaml")
 
 
 def _problems(path: Path) -> list[str]:
@@ -61,3 +58,9 @@ def test_robot_files_are_checked_for_sense(tmp_path, change, expected):
     problems = _problems(path)
     assert any(re.search(expected, p) for p in problems), problems
     assert all(p.startswith(f"{path}:") for p in problems)
+
+
+def test_a_robot_may_have_no_arm_joints():
+    robot = load_robot("bluerov2_heavy")
+    assert robot.joint_count == 0 and robot.control_size == 6
+    np.testing.assert_allclose(robot.vTb[:3, 3], [0.2285, 0.0, -0.127])

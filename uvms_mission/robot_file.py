@@ -8,9 +8,8 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.errors import InputError
 from uvms_mission.robot import Robot, VelocityLimits, mounting_transform
-from uvms_mission.yamlfile import FieldPath, located_problem, read_validated, resolve_named_file
+from uvms_mission.yamlfile import FieldPath, read_checked, resolve_named_file
 
 BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
 
@@ -18,7 +17,7 @@ MAX_JOINTS = 64
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 PositiveFloat = Annotated[float, Field(gt=0)]
-JointValues = Annotated[list[float], Field(min_length=1, max_length=MAX_JOINTS)]
+JointValues = Annotated[list[float], Field(min_length=0, max_length=MAX_JOINTS)]
 
 
 class _Strict(BaseModel):
@@ -82,6 +81,10 @@ class RobotFile(_Strict):
     tool: Frame = Field(default_factory=Frame, description="eTt: the tool in the end-effector frame")
     altitude_sensor: AltitudeSensor | None = None
     velocity_limits: VelocityLimitsFile | None = None
+    dynamics: Annotated[str, Field(min_length=1)] | None = Field(
+        default=None,
+        description="default vehicle profile of plant: dynamic: a built-in name or a path relative to this file",
+    )
 
 
 def meaning_problems(spec: RobotFile) -> list[tuple[FieldPath, str]]:
@@ -147,11 +150,24 @@ def load_robot_file(path: Path) -> RobotFile:
     Raises:
         InputError: every problem, located.
     """
-    spec, positions = read_validated(path, RobotFile)
-    problems = meaning_problems(spec)
-    if problems:
-        raise InputError([located_problem(str(path), positions, where, message) for where, message in problems])
-    return spec
+    return read_checked(path, RobotFile, meaning_problems)
+
+
+def robot_dynamics_profile(name_or_path: str | Path) -> str | Path | None:
+    """The vehicle profile a robot file names for ``plant: dynamic`` (a path is made relative to the file).
+
+    Returns:
+        A built-in profile name, a path, or ``None`` when the robot names none.
+
+    Raises:
+        UnknownNameError: a name that is neither built in nor an existing file.
+        InputError: the file is not a valid robot description.
+    """
+    path = resolve_named_file(name_or_path, BUILTIN_ROBOTS_DIR, "robot")
+    named = load_robot_file(path).dynamics
+    if named is None or ("/" not in named and not named.endswith((".yaml", ".yml"))):
+        return named
+    return path.parent / named
 
 
 def load_robot(name_or_path: str | Path) -> Robot:

@@ -389,7 +389,6 @@ def _chain(
     return _close_chain(Q, rho, level)
 
 
-@kernel
 def _solve_stacked(
     J_all: FloatArray,
     a_all: FloatArray,
@@ -399,10 +398,10 @@ def _solve_stacked(
     thresholds: FloatArray,
     weights: FloatArray,
 ) -> FloatArray:
+    """The whole chain from ``Q = I, rho = 0`` (from Python: the level is handed over compiled)."""
     n = J_all.shape[1]
-    return _chain(
-        J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n), 0, _icat_level
-    )
+    level = _icat_level.dispatcher() if jit.is_active() else _icat_level
+    return _chain(J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n), 0, level)
 
 
 @kernel(signature=second_chain_signature)

@@ -304,6 +304,7 @@ def _define_cache_classes(directory: Path) -> type:
         """Entries in one private folder, by module, stamped with the kernel's content key."""
 
         def __init__(self, py_func: Any) -> None:
+            self._py_file = py_func.__code__.co_filename  # numba's warnings name it
             self._key = content_key(py_func)
             module = py_func.__module__ or "module"
             self._cache_path = str(directory / module)

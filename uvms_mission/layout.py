@@ -77,6 +77,9 @@ class Layout(NamedTuple):
     column_source: IntArray  # (columns,) see uvms_mission.run_result
     column_index: IntArray
     always_needs: int  # snapshot parts every step needs (the altitude of a robot with a sensor)
+    dynamic: bool  # the dynamic plant moves the vehicle (else the command is the motion)
+    plant_parameters: FloatArray  # uvms_mission.dynamics.plant.pack_plant (empty: kinematic)
+    plant_integers: IntArray
 
 
 class RunState(NamedTuple):
@@ -119,6 +122,12 @@ class RunState(NamedTuple):
     top_Q: FloatArray  # (n + 6, n + 6)
     top_QP2: FloatArray  # (n + 6, 6)
     top_W: FloatArray  # (6, 6)
+    # The dynamic plant (empty arrays with the kinematic one).
+    plant_state: FloatArray  # changed in place by the plant
+    plant_log: FloatArray  # (entries,) the plant's log of its last step
+    plant_error_squares: FloatArray  # (6,) sum over steps of the squared velocity error
+    plant_counts: IntArray  # (2,) steps advanced, steps with a saturated thruster
+    plant_peak: FloatArray  # (2,) largest |thrust| [N] and its thruster's index
 
 
 def _stacked(tasks: list[Task], starts: list[int], slots: list[type[Task]]) -> dict[str, np.ndarray]:
@@ -184,6 +193,16 @@ def _plain(value: Any) -> Any:
     return value
 
 
+def _packed_plant(plan: Plan) -> tuple[FloatArray, IntArray, FloatArray, int]:
+    """The dynamic plant's ``(parameters, integers, initial state, log entries)`` (empty: kinematic)."""
+    if plan.plant is None:
+        return np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), 0
+    from uvms_mission.dynamics.plant import pack_plant, plant_columns
+
+    parameters, integers, state = pack_plant(plan.plant, plan.robot.joint_count, plan.initial_pose)
+    return parameters, integers, state, len(plant_columns(plan.plant))
+
+
 def lay_out(plan: Plan) -> Layout:
     """The layout of a plan for the compiled step."""
     parallel = plan.tpik2_top is not None
@@ -205,6 +224,7 @@ def lay_out(plan: Plan) -> Layout:
         for task_index in phase.condition_tasks():
             reads[index, task_index] = 1
     columns = column_layout(plan)
+    plant = _packed_plant(plan)
     layout = Layout(
         robot=plan.robot.pack(),
         seafloor=pack_seafloor(plan.environment),
@@ -231,6 +251,9 @@ def lay_out(plan: Plan) -> Layout:
         column_source=np.array([column.source for column in columns], dtype=np.int64),
         column_index=np.array([column.index for column in columns], dtype=np.int64),
         always_needs=NEEDS_ALTITUDE if plan.robot.has_altitude_sensor else 0,
+        dynamic=plan.plant is not None,
+        plant_parameters=plant[0],
+        plant_integers=plant[1],
     )
     return _plain(layout)
 
@@ -245,6 +268,7 @@ def new_run_state(plan: Plan, layout: Layout) -> RunState:
     entered = np.full(len(plan.phases), math.nan)
     entered[0] = 0.0
     max_rows = layout.steps // layout.log_every + len(plan.phases) + 2
+    _, _, plant_state, plant_entries = _packed_plant(plan)
     return RunState(
         q=np.array(plan.initial_joints, dtype=np.float64),
         pose=np.array(plan.initial_pose, dtype=np.float64),
@@ -282,4 +306,9 @@ def new_run_state(plan: Plan, layout: Layout) -> RunState:
         top_Q=np.eye(n + 6),
         top_QP2=np.zeros((n + 6, 6)),
         top_W=np.zeros((6, 6)),
+        plant_state=plant_state,
+        plant_log=np.zeros(plant_entries),
+        plant_error_squares=np.zeros(6),
+        plant_counts=np.zeros(2, dtype=np.int64),
+        plant_peak=np.zeros(2),
     )

@@ -19,7 +19,10 @@ gathered here in one :class:`Parts` record of function pointers:
 ``level``
     one iCAT level (the chain is given it: the chain's code does not carry a copy of it);
 ``second``
-    TPIK 2 of parallel coordination (a stub otherwise).
+    TPIK 2 of parallel coordination (a stub otherwise);
+``plant``
+    the dynamic plant's step (:func:`uvms_mission.dynamics.plant.advance`; a stub for the
+    kinematic plant, whose step is the integrator's).
 
 Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
 generates machine code for the whole copy again at every level of calls; through a pointer a
@@ -44,6 +47,7 @@ from numba import types
 from numba.experimental import structref
 
 from uvms_mission import jit
+from uvms_mission.dynamics.plant import advance, advance_signature
 from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.icat import (
     _chain,
@@ -75,7 +79,7 @@ class Parts(structref.StructRefProxy):
     """A run's units as function pointers (see the module docstring); made by :func:`parts_for`."""
 
 
-_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second")
+_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second", "plant")
 structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
 
@@ -93,6 +97,7 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(chain_signature()),
         types.FunctionType(level_signature()),
         types.FunctionType(second_chain_signature()),
+        types.FunctionType(advance_signature()),
     )
 
 
@@ -101,8 +106,8 @@ PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
 
 
 @jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
-def _make_parts(measures, altitude, manipulability, integrate, chain, level, second):  # type: ignore[no-untyped-def]
-    return Parts(measures, altitude, manipulability, integrate, chain, level, second)
+def _make_parts(measures, altitude, manipulability, integrate, chain, level, second, plant):  # type: ignore[no-untyped-def]
+    return Parts(measures, altitude, manipulability, integrate, chain, level, second, plant)
 
 
 # ------------------------------------------------------------------------------ stubs
@@ -164,6 +169,25 @@ def _no_second_chain(
     return np.full(J.shape[1], np.nan)
 
 
+@jit.kernel(signature=advance_signature)
+def _no_plant(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    pose: FloatArray,
+    q: FloatArray,
+    command: FloatArray,
+    current_world: FloatArray,
+    dt: float,
+    pose_out: FloatArray,
+    q_out: FloatArray,
+    velocity_out: FloatArray,
+    log_out: FloatArray,
+) -> int:
+    """The kinematic plant (the step integrates the command itself): never called."""
+    return -1
+
+
 # ------------------------------------------------------------------------------ a plan's parts
 
 
@@ -188,6 +212,7 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "chain": _chain,
         "level": _icat_level,
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
+        "plant": advance if plan.plant is not None else _no_plant,
     }
 
 

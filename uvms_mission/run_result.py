@@ -23,6 +23,7 @@ PARALLEL_TOP_TASK = "tpik2.measured_velocity"
 # Where the value of a logged column comes from (the compiled logger reads these codes).
 TIME, PHASE, POSE, JOINT, JOINT_RATE, VEHICLE_RATE, ALTITUDE = 0, 1, 2, 3, 4, 5, 6
 TOOL_POSITION, TOOL_RPY, VELOCITY_SCALE, DISTURBANCE, MEASURED, ACTIVATION, VALUE, TPIK2_ACTIVATION = range(7, 15)
+PLANT = 15  # an entry of the dynamic plant's log (uvms_mission.dynamics.plant.plant_columns)
 
 
 @dataclass(frozen=True)
@@ -57,6 +58,10 @@ def column_layout(plan: Plan) -> tuple[Column, ...]:
         # TPIK 2's own top task; the other activations are shared by both TPIKs (same state).
         columns.append(Column(f"A.{PARALLEL_TOP_TASK}", TPIK2_ACTIVATION))
     columns += [Column(f"x.{task_id}", VALUE, i) for i, task_id in enumerate(plan.task_ids)]
+    if plan.plant is not None:
+        from uvms_mission.dynamics.plant import plant_columns
+
+        columns += [Column(name, PLANT, i) for i, name in enumerate(plant_columns(plan.plant))]
     return tuple(columns)
 
 

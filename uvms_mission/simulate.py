@@ -221,10 +221,31 @@ def _raise_on_error(plan: Plan, layout: Layout, state: RunState) -> None:
         message = f"the commanded velocity is no longer finite {where}"
     elif code == step.STATE_NOT_FINITE:
         message = f"the state is no longer finite after {where}"
+    elif code == step.PLANT_FAILED:
+        from uvms_mission.dynamics.plant import plant_failure
+
+        message = f"the dynamic plant stopped: {plant_failure(index)} {where}"
     else:
         name = column_layout(plan)[index].name
         message = f"the logged value {name!r} is not finite {where}"
     raise SimulationError(message)
+
+
+def _plant_summary(plan: Plan, state: RunState) -> dict[str, Any]:
+    """The dynamic plant's figures over every step it advanced."""
+    assert plan.plant is not None
+    steps = max(1, int(state.plant_counts[0]))
+    names = [thruster.name for thruster in plan.plant.profile.thrusters]
+    axes = ("vx", "vy", "vz", "wx", "wy", "wz")
+    return {
+        "profile": plan.plant.profile.name,
+        "tracking_rms": {
+            axis: math.sqrt(float(value) / steps) for axis, value in zip(axes, state.plant_error_squares, strict=True)
+        },
+        "saturated_fraction": int(state.plant_counts[1]) / steps,
+        "peak_thrust_N": float(state.plant_peak[0]),
+        "peak_thrust_thruster": names[int(state.plant_peak[1])] if names else None,
+    }
 
 
 def _summary(
@@ -259,6 +280,7 @@ def _summary(
         "velocity_limited_steps": int(state.limited_steps[0]),
         "steps": int(state.step[0]),
         "engine": engine,
+        **({} if plan.plant is None else {"plant": _plant_summary(plan, state)}),
         "wall_time_s": wall_time,
         "startup_s": startup,
     }

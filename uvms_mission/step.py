@@ -15,8 +15,11 @@ One step at time ``t = k dt`` (:func:`begin_step`, then the tasks measured in Py
    ``[qdot of chain 2, nu of chain 1]`` (:func:`~uvms_mission.icat.second_chain`);
 5. uniform scaling into the robot's velocity limits;
 6. the logged row (on every ``log_every``-th step, a phase switch and the last step);
-7. the disturbance is added to the vehicle velocity; the state is integrated; the applied vehicle
-   velocity is the next step's measured velocity.
+7. the kinematic plant: the disturbance is added to the vehicle velocity, the state is
+   integrated and the applied vehicle velocity is the next step's measured velocity; the dynamic
+   plant (:mod:`uvms_mission.dynamics.plant`): the command is the velocity controller's
+   reference, the disturbances are the water's velocity, and the plant's actual velocity is the
+   next step's measured one.
 
 Numeric trouble stops the loop with an error code in ``state.error`` ``(code, step, index)``:
 a task whose rows stopped being finite (index: the task), a command or a state that stopped being
@@ -32,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from uvms_mission.disturbances import total_disturbance
+from uvms_mission.dynamics.plant import current_in_world_into
 from uvms_mission.geometry import rpy_from_rotation
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
@@ -45,6 +49,7 @@ from uvms_mission.run_result import (
     JOINT_RATE,
     MEASURED,
     PHASE,
+    PLANT,
     POSE,
     TIME,
     TOOL_POSITION,
@@ -57,7 +62,7 @@ from uvms_mission.run_result import (
 from uvms_mission.tasks.joint_limits import joint_margin
 from uvms_mission.tasks.task import finish_rows
 
-OK, TASK_NOT_FINITE, COMMAND_NOT_FINITE, STATE_NOT_FINITE, LOG_NOT_FINITE = 0, 1, 2, 3, 4
+OK, TASK_NOT_FINITE, COMMAND_NOT_FINITE, STATE_NOT_FINITE, LOG_NOT_FINITE, PLANT_FAILED = 0, 1, 2, 3, 4, 5
 
 
 @kernel(inline=True)
@@ -251,6 +256,8 @@ def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, alti
             value = _largest(state.activation, layout.row_start[index], layout.row_stop[index])
         elif source == VALUE:
             value = state.values[index]
+        elif source == PLANT:
+            value = state.plant_log[index]
         elif source == TPIK2_ACTIVATION:
             top = layout.hierarchy_tasks
             value = _largest(state.activation, layout.row_start[top], layout.row_stop[top])
@@ -364,6 +371,55 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
     _copy(state.disturbance, total_disturbance(layout.disturbances, t, snapshot.vRw))
 
 
+@kernel
+def _advance_plant(layout: Layout, state: RunState, parts: Any, t: float, wRv: np.ndarray) -> None:
+    """Step 7 with the dynamic plant: the command is its reference, the disturbances its current.
+
+    The plant's actual velocity is the next measured one; its log feeds the summary's figures
+    (every step, not only the logged ones).
+    """
+    n = state.q.size
+    current = np.zeros(3)
+    current_in_world_into(layout.disturbances, t, wRv, current)
+    pose_next, q_next, velocity = np.empty(6), np.empty(n), np.empty(n + 6)
+    code = parts.plant(
+        layout.plant_parameters,
+        layout.plant_integers,
+        state.plant_state,
+        state.pose,
+        state.q,
+        state.command,
+        current,
+        layout.dt,
+        pose_next,
+        q_next,
+        velocity,
+        state.plant_log,
+    )
+    if code != 0:
+        _fail(state.error, state.step[0], PLANT_FAILED, code)
+        return
+    _copy(state.pose, pose_next)
+    _copy(state.q, q_next)
+    for i in range(6):
+        state.measured_velocity[i] = velocity[n + i]
+    thrusters = layout.plant_integers[1]
+    saturated = False
+    for i in range(6):
+        state.plant_error_squares[i] += state.plant_log[6 + i] ** 2
+    for j in range(thrusters):
+        force = abs(state.plant_log[12 + j])
+        if force > state.plant_peak[0]:
+            state.plant_peak[0] = force
+            state.plant_peak[1] = j
+        if state.plant_log[18 + thrusters + j] > 0.5:
+            saturated = True
+    state.plant_counts[0] += 1
+    if saturated:
+        state.plant_counts[1] += 1
+    state.step[0] += 1
+
+
 @kernel(inline=True)
 def _integrate(layout: Layout, state: RunState, parts: Any) -> None:
     """Step 7: add the disturbance, integrate, and keep the applied velocity as the next measured one."""
@@ -416,7 +472,10 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) ->
     if finished:
         state.finished[0] = 1
     elif state.error[0] == OK:
-        _integrate(layout, state, parts)
+        if layout.dynamic:
+            _advance_plant(layout, state, parts, t, snapshot.wRv)
+        else:
+            _integrate(layout, state, parts)
 
 
 @kernel

@@ -25,6 +25,7 @@ to be used.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -113,7 +114,17 @@ def _runge_kutta_into(
         nu[i] += h / 6.0 * (k_nu[0, i] + 2.0 * k_nu[1, i] + 2.0 * k_nu[2, i] + k_nu[3, i])
 
 
-@kernel
+def advance_signature() -> Any:
+    """The numba signature of :func:`advance` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    vector = types.float64[::1]
+    return types.int64(
+        vector, types.int64[::1], vector, vector, vector, vector, vector, types.float64, vector, vector, vector, vector
+    )
+
+
+@kernel(signature=advance_signature)
 def advance(
     parameters: FloatArray,
     integers: IntArray,

@@ -151,7 +151,8 @@ def test_the_compiled_plant_computes_what_the_python_one_does():
 
     plain = run()
     jit.activate()
-    assert advance.compiled is not None
+    advance.dispatcher()
+    assert advance.is_compiled
     compiled = run()
     np.testing.assert_allclose(compiled.pose, plain.pose, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(np.array(compiled.rows), np.array(plain.rows), rtol=1e-10, atol=1e-9)

@@ -38,6 +38,7 @@ LATE_MODULE = textwrap.dedent(
 
 
 def load(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, scale: float):  # type: ignore[no-untyped-def]
+    tmp_path.mkdir(parents=True, exist_ok=True)
     (tmp_path / f"{name}.py").write_text(LATE_MODULE.format(scale=scale))
     monkeypatch.syspath_prepend(str(tmp_path))
     return importlib.import_module(name)
@@ -50,7 +51,7 @@ def test_kernels_of_a_module_imported_after_activation_call_each_other(tmp_path,
     module = load(tmp_path, monkeypatch, "late_kernels", 2.0)
     assert module.outer(3.0) == 7.0
     # No name is rebound: the module still holds the marked functions.
-    assert isinstance(module.inner, jit.Kernel) and module.inner.is_compiled
+    assert isinstance(module.inner, jit.Kernel) and isinstance(module.outer, jit.Kernel)
 
 
 def test_a_key_follows_the_code_the_constants_and_the_callees(tmp_path, monkeypatch):

@@ -21,6 +21,7 @@ from uvms_mission import api
 from uvms_mission.mission.schema import mission_json_schema
 from uvms_mission.tasks import TaskDeclarationError, register, registered, task_class
 from uvms_mission.tasks.registry import unregister
+from uvms_mission.testing import check_task_type
 
 REPO = Path(__file__).parent.parent
 README = (REPO / "README.md").read_text(encoding="utf-8")
@@ -63,13 +64,8 @@ def depth_module(tmp_path, monkeypatch):
 def test_a_type_registered_in_code_runs_a_mission_and_passes_the_generated_checks(depth_module, tmp_path):
     register(depth_module.Depth)
     assert task_class("depth") is depth_module.Depth
-    for check in (
-        test_tasks.test_declaration_is_complete,
-        test_tasks.test_jacobian_is_the_rate_of_the_control_variable,
-        test_tasks.test_reference_drives_the_task_to_its_goal,
-        test_tasks.test_constructor_checks_its_arguments_and_repr_shows_them,
-    ):
-        check("depth")
+    check_task_type(depth_module.Depth)
+    test_tasks.test_constructor_checks_its_arguments_and_repr_shows_them("depth")
     mission = tmp_path / "depth.yaml"
     mission.write_text(MISSION, encoding="utf-8")
     result = api.run(mission)
@@ -160,3 +156,100 @@ def test_builtin_types_come_from_uvms_mission():
     assert {entry.source for entry in entries.values()} == {"uvms-mission"}
     assert all(entry.cls.compiled is not None for entry in entries.values())
     assert np.all([entry.builtin for entry in entries.values()])
+
+
+TOOL_ABOVE_MISSION = """\
+name: tool_above_plane
+robot: robust
+environment: robust_site
+simulation: {duration: 8}
+initial_state: {pose: [8.5, 38.5, -36, 0, 0, 0]}
+tasks:
+  above: {type: tool_above, plane: -37.2, minimum: 0.5, buffer: 0.2, gain: 1.0}
+  reach: {type: tool_position, goal: {position: [9.5, 38.5, -39.5]}, gain: 0.4, max_speed: 0.3}
+hierarchy: [above, reach]
+actions: {all: [above, reach]}
+phases:
+  - {name: reach, action: all}
+"""
+
+
+def _compiled_plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, without_needs: bool):  # type: ignore[no-untyped-def]
+    source = readme_block("plugin-compiled")
+    if without_needs:
+        source, removed = re.subn(r"\n    needs = NEEDS_TOOL_JACOBIAN\n", "\n", source)
+        assert removed == 1
+    folder = tmp_path / name
+    folder.mkdir()
+    (folder / f"{name}.py").write_text(source, encoding="utf-8")
+    monkeypatch.syspath_prepend(str(folder))
+    return importlib.import_module(name)
+
+
+@pytest.mark.parametrize("without_needs", [False, True], ids=["as written", "needs removed"])
+def test_the_readmes_compiled_plugin_runs_compiled_and_reads_what_it_uses(tmp_path, monkeypatch, without_needs):
+    module = _compiled_plugin(tmp_path, monkeypatch, f"uvms_tool_above_{int(without_needs)}", without_needs)
+    try:
+        register(module.ToolAbove)
+        # Whatever the declaration says, what the measurement reads is computed for it.
+        assert module.ToolAbove.needs & 1
+        check_task_type(module.ToolAbove)
+        mission = tmp_path / "above.yaml"
+        mission.write_text(TOOL_ABOVE_MISSION, encoding="utf-8")
+        result = api.run(mission)
+    finally:
+        unregister("tool_above")
+    assert result.summary["engine"] == "compiled"
+    # The goal is 2.3 m below the plane: the bound holds the tool above it (within the buffer's
+    # ramp), where a task blind to its Jacobian would let it sink to the goal.
+    height = result.column("tool_z") - (-37.2)
+    assert height.min() > 0.3
+    assert result.column("A.above").max() > 0.5
+
+
+def test_a_new_task_package_installs_and_passes_its_checks(tmp_path, monkeypatch):
+    from typer.testing import CliRunner
+
+    from uvms_mission.cli import app
+
+    runner = CliRunner()
+    here = tmp_path / "work"
+    here.mkdir()
+    monkeypatch.chdir(here)
+    done = runner.invoke(app, ["new", "hold_depth", "--task"])
+    assert done.exit_code == 0, done.output
+    folder = here / "uvms-hold-depth"
+    again = runner.invoke(app, ["new", "hold_depth", "--task"])
+    assert again.exit_code != 0 and "already exists" in again.output
+    wrong = runner.invoke(app, ["new", "Hold-Depth", "--task"])
+    assert wrong.exit_code == 2 and "--task" in wrong.output
+    site = tmp_path / "site"
+    install = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "install",
+            "-q",
+            "--no-deps",
+            "--no-build-isolation",
+            "--target",
+            str(site),
+            str(folder),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert install.returncode == 0, install.stderr
+    # Installed, its entry point names the type, and its own test passes.
+    listing = _uvms(["tasks"], site, tmp_path)
+    assert re.search(r"hold_depth\s+│\s+uvms-hold-depth", listing.stdout), listing.stdout
+    test = subprocess.run(
+        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", str(folder / "tests")],
+        env={**os.environ, "PYTHONPATH": str(site)},
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert test.returncode == 0, test.stdout + test.stderr

@@ -24,6 +24,7 @@ one ``note:`` line. A cache entry that cannot be read (corrupt, truncated) is co
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import stat
@@ -33,7 +34,7 @@ import types as python_types
 import warnings
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, ClassVar, TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -266,7 +267,7 @@ def _choose_cache_dir() -> tuple[Path | None, str | None]:
     temporary = Path(tempfile.gettempdir()) / f"uvms-mission-{user}"
     fallback = private_folder(temporary)
     if fallback is None and private_folder(temporary / "kernels") is None:
-        return temporary / "kernels", f"note: {problem}; compiled kernels are cached in {temporary}"
+        return temporary / "kernels", f"note: {problem}; compiled kernels are cached in {temporary / 'kernels'}"
     return None, f"note: no private cache folder ({problem}; {fallback}); kernels compile in memory in every run"
 
 
@@ -333,7 +334,7 @@ def _define_cache_classes(directory: Path) -> type:
             return locator
 
     class ContentCacheImpl(caching.CompileResultCacheImpl):  # type: ignore[misc, name-defined]
-        _locator_classes: ClassVar[list[type]] = [ContentLocator]
+        _locator_classes = [ContentLocator]  # type: ignore[list-item]  # noqa: RUF012 - numba names it
 
     class ContentCache(caching.FunctionCache):  # type: ignore[misc, name-defined]
         _impl_class = ContentCacheImpl
@@ -343,6 +344,15 @@ def _define_cache_classes(directory: Path) -> type:
                 return super().load_overload(sig, target_context)
             except Exception:  # a corrupt or truncated entry: compile again (and overwrite it)
                 return None
+
+        def save_overload(self, sig: Any, data: Any) -> None:
+            try:
+                super().save_overload(sig, data)
+            except Exception:
+                # A corrupt index cannot be added to: start it afresh (once; else stay uncached).
+                with contextlib.suppress(Exception):
+                    os.unlink(self._cache_file._index_path)
+                    super().save_overload(sig, data)
 
     return ContentCache
 

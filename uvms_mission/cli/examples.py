@@ -11,6 +11,7 @@ from rich.table import Table
 from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
 from uvms_mission.examples import examples, resolve_input, write_new_mission
+from uvms_mission.plugin_template import write_task_package
 
 
 @app.command(name="examples")
@@ -27,13 +28,26 @@ def list_examples() -> None:
 
 @app.command()
 def new(
-    name: Annotated[Path, typer.Argument(metavar="NAME", help="writes NAME.yaml, a mission named NAME")],
+    name: Annotated[
+        Path, typer.Argument(metavar="NAME", help="writes NAME.yaml, a mission named NAME (with --task: a task type)")
+    ],
     template: Annotated[
         str, typer.Option("--from", metavar="EXAMPLE", help="the shipped mission to start from (uvms examples)")
     ] = "ex3",
+    task: Annotated[
+        bool, typer.Option("--task", help="write uvms-NAME/, a plug-in package of a new task type NAME, instead")
+    ] = False,
 ) -> None:
-    """Write NAME.yaml, a commented mission to start from, copied from a shipped example (never overwrites)."""
+    """Write NAME.yaml, a commented mission copied from a shipped example; or, with --task, a plug-in package."""
     try:
+        if task:
+            folder = write_task_package(str(name))
+            console.print(
+                f"wrote {folder}/, the task type {name}: "
+                f"cd {folder} && pip install -e '.[test]' && python -m pytest -q",
+                highlight=False,
+            )
+            return
         path = write_new_mission(name, template)
     except UnknownNameError as error:
         errors.print(f"--from: {error}", markup=False, highlight=False)

@@ -89,14 +89,20 @@ def _interrupt_acknowledged() -> Iterator[None]:
         yield
         return
 
+    interrupted = threading.Event()
+
     def acknowledge(number: int, frame: FrameType | None) -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         errors.print("interrupted: stopping the workers...", markup=False, highlight=False, soft_wrap=True)
+        interrupted.set()
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGINT, acknowledge)
     try:
         yield
+        # Raised inside a C callback (numba compiling), the interrupt is printed and swallowed there.
+        if interrupted.is_set():
+            raise KeyboardInterrupt
     finally:
         signal.signal(signal.SIGINT, previous)
 

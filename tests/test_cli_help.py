@@ -11,12 +11,12 @@ from typer.testing import CliRunner
 
 from uvms_mission import __version__
 from uvms_mission.cli import app
-from uvms_mission.cli.app import COMMAND_ORDER
+from uvms_mission.cli.app import COMMAND_MODULES, COMMAND_ORDER, module_commands
 
 ASSETS = Path(__file__).parent / "assets"
 UVMS = shutil.which("uvms", path=str(Path(sys.executable).parent)) or "uvms"  # the installed script
 runner = CliRunner()
-COMMANDS = sorted(typer.main.get_command(app).commands)  # type: ignore[attr-defined]
+COMMANDS = sorted(typer.main.get_command(app).list_commands(None))  # type: ignore[attr-defined]
 
 
 def help_text(*args: str) -> str:
@@ -52,10 +52,16 @@ def test_shell_completion_is_offered_and_completes_commands_and_options():
 
 
 def test_every_command_is_listed_in_order():
-    assert set(COMMANDS) <= set(COMMAND_ORDER)
+    assert set(COMMANDS) == set(COMMAND_ORDER)
     top = help_text()
     listed = [line.split()[1] for line in top.splitlines() if line.startswith("│ ") and not line.startswith("│ -")]
     assert listed == list(COMMAND_ORDER)
+
+
+@pytest.mark.parametrize("module", sorted(set(COMMAND_MODULES.values())))
+def test_each_module_declares_the_commands_mapped_to_it(module):
+    declared = set(module_commands(module))
+    assert declared == {name for name, owner in COMMAND_MODULES.items() if owner == module}
 
 
 @pytest.mark.parametrize("command", COMMANDS)

@@ -6,9 +6,9 @@ loop, the task layer) does not import the others (the file formats, pydantic, YA
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from uvms_mission.exports import lazy_exports
 from uvms_mission.version import __version__
 
 # name -> the module that defines it
@@ -39,6 +39,8 @@ __all__ = [
     "run",
 ]
 
+__getattr__ = lazy_exports(__name__, _EXPORTS)
+
 if TYPE_CHECKING:
     from uvms_mission.api import compile, load, run
     from uvms_mission.errors import InputError, UvmsMissionError
@@ -46,11 +48,3 @@ if TYPE_CHECKING:
     from uvms_mission.robot import Robot
     from uvms_mission.robot_file import load_robot
     from uvms_mission.run_result import RunResult
-
-
-def __getattr__(name: str) -> Any:
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'uvms_mission' has no attribute {name!r}")

@@ -10,26 +10,27 @@ from __future__ import annotations
 from collections.abc import Sequence
 from contextlib import ExitStack
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from uvms_mission.live import LiveLink
+from uvms_mission.exports import lazy_exports
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
-from uvms_mission.provenance import utc_now
-from uvms_mission.results import (
-    SCENE_FILE,
-    add_provenance,
-    checked_mission_text,
-    effective_mission_text,
-    scene_text,
-    write_run_directory,
-    write_run_files,
-)
-from uvms_mission.run_folders import NewRunFolder, stage_run
-from uvms_mission.run_result import RunResult
-from uvms_mission.simulate import NoticeCallback, ProgressCallback, simulate
+
+if TYPE_CHECKING:
+    from uvms_mission.live import LiveLink
+    from uvms_mission.results import effective_mission_text, write_run_directory
+    from uvms_mission.run_folders import NewRunFolder
+    from uvms_mission.run_result import RunResult
+    from uvms_mission.simulate import NoticeCallback, ProgressCallback
 
 __all__ = ["compile", "effective_mission_text", "load", "run", "write_run_directory"]
+
+
+# Re-exported from the run files' module, imported when first read (it imports the step loop's results).
+__getattr__ = lazy_exports(
+    __name__, {"effective_mission_text": "uvms_mission.results", "write_run_directory": "uvms_mission.results"}
+)
 
 
 def load(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMission:
@@ -85,6 +86,13 @@ def run(
         OutputError: ``output`` is a refused place or cannot be written (checked before simulating).
         SimulationError: the simulation diverged.
     """
+    # The step loop and the run files are imported by the first run, not by `load` and `compile`
+    # (which `uvms validate` calls).
+    from uvms_mission.provenance import utc_now
+    from uvms_mission.results import SCENE_FILE, add_provenance, checked_mission_text, scene_text, write_run_files
+    from uvms_mission.run_folders import NewRunFolder, stage_run
+    from uvms_mission.simulate import simulate
+
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
     with ExitStack() as stack:
         staged = None

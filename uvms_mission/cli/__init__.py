@@ -1,6 +1,9 @@
-"""The ``uvms`` command line: parse, call the library, report with rich. One module per command group."""
+"""The ``uvms`` command line: parse, call the library, report with rich. One module per command group.
 
-from uvms_mission.cli import catalogue, examples, figures, run, runs, sweep, validate
+Only the application is imported here; each command's module is imported when the command runs
+(:data:`uvms_mission.cli.app.COMMAND_MODULES`).
+"""
+
 from uvms_mission.cli.app import app, main
 
-__all__ = ["app", "catalogue", "examples", "figures", "main", "run", "runs", "sweep", "validate"]
+__all__ = ["app", "main"]

@@ -1,48 +1,68 @@
-"""The ``uvms`` application object, its consoles, exit codes and the reporting of errors."""
+"""The ``uvms`` application object, its consoles, exit codes and the reporting of errors.
+
+A command's module is imported when the command is called (or listed by ``uvms --help``), not
+when ``uvms`` starts: ``uvms validate`` pays for validating, not for the sweep executors, the
+figures or the viewer. The modules import the library inside their commands for the same reason.
+"""
 
 from __future__ import annotations
 
+import importlib
 import os
 import warnings
 from typing import Annotated, Any
 
 import typer
+import typer.main
 from rich.text import Text
 
 from uvms_mission.cli.help import ReadableCommand, ReadableGroup
 from uvms_mission.cli.output import PipeConsole
 from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.sweep.metrics import metric_text
 from uvms_mission.version import __version__
 
-# The order of `uvms --help`: start (examples, new), the workflow (check, run, vary, look back,
-# look), then the reference.
-COMMAND_ORDER = (
-    "examples",
-    "new",
-    "validate",
-    "run",
-    "sweep",
-    "runs",
-    "compare",
-    "plot",
-    "replay",
-    "report",
-    "tasks",
-    "schema",
-)
+# Every command -> the module of uvms_mission.cli that defines it (in its `commands`), in the
+# order of `uvms --help`: start (examples, new), the workflow (check, run, vary, look back, look),
+# then the reference.
+COMMAND_MODULES = {
+    "examples": "examples",
+    "new": "examples",
+    "validate": "validate",
+    "run": "run",
+    "sweep": "sweep",
+    "runs": "runs",
+    "compare": "runs",
+    "plot": "figures",
+    "replay": "figures",
+    "report": "figures",
+    "tasks": "catalogue",
+    "schema": "catalogue",
+}
+COMMAND_ORDER = tuple(COMMAND_MODULES)
 
 
 class _Commands(ReadableGroup):
-    """Lists the commands in :data:`COMMAND_ORDER` (then any other), not in import order."""
+    """The ``uvms`` group: lists :data:`COMMAND_MODULES` in order and loads a command's module on first use."""
 
     def list_commands(self, ctx: Any) -> list[str]:
-        names = list(self.commands)
-        return sorted(names, key=lambda name: COMMAND_ORDER.index(name) if name in COMMAND_ORDER else len(names))
+        """The command names, in the order of :data:`COMMAND_ORDER` (then any added in code)."""
+        return [*COMMAND_ORDER, *(name for name in self.commands if name not in COMMAND_MODULES)]
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        """The command ``cmd_name``, its module imported the first time (``None``: no such command)."""
+        if cmd_name not in self.commands and cmd_name in COMMAND_MODULES:
+            self.commands.update(module_commands(COMMAND_MODULES[cmd_name]))
+        return self.commands.get(cmd_name)
+
+
+def module_commands(module: str) -> dict[str, Any]:
+    """The click commands that ``uvms_mission.cli.<module>`` declares in its ``commands``, by name."""
+    declared = importlib.import_module(f"uvms_mission.cli.{module}").commands
+    return dict(typer.main.get_group(declared).commands)
 
 
 class _App(typer.Typer):
-    """The typer app whose commands show readable help (:mod:`uvms_mission.cli.help`)."""
+    """A typer app whose commands show readable help (:mod:`uvms_mission.cli.help`)."""
 
     def command(  # type: ignore[override]
         self, name: str | None = None, *, cls: type[typer.core.TyperCommand] | None = None, **kwargs: Any
@@ -53,6 +73,11 @@ class _App(typer.Typer):
         elif not issubclass(cls, ReadableCommand):
             cls = type(cls.__name__, (ReadableCommand, cls), {"__doc__": cls.__doc__})
         return super().command(name, cls=cls, **kwargs)
+
+
+def command_set() -> typer.Typer:
+    """The ``commands`` of one module of the CLI: register them with ``@commands.command()``."""
+    return _App()
 
 
 app = _App(
@@ -120,6 +145,8 @@ def cell(value: object) -> str:
     """A parameter or metric for the terminal (sweep.csv keeps every digit)."""
     if isinstance(value, float):
         return f"{value:.4g}"
+    from uvms_mission.sweep.metrics import metric_text  # with the command that has metrics
+
     return metric_text(value)
 
 

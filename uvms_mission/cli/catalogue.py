@@ -3,60 +3,110 @@
 from __future__ import annotations
 
 import json
-from typing import Annotated, Any
+from typing import Annotated
 
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, app, console, errors
-from uvms_mission.mission.schema import mission_json_schema
-from uvms_mission.mission.task_specs import catalogue_markdown, task_spec_model
-from uvms_mission.sweep import SweepSpec
-from uvms_mission.tasks.registry import plugin_failures, registered
+from uvms_mission.cli.app import EXIT_INPUT, command_set, console, errors, literal, print_error
+
+# The library is imported inside the commands, when one runs (uvms_mission.cli.app).
+commands = command_set()
 
 
 def report_plugin_failures() -> None:
     """One line on stderr per plug-in that failed to load; everything else keeps working."""
+    from uvms_mission.tasks.registry import plugin_failures
+
     for failure in plugin_failures():
         errors.print(failure, markup=False, highlight=False, soft_wrap=True)
 
 
-def _default(info: Any) -> str:
-    if info.is_required():
-        return "required"
-    return str(info.get_default(call_default_factory=True))
+def _list_types() -> None:
+    from uvms_mission.mission.task_specs import parameter_rows, task_spec_model
+    from uvms_mission.tasks.registry import registered
 
-
-@app.command()
-def tasks(
-    markdown: Annotated[
-        bool, typer.Option("--markdown", help="print the catalogue with the math of each type (docs/tasks.md)")
-    ] = False,
-) -> None:
-    """List the task types (built in and from plug-ins) with their parameters and defaults."""
-    if markdown:
-        typer.echo(catalogue_markdown(include_plugins=True), nl=False)
-        report_plugin_failures()
-        return
-    table = Table(title="task types")
+    table = Table(title="task types (uvms tasks NAME: one type's math and parameters)")
     table.add_column("type")
     table.add_column("from")
     table.add_column("value [unit]")
     table.add_column("description")
     table.add_column("parameters (default)")
     for name, entry in registered().items():
-        spec = task_spec_model(entry.cls)
         parameters = [
-            f"{field}={_default(info)}"
-            for field, info in spec.model_fields.items()
-            if field not in ("type", "description")
+            f"{field}={default.strip('`')}" for field, default, _ in parameter_rows(task_spec_model(entry.cls))
         ]
         table.add_row(name, entry.source, entry.cls.unit, entry.cls.summary, ", ".join(parameters))
     console.print(table)
+
+
+def _show_type(name: str, markdown: bool) -> None:
+    """One type: where it comes from, its unit and kinds, its math, its parameters; exit 2 if unknown."""
+    from uvms_mission.mission.task_specs import (
+        parameter_rows,
+        task_spec_model,
+        type_markdown,
+        type_math,
+        unknown_type_message,
+    )
+    from uvms_mission.tasks.registry import registered
+
+    types = registered()
+    if name not in types:
+        print_error(f"uvms tasks: {unknown_type_message(name, list(types))}")
+        raise typer.Exit(EXIT_INPUT)
+    entry = types[name]
+    model = task_spec_model(entry.cls)
+    if markdown:
+        typer.echo("\n".join(type_markdown(model)) + "\n", nl=False)
+        return
+    declaration = entry.cls
+    headline, body = type_math(declaration)
+    measured = "a compiled kernel" if declaration.compiled is not None else "Python (the run's Python path)"
+    console.print(literal(f"{name}: {headline}"), style="bold", soft_wrap=True)
+    for label, value in (
+        ("from", f"{entry.source} ({declaration.__module__}.{declaration.__qualname__})"),
+        ("value", f"{declaration.summary} [{declaration.unit}]"),
+        ("kinds", ", ".join(declaration.kinds)),
+        ("measured by", measured),
+    ):
+        console.print(literal(f"{label}: {value}"), soft_wrap=True)
+    if body:
+        console.print()
+        for line in body.splitlines():
+            console.print(literal(line), soft_wrap=True)
+    table = Table(title=f"parameters of {name}")
+    table.add_column("parameter")
+    table.add_column("default")
+    table.add_column("description")
+    for field, default, description in parameter_rows(model):
+        table.add_row(literal(field), literal(default.strip("`")), literal(description))
+    console.print()
+    console.print(table)
+
+
+@commands.command()
+def tasks(
+    name: Annotated[
+        str | None, typer.Argument(metavar="NAME", help="one type: its origin, unit, math and parameters")
+    ] = None,
+    markdown: Annotated[
+        bool, typer.Option("--markdown", help="print the catalogue with the math of each type (docs/tasks.md)")
+    ] = False,
+) -> None:
+    """List the task types (built in and from plug-ins) with their parameters and defaults, or show one."""
+    if name is not None:
+        _show_type(name, markdown)
+    elif markdown:
+        from uvms_mission.mission.task_specs import catalogue_markdown
+
+        typer.echo(catalogue_markdown(include_plugins=True), nl=False)
+    else:
+        _list_types()
     report_plugin_failures()
 
 
-@app.command()
+@commands.command()
 def schema(
     kind: Annotated[str, typer.Argument(metavar="KIND", help="mission or sweep")] = "mission",
     builtin: Annotated[
@@ -65,9 +115,13 @@ def schema(
 ) -> None:
     """Print the JSON Schema of mission files (task types of installed plug-ins included) or of sweep files."""
     if kind == "mission":
+        from uvms_mission.mission.schema import mission_json_schema
+
         typer.echo(json.dumps(mission_json_schema(include_plugins=not builtin), indent=2))
         report_plugin_failures()
     elif kind == "sweep":
+        from uvms_mission.sweep.schema import SweepSpec
+
         typer.echo(json.dumps(SweepSpec.model_json_schema(by_alias=True), indent=2))
     else:
         errors.print(f"unknown schema {kind!r}; valid choices: mission, sweep", markup=False)

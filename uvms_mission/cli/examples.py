@@ -8,14 +8,18 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, command_set, console, errors, fail
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
-from uvms_mission.examples import examples, resolve_input, write_new_mission
+
+# The library is imported inside the commands, when one runs (uvms_mission.cli.app).
+commands = command_set()
 
 
-@app.command(name="examples")
+@commands.command(name="examples")
 def list_examples() -> None:
     """List the example missions and sweeps shipped with the package (uvms run NAME runs one)."""
+    from uvms_mission.examples import examples
+
     table = Table(title="shipped examples: uvms run NAME, uvms sweep NAME, uvms new FILE --from NAME")
     table.add_column("name")
     table.add_column("kind")
@@ -25,7 +29,7 @@ def list_examples() -> None:
     console.print(table)
 
 
-@app.command()
+@commands.command()
 def new(
     name: Annotated[Path, typer.Argument(metavar="NAME", help="writes NAME.yaml, a mission named NAME")],
     template: Annotated[
@@ -33,6 +37,8 @@ def new(
     ] = "ex3",
 ) -> None:
     """Write NAME.yaml, a commented mission to start from, copied from a shipped example (never overwrites)."""
+    from uvms_mission.examples import write_new_mission
+
     try:
         path = write_new_mission(name, template)
     except UnknownNameError as error:
@@ -45,6 +51,8 @@ def new(
 
 def resolve_or_note(argument: Path, missions: bool = True) -> Path:
     """The file ``argument`` names; says on stderr when it is a shipped example rather than a path."""
+    from uvms_mission.examples import resolve_input
+
     path, example = resolve_input(argument, missions)
     if example is not None:
         errors.print(

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, command_set, console, errors, fail
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
@@ -18,21 +18,15 @@ from uvms_mission.cli.viewer import (
     stream_replay,
 )
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.sweep.runner import TABLE_FILE
-from uvms_mission.viz import (
-    RunData,
-    read_run_data,
-    run_figures,
-    save_figures,
-    sweep_figures,
-    write_replay,
-    write_report,
-)
-from uvms_mission.viz.report import FIGURES_NEED_PLOT, figures_available
-from uvms_mission.viz.run_figures import FORMATS
+
+if TYPE_CHECKING:
+    from uvms_mission.viz import RunData
+
+# The library is imported inside the commands, when one runs (uvms_mission.cli.app).
+commands = command_set()
 
 
-@app.command()
+@commands.command()
 def plot(
     directory: Annotated[
         Path, typer.Argument(metavar="DIR", help="run directory (uvms run) or sweep directory (uvms sweep)")
@@ -43,6 +37,10 @@ def plot(
     fmt: Annotated[str, typer.Option("--format", "-f", metavar="FORMAT", help="png, svg or pdf")] = "png",
 ) -> None:
     """Draw the figures of a run (activations, pose, altitude, joints, tool, current) or of a sweep."""
+    from uvms_mission.sweep.runner import TABLE_FILE
+    from uvms_mission.viz import read_run_data, run_figures, save_figures, sweep_figures
+    from uvms_mission.viz.run_figures import FORMATS
+
     if fmt not in FORMATS:
         errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
         raise typer.Exit(EXIT_INPUT)
@@ -59,13 +57,15 @@ def plot(
 
 
 def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[RunData, Path], Path]) -> Path:
+    from uvms_mission.viz import read_run_data
+
     try:
         return write(read_run_data(run_dir), output or run_dir / name)
     except UvmsMissionError as error:
         raise fail(error) from None
 
 
-@app.command(cls=ViewerCommand)
+@commands.command(cls=ViewerCommand)
 def replay(
     run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
     output: Annotated[
@@ -83,11 +83,13 @@ def replay(
         except UvmsMissionError as error:
             raise fail(error) from None
         return
+    from uvms_mission.viz import write_replay
+
     path = _write_page(run_dir, output, "replay.html", write_replay)
     console.print(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)", highlight=False)
 
 
-@app.command()
+@commands.command()
 def report(
     run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
     output: Annotated[
@@ -95,6 +97,9 @@ def report(
     ] = None,
 ) -> None:
     """Write one HTML page with what ran, the run's summary tables and every figure, for sharing."""
+    from uvms_mission.viz import write_report
+    from uvms_mission.viz.report import FIGURES_NEED_PLOT, figures_available
+
     path = _write_page(run_dir, output, "report.html", write_report)
     console.print(f"wrote {path}", highlight=False)
     if not figures_available():

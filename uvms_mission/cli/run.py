@@ -3,15 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from uvms_mission import api
-from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, app, console, errors, fail
+from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, command_set, console, errors, fail
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.cli.viewer import (
@@ -28,8 +27,13 @@ from uvms_mission.cli.viewer import (
     summary_text,
 )
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission
-from uvms_mission.run_folders import NewRunFolder, default_folder
+from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+
+if TYPE_CHECKING:
+    from uvms_mission.run_folders import NewRunFolder
+
+# The library is imported inside the command, when it runs (uvms_mission.cli.app).
+commands = command_set()
 
 
 def _phase_table(summary: dict) -> Table:
@@ -69,7 +73,7 @@ def _notice(message: str) -> None:
     errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True)
 
 
-@app.command(cls=ViewerCommand)
+@commands.command(cls=ViewerCommand)
 def run(
     ctx: typer.Context,
     file: Annotated[
@@ -105,6 +109,10 @@ def run(
     runs/<mission name>/latest points at the newest. Exit codes: 0 done, 1 output refused or run
     failed, 2 invalid input, 130 interrupted (nothing is written).
     """
+    from uvms_mission import api
+    from uvms_mission.mission.loader import load_mission
+    from uvms_mission.run_folders import NewRunFolder, default_folder
+
     quiet = quiet or json_
     live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
     try:

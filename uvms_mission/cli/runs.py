@@ -3,18 +3,21 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, app, cell, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, cell, command_set, console, errors, fail
 from uvms_mission.cli.output import error_document, print_json
-from uvms_mission.compare import ComparedValue, compare_runs
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.run_listing import FROM_PROVENANCE, RunEntry, find_runs
-from uvms_mission.viz.overlay_figures import overlay_figures
-from uvms_mission.viz.run_figures import FORMATS, save_figures
+
+if TYPE_CHECKING:
+    from uvms_mission.compare import ComparedValue
+    from uvms_mission.run_listing import RunEntry
+
+# The library is imported inside the commands, when one runs (uvms_mission.cli.app).
+commands = command_set()
 
 
 def _final_text(entry: RunEntry) -> str:
@@ -22,6 +25,8 @@ def _final_text(entry: RunEntry) -> str:
 
 
 def _runs_table(entries: list[RunEntry], root: Path, shown: int) -> Table:
+    from uvms_mission.run_listing import FROM_PROVENANCE
+
     title = f"runs below {root}: {len(entries)}" + (f", newest {shown} shown" if shown < len(entries) else "")
     table = Table(title=title)
     for name, justify in (("run", "left"), ("mission", "left"), ("started (UTC)", "left"), ("completed", "left")):
@@ -42,7 +47,7 @@ def _runs_table(entries: list[RunEntry], root: Path, shown: int) -> Table:
     return table
 
 
-@app.command()
+@commands.command()
 def runs(
     directory: Annotated[
         Path, typer.Argument(metavar="DIR", help="where to look for run directories, at any depth")
@@ -51,6 +56,8 @@ def runs(
     json_: Annotated[bool, typer.Option("--json", help="print one JSON document (the runs), nothing else")] = False,
 ) -> None:
     """List the runs found below DIR (default runs/), newest first: mission, time, outcome, final values."""
+    from uvms_mission.run_listing import find_runs
+
     try:
         entries = find_runs(directory)
     except UvmsMissionError as error:
@@ -91,7 +98,7 @@ def _compare_table(labels: list[str], values: list[ComparedValue], hidden: int) 
     return table
 
 
-@app.command()
+@commands.command()
 def compare(
     run_dirs: Annotated[list[Path], typer.Argument(metavar="RUN_DIR", help="two or more run directories")],
     columns: Annotated[
@@ -110,6 +117,10 @@ def compare(
     ] = False,
 ) -> None:
     """Compare runs: their summaries and final values side by side, and overlay figures of chosen columns."""
+    from uvms_mission.compare import compare_runs
+    from uvms_mission.viz.overlay_figures import overlay_figures
+    from uvms_mission.viz.run_figures import FORMATS, save_figures
+
     if fmt not in FORMATS:
         errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
         raise typer.Exit(EXIT_INPUT)

@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
@@ -19,8 +19,8 @@ from uvms_mission.cli.app import (
     EXIT_FAILURE,
     EXIT_INTERRUPTED,
     MaxSteps,
-    app,
     cell,
+    command_set,
     console,
     errors,
     fail,
@@ -30,21 +30,13 @@ from uvms_mission.cli.app import (
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.mission.loader import DEFAULT_MAX_STEPS
-from uvms_mission.run_folders import default_folder
-from uvms_mission.simulate import prepare_kernels
-from uvms_mission.sweep import (
-    LoadedSweep,
-    SweepReport,
-    SweepRow,
-    is_sweep_file,
-    load_sweep,
-    make_executor,
-    multirun,
-    run_sweep,
-    validate_sweep,
-)
-from uvms_mission.sweep.runner import TABLE_FILE
+from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+
+if TYPE_CHECKING:
+    from uvms_mission.sweep import LoadedSweep, SweepReport, SweepRow
+
+# The library is imported inside the command, when it runs (uvms_mission.cli.app).
+commands = command_set()
 
 DEFAULT_POINT_TIMEOUT_S = 3600.0
 
@@ -125,6 +117,8 @@ def _load(
     file: Path, params: list[str], set_: list[str], mode: str | None, name: str | None, max_steps: int
 ) -> LoadedSweep:
     """A sweep file with its command-line additions, or a multirun of a mission file."""
+    from uvms_mission.sweep import is_sweep_file, load_sweep, multirun
+
     file = _input_file(file, params)
     if is_sweep_file(file):
         given = [option for option, value in (("--mode", mode), ("--name", name)) if value is not None]
@@ -138,7 +132,7 @@ def _load(
     return multirun(file, params, mode or "grid", name, set_, max_steps)
 
 
-@app.command()
+@commands.command()
 def sweep(
     file: Annotated[
         Path,
@@ -210,6 +204,11 @@ def sweep(
     was refused, 2 invalid input (sweep file, mission, overrides), 130 interrupted (sweep.csv then
     holds the finished points; --resume continues).
     """
+    from uvms_mission.run_folders import default_folder
+    from uvms_mission.simulate import prepare_kernels
+    from uvms_mission.sweep import make_executor, run_sweep, validate_sweep
+    from uvms_mission.sweep.runner import TABLE_FILE
+
     quiet = quiet or json_
     sweep_dir: Path | None = None
     finished = 0

@@ -7,15 +7,22 @@ from typing import Annotated
 
 import typer
 
-from uvms_mission import api
-from uvms_mission.cli.app import EXIT_INPUT, MaxSteps, app, print_error, print_ok, report_input_error
+from uvms_mission.cli.app import (
+    EXIT_INPUT,
+    MaxSteps,
+    command_set,
+    print_error,
+    print_ok,
+    report_input_error,
+)
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission
-from uvms_mission.sweep import is_sweep_file, load_sweep, validate_sweep
+from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+
+commands = command_set()
 
 
-@app.command()
+@commands.command()
 def validate(
     files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission or sweep files to check")],
     json_: Annotated[
@@ -24,11 +31,18 @@ def validate(
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
     """Check mission and sweep files (every point too); one line per problem: FILE:LINE:COLUMN: field: message."""
+    # Imported here, not when `uvms` starts (see uvms_mission.cli.app).
+    from uvms_mission import api
+    from uvms_mission.mission.loader import load_mission
+    from uvms_mission.sweep.files import is_sweep_file
+
     failed = 0
     documents = []
     for file in files:
         try:
             if is_sweep_file(file):
+                from uvms_mission.sweep.loader import load_sweep, validate_sweep
+
                 sweep = validate_sweep(load_sweep(file, max_steps=max_steps))
                 detail = f": sweep of {len(sweep.points)} runs of {sweep.mission_path}"
             else:

@@ -9,32 +9,25 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 from rich.progress import Progress, ProgressColumn, Task, TaskID, TextColumn
 from rich.text import Text
 from typer.core import TyperCommand
 
-from uvms_mission import api
 from uvms_mission.cli.app import console
 from uvms_mission.errors import InputError, Problem
-from uvms_mission.live import LiveLink
-from uvms_mission.mission.loader import LoadedMission
-from uvms_mission.viewer import (
-    DEFAULT_HOST,
-    DEFAULT_PORTS,
-    DEFAULT_TIMEOUT,
-    Pacer,
-    RecordedStates,
-    ViewerAddress,
-    ViewerLink,
-    ViewerStatus,
-    frame_step,
-    stream_run,
-)
-from uvms_mission.viz import read_run_data
+from uvms_mission.viewer.address import DEFAULT_HOST, DEFAULT_PORTS, DEFAULT_TIMEOUT, ViewerAddress
 
+if TYPE_CHECKING:
+    from uvms_mission.live import LiveLink
+    from uvms_mission.mission.loader import LoadedMission
+    from uvms_mission.viewer.link import ViewerStatus
+    from uvms_mission.viewer.pacing import Pacer
+
+# The link, the pacer and the recorded runs are imported where they are used: the options are
+# declared (and shown by --help) without them (uvms_mission.cli.app).
 PANEL = "Unity viewer"
 DEFAULT_PORTS_TEXT = ",".join(str(port) for port in DEFAULT_PORTS)
 REPLY_LATE = 0.5  # [s] without a reply before the status line says so
@@ -174,6 +167,8 @@ class LiveOptions:
 
     def pacer(self) -> Pacer | None:
         """The pacing asked for: real time by default with a viewer, none without."""
+        from uvms_mission.viewer.pacing import Pacer
+
         factor = self.realtime if self.realtime is not None else (1.0 if self.viewer is not None else 0.0)
         return Pacer(factor) if factor > 0.0 else None
 
@@ -194,6 +189,9 @@ def live_link(ctx: typer.Context, options: LiveOptions, mission: LoadedMission) 
     pacer = options.pacer()
     if options.viewer is None:
         return pacer
+    from uvms_mission import api
+    from uvms_mission.viewer.link import ViewerLink
+
     robot = api.compile(mission).robot
     if options.altitude and not robot.has_altitude_sensor:
         raise _problem(
@@ -230,11 +228,15 @@ class _StatusColumn(ProgressColumn):
 
 def status_columns(link: LiveLink | None) -> list[ProgressColumn]:
     """The progress columns a viewer link adds (none for other links)."""
+    from uvms_mission.viewer.link import ViewerLink
+
     return [_StatusColumn()] if isinstance(link, ViewerLink) else []
 
 
 def show_status(link: LiveLink | None, bar: Progress, job: TaskID) -> None:
     """Feed a viewer link's status (time, phase, viewer, altitude) to a progress task."""
+    from uvms_mission.viewer.link import ViewerLink
+
     if isinstance(link, ViewerLink):
 
         def update(status: ViewerStatus) -> None:
@@ -245,6 +247,8 @@ def show_status(link: LiveLink | None, bar: Progress, job: TaskID) -> None:
 
 def summary_text(link: LiveLink | None) -> str | None:
     """What the link did over the run, for the end of the output (``None`` without a viewer)."""
+    from uvms_mission.viewer.link import ViewerLink
+
     if not isinstance(link, ViewerLink):
         return None
     status = link.status
@@ -266,6 +270,10 @@ def stream_replay(run_dir: Path, options: LiveOptions, html_output: Path | None 
         problems.append(Problem("--output", 0, 0, "", "not with --viewer (the replay is streamed, not written)"))
     if problems:
         raise InputError(problems)
+    from uvms_mission.viewer.link import ViewerLink
+    from uvms_mission.viewer.stream import RecordedStates, frame_step, stream_run
+    from uvms_mission.viz import read_run_data
+
     states = RecordedStates.from_run(read_run_data(run_dir))
     pacer = options.pacer()
     step = frame_step(pacer.factor if pacer else 0.0)

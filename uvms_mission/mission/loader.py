@@ -15,6 +15,7 @@ from typing import Any
 import pydantic
 
 from uvms_mission.errors import InputError, Problem, shorten
+from uvms_mission.mission.limits import DEFAULT_MAX_STEPS, MAX_LOGGED_ROWS
 from uvms_mission.mission.schema import (
     AllOf,
     AnyOf,
@@ -35,8 +36,6 @@ from uvms_mission.yamlfile import (
 )
 
 OVERRIDES = "--set"  # where override problems are reported
-DEFAULT_MAX_STEPS = 10_000_000  # steps a mission may take (duration / dt); uvms --max-steps
-MAX_LOGGED_ROWS = 1_000_000  # rows of results.csv (steps / log_every), which bound a run's memory
 
 
 @dataclass(frozen=True)

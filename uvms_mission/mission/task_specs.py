@@ -24,7 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from pydantic_core import InitErrorDetails, PydanticCustomError, ValidationError, core_schema
 
 from uvms_mission.expressions import Number
-from uvms_mission.tasks.registry import task_types
+from uvms_mission.tasks.registry import failed_plugins, task_types
 from uvms_mission.tasks.task import CommonParameters, Task, common_problems
 
 
@@ -146,15 +146,45 @@ def task_spec_models(include_plugins: bool = True) -> dict[str, type[TaskSpec]]:
     return {name: task_spec_model(cls) for name, cls in task_types(include_plugins).items()}
 
 
-def _unknown_type(value: Any, names: list[str]) -> ValidationError:
+def unknown_type_message(value: Any, names: list[str]) -> str:
+    """Why ``value`` names no task type: the valid choices, and the plug-ins that failed to load.
+
+    A plug-in whose entry point has the type's name is named as the reason; otherwise every
+    failed plug-in is listed, since any of them might have provided the type.
+    """
     listed = ", ".join(sorted(names))
+    failures = failed_plugins()
+    if isinstance(value, str) and value in failures:
+        reason = f"plug-in {value} failed to load: {failures[value]}"
+        return f"task type {value!r} is not available: {reason}; valid choices: {listed}"
     message = (
         f"unknown task type {value!r}; valid choices: {listed}"
         if isinstance(value, str)
         else f"a task's type is one of: {listed}"
     )
+    if failures:
+        failed = "; ".join(f"plug-in {name} failed to load: {reason}" for name, reason in failures.items())
+        message += f" (not loaded: {failed})"
+    return message
+
+
+def _unknown_type(value: Any, names: list[str]) -> ValidationError:
+    message = unknown_type_message(value, names)
     error = PydanticCustomError("unknown_task_type", message.replace("{", "{{").replace("}", "}}"))
     return ValidationError.from_exception_data("task", [InitErrorDetails(type=error, loc=("type",), input=value)])
+
+
+def _declaration(type_name: Any) -> type[Task] | None:
+    """The task type named ``type_name``; ``None`` for none.
+
+    A plug-in cannot take a built-in type's name (the registry refuses it), so a built-in name is
+    looked up without loading the plug-ins: a mission of built-in types is validated without
+    scanning every installed distribution for entry points.
+    """
+    if not isinstance(type_name, str):
+        return None
+    builtin = task_types(include_plugins=False)
+    return builtin[type_name] if type_name in builtin else task_types().get(type_name)
 
 
 class _TaskDefinition:
@@ -167,15 +197,16 @@ class _TaskDefinition:
                 return value
             if not isinstance(value, dict):
                 raise PydanticCustomError("task", "a task is a mapping with a 'type' and its parameters")
-            models = task_spec_models()
             if "type" not in value:
                 raise ValidationError.from_exception_data(
                     "task", [InitErrorDetails(type="missing", loc=("type",), input=value)]
                 )
-            model = models.get(value["type"]) if isinstance(value["type"], str) else None
-            if model is None:
-                raise _unknown_type(value["type"], list(models))
-            return model.model_validate(value)
+            declaration = _declaration(value["type"])
+            if declaration is None:
+                raise _unknown_type(value["type"], list(task_types()))
+            # Only the models of the types a mission uses are built (each once): building all of
+            # them would cost a validation more than validating does.
+            return task_spec_model(declaration).model_validate(value)
 
         return core_schema.no_info_plain_validator_function(
             validate, serialization=core_schema.plain_serializer_function_ser_schema(_dump, info_arg=True)
@@ -242,24 +273,42 @@ def catalogue_markdown(include_plugins: bool = False) -> str:
     entries = task_spec_models(include_plugins)
     for name, model in entries.items():
         lines.append(f"| [`{name}`](#{name}) | {model.declaration.summary} | [{model.declaration.unit}] |")
-    for name, model in entries.items():
-        declaration = model.declaration
-        module = inspect.getmodule(declaration)
-        text = inspect.cleandoc(module.__doc__ or declaration.__doc__ or "") if module is not None else ""
-        body = text.split("\n", 1)[1].strip() if "\n" in text else ""
-        headline = text.split("\n", 1)[0].partition(": ")[2] or declaration.summary
-        lines += ["", f"## `{name}`", "", headline[:1].upper() + headline[1:], ""]
-        if body:
-            lines += [body, ""]
-        kinds = ", ".join(f"`{kind}`" for kind in declaration.kinds)
-        lines += [
-            f"Kinds: {kinds}. Value unit: {declaration.unit}.",
-            "",
-            "| parameter | default | description |",
-            "|---|---|---|",
-        ]
-        for field, info in model.model_fields.items():
-            if field in ("type", "description"):
-                continue
-            lines.append(f"| `{field}` | {_default_text(info)} | {info.description or ''} |")
+    for model in entries.values():
+        lines += ["", *type_markdown(model)]
     return "\n".join(lines) + "\n"
+
+
+def type_math(declaration: type[Task]) -> tuple[str, str]:
+    """A type's headline and math: its module's docstring (``name: headline``, then the math), else its class's."""
+    module = inspect.getmodule(declaration)
+    text = inspect.cleandoc(module.__doc__ or declaration.__doc__ or "") if module is not None else ""
+    body = text.split("\n", 1)[1].strip() if "\n" in text else ""
+    headline = text.split("\n", 1)[0].partition(": ")[2] or declaration.summary
+    return headline[:1].upper() + headline[1:], body
+
+
+def parameter_rows(model: type[TaskSpec]) -> list[tuple[str, str, str]]:
+    """``(parameter, default, description)`` of every field a mission may give a type (``type`` aside)."""
+    return [
+        (field, _default_text(info), info.description or "")
+        for field, info in model.model_fields.items()
+        if field not in ("type", "description")
+    ]
+
+
+def type_markdown(model: type[TaskSpec]) -> list[str]:
+    """The catalogue's section of one type (``uvms tasks NAME --markdown``): headline, math, kinds, parameters."""
+    declaration = model.declaration
+    headline, body = type_math(declaration)
+    lines = [f"## `{declaration.name}`", "", headline, ""]
+    if body:
+        lines += [body, ""]
+    kinds = ", ".join(f"`{kind}`" for kind in declaration.kinds)
+    lines += [
+        f"Kinds: {kinds}. Value unit: {declaration.unit}.",
+        "",
+        "| parameter | default | description |",
+        "|---|---|---|",
+    ]
+    lines += [f"| `{field}` | {default} | {description} |" for field, default, description in parameter_rows(model)]
+    return lines

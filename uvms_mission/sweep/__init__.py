@@ -1,10 +1,34 @@
-"""Parameter sweeps: many variants of one mission, one table."""
+"""Parameter sweeps: many variants of one mission, one table.
 
-from uvms_mission.sweep.executors import DaskExecutor, Executor, InProcessExecutor, LocalPoolExecutor, make_executor
-from uvms_mission.sweep.loader import LoadedSweep, is_sweep_file, load_sweep, multirun, validate_sweep
-from uvms_mission.sweep.runner import SweepReport, SweepRow, run_sweep
-from uvms_mission.sweep.schema import SweepSpec
+The names are imported on first use (:mod:`uvms_mission.exports`): validating a sweep file does
+not import the executors.
+"""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from uvms_mission.exports import lazy_exports
+
+_EXECUTORS = "uvms_mission.sweep.executors"
+_LOADER = "uvms_mission.sweep.loader"
+_RUNNER = "uvms_mission.sweep.runner"
+_EXPORTS = {
+    "DaskExecutor": _EXECUTORS,
+    "Executor": _EXECUTORS,
+    "InProcessExecutor": _EXECUTORS,
+    "LocalPoolExecutor": _EXECUTORS,
+    "make_executor": _EXECUTORS,
+    "LoadedSweep": _LOADER,
+    "is_sweep_file": "uvms_mission.sweep.files",
+    "load_sweep": _LOADER,
+    "multirun": _LOADER,
+    "validate_sweep": _LOADER,
+    "SweepReport": _RUNNER,
+    "SweepRow": _RUNNER,
+    "run_sweep": _RUNNER,
+    "SweepSpec": "uvms_mission.sweep.schema",
+}
 __all__ = [
     "DaskExecutor",
     "Executor",
@@ -21,3 +45,17 @@ __all__ = [
     "run_sweep",
     "validate_sweep",
 ]
+__getattr__ = lazy_exports(__name__, _EXPORTS)
+
+if TYPE_CHECKING:
+    from uvms_mission.sweep.executors import (
+        DaskExecutor,
+        Executor,
+        InProcessExecutor,
+        LocalPoolExecutor,
+        make_executor,
+    )
+    from uvms_mission.sweep.files import is_sweep_file
+    from uvms_mission.sweep.loader import LoadedSweep, load_sweep, multirun, validate_sweep
+    from uvms_mission.sweep.runner import SweepReport, SweepRow, run_sweep
+    from uvms_mission.sweep.schema import SweepSpec

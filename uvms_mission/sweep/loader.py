@@ -19,8 +19,8 @@ import yaml
 
 from uvms_mission.errors import InputError, Problem, shorten
 from uvms_mission.mission.compile import compile_mission
+from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
 from uvms_mission.mission.loader import (
-    DEFAULT_MAX_STEPS,
     OVERRIDES,
     LoadedMission,
     load_mission,
@@ -127,16 +127,6 @@ def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
         return load_mission(sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
     data, positions = sweep.mission_data
     return mission_from_data(data, positions, sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
-
-
-def is_sweep_file(path: str | Path) -> bool:
-    """Whether a YAML file is a sweep file (a mapping with ``mission`` and ``parameters``), by content.
-
-    Raises:
-        InputError: the file cannot be read or parsed.
-    """
-    data, _ = read_yaml(Path(path))
-    return isinstance(data, dict) and "mission" in data and "parameters" in data
 
 
 def _override_key(field_text: str, keys: Iterable[str]) -> str | None:

@@ -76,7 +76,7 @@ class RegisteredType:
 
 
 _registry: dict[str, RegisteredType] = {}
-_failures: list[str] = []
+_failures: dict[str, str] = {}  # entry-point name -> why it failed to load ("ModuleNotFoundError: ...")
 _loaded = {"builtins": False, "plugins": False}
 _version = [0]
 
@@ -166,8 +166,7 @@ def _load_plugins() -> None:
         try:
             register(entry.load(), distribution)
         except Exception as error:  # a broken plug-in must not take the others down
-            message = f"{type(error).__name__}: {error}".replace("\n", " ")
-            _failures.append(f"plug-in {entry.name}: {message}")
+            _failures[entry.name] = f"{type(error).__name__}: {error}".replace("\n", " ")
 
 
 def registered(include_plugins: bool = True) -> Mapping[str, RegisteredType]:
@@ -204,8 +203,13 @@ def task_class(type_name: str) -> type[Task]:
 
 def plugin_failures() -> list[str]:
     """One line per plug-in that failed to load (``plug-in NAME: error``)."""
+    return [f"plug-in {name}: {reason}" for name, reason in failed_plugins().items()]
+
+
+def failed_plugins() -> dict[str, str]:
+    """The plug-ins that failed to load: entry-point name (by convention the type's name) -> why."""
     registered()
-    return list(_failures)
+    return dict(_failures)
 
 
 def version() -> int:

@@ -34,15 +34,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.errors import UvmsMissionError
+from uvms_mission.viewer.address import DEFAULT_TIMEOUT, ViewerAddress
 from uvms_mission.viewer.altitude import AltitudeReplies
 from uvms_mission.viewer.pacing import Pacer
 from uvms_mission.viewer.packets import ARM_JOINTS, altitude_from_packet, arm_packet, vehicle_packet
 
 FloatArray = NDArray[np.float64]
 
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORTS = (15000, 15001, 15003)  # arm, vehicle, altitude (the course's)
-DEFAULT_TIMEOUT = 2.0  # [s] without an altitude reply before the run stops
 STATUS_EVERY = 0.1  # [s] of wall time between status reports
 UNREACHABLE_MEMORY = 1.0  # [s] a "port unreachable" answer keeps the viewer marked absent this long
 _MAX_DRAIN = 4096  # datagrams read per step at most: a flooding peer cannot stall the run
@@ -55,23 +53,6 @@ class ViewerError(UvmsMissionError):
 
 class ViewerTimeoutError(ViewerError):
     """No altitude reply came from the viewer within the timeout."""
-
-
-@dataclass(frozen=True)
-class ViewerAddress:
-    """Where the viewer is: its host and the three UDP ports of the protocol.
-
-    Attributes:
-        host: name or address of the machine running the viewer.
-        arm_port: where the viewer listens for arm packets.
-        vehicle_port: where the viewer listens for vehicle packets.
-        altitude_port: where this side listens for the viewer's altitude replies (0: any free port).
-    """
-
-    host: str = DEFAULT_HOST
-    arm_port: int = DEFAULT_PORTS[0]
-    vehicle_port: int = DEFAULT_PORTS[1]
-    altitude_port: int = DEFAULT_PORTS[2]
 
 
 @dataclass(frozen=True)

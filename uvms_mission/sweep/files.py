@@ -1,0 +1,21 @@
+"""Telling a sweep file from a mission file, by content.
+
+Apart from the loader so that ``uvms validate`` of a mission file does not import the sweep's
+schema and points.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from uvms_mission.yamlfile import read_yaml
+
+
+def is_sweep_file(path: str | Path) -> bool:
+    """Whether a YAML file is a sweep file (a mapping with ``mission`` and ``parameters``), by content.
+
+    Raises:
+        InputError: the file cannot be read or parsed.
+    """
+    data, _ = read_yaml(Path(path))
+    return isinstance(data, dict) and "mission" in data and "parameters" in data

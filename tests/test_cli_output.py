@@ -12,7 +12,8 @@ from rich.table import Table
 from typer.testing import CliRunner
 
 from uvms_mission.cli import app
-from uvms_mission.cli.output import PipeConsole, finite
+from uvms_mission.cli.consoles import PipeConsole
+from uvms_mission.cli.output import finite
 from uvms_mission.examples import examples
 
 ASSETS = Path(__file__).parent / "assets"

@@ -10,14 +10,14 @@ from __future__ import annotations
 import importlib
 import os
 import warnings
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 import typer.main
-from rich.text import Text
 
+if TYPE_CHECKING:
+    from rich.text import Text
 from uvms_mission.cli.help import ReadableCommand, ReadableGroup
-from uvms_mission.cli.output import PipeConsole
 from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.version import __version__
 
@@ -85,10 +85,6 @@ app = _App(
     no_args_is_help=True,
     help="Run UVMS missions under iCAT task-priority control.",
 )
-# Messages and tables carry users' text (file names, ids, values): nothing in them is markup or an
-# emoji code (`:x:`), so both consoles print strings as they are; our own styling goes through Text.
-console = PipeConsole(emoji=False, highlight=False, markup=False)
-errors = PipeConsole(stderr=True, emoji=False, highlight=False, markup=False)
 
 EXIT_INPUT = 2
 EXIT_FAILURE = 1
@@ -113,17 +109,24 @@ def printable(text: str) -> str:
 
 def literal(value: object) -> Text:
     """A value for a table cell or a message, shown as it is (no markup)."""
+    from rich.text import Text
+
     return Text(printable(str(value)))
+
+
+# The one-line messages go through click's echo, not a rich console: a command that prints only
+# lines does not import rich. Colour only on a terminal (echo strips it elsewhere), never with NO_COLOR.
 
 
 def print_error(message: str) -> None:
     """One error line on stderr, printed literally and never wrapped."""
-    errors.print(printable(message), soft_wrap=True)
+    typer.echo(printable(message), err=True)
 
 
 def print_ok(subject: object, detail: str = "") -> None:
     """``ok SUBJECT[: DETAIL]`` on stdout, ``ok`` in green."""
-    console.print(Text.assemble(("ok", "green"), " ", printable(str(subject)), printable(detail)), soft_wrap=True)
+    ok = "ok" if "NO_COLOR" in os.environ else typer.style("ok", fg="green")
+    typer.echo(f"{ok} {printable(str(subject))}{printable(detail)}")
 
 
 def report_input_error(error: InputError) -> None:

@@ -8,7 +8,8 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, command_set, console, errors, literal, print_error
+from uvms_mission.cli.app import EXIT_INPUT, command_set, literal, print_error
+from uvms_mission.cli.consoles import console, errors
 
 # The library is imported inside the commands, when one runs (uvms_mission.cli.app).
 commands = command_set()

@@ -8,7 +8,8 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, command_set, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, command_set, fail
+from uvms_mission.cli.consoles import console, errors
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
 
 # The library is imported inside the commands, when one runs (uvms_mission.cli.app).

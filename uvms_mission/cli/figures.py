@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from uvms_mission.cli.app import EXIT_INPUT, command_set, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, command_set, fail
+from uvms_mission.cli.consoles import console, errors
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,

@@ -1,4 +1,4 @@
-"""Where the CLI's output goes: consoles that keep tables whole when piped, JSON documents for scripts."""
+"""The CLI's output for scripts: JSON documents (the consoles are in :mod:`uvms_mission.cli.consoles`)."""
 
 from __future__ import annotations
 
@@ -8,31 +8,7 @@ import math
 import sys
 from typing import Any
 
-from rich.console import Console, ConsoleDimensions
-
 from uvms_mission.errors import InputError, UvmsMissionError
-
-# Wide enough for any table this CLI prints; lines are as long as their content, never padded to it.
-PIPE_WIDTH = 10_000
-
-
-class PipeConsole(Console):
-    """A rich console that wraps to the terminal, and to nothing at all when its stream is not one.
-
-    Rich otherwise lays tables out for 80 columns (or the terminal a pipe happens to come from),
-    folding cells mid-word: ``statu``/``s``, ``0.149``/``9``. Written to a file or a pipe, a line
-    is as long as its content, so ``grep``, ``cut`` and spreadsheets see whole cells.
-    """
-
-    @property
-    def size(self) -> ConsoleDimensions:
-        """The terminal's size; :data:`PIPE_WIDTH` columns when not writing to a terminal."""
-        size = super().size
-        return size if self.is_terminal else ConsoleDimensions(PIPE_WIDTH, size.height)
-
-    @size.setter
-    def size(self, new_size: tuple[int, int]) -> None:
-        self._width, self._height = new_size
 
 
 def finite(value: Any) -> Any:

@@ -10,7 +10,8 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, command_set, console, errors, fail
+from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, command_set, fail
+from uvms_mission.cli.consoles import console, errors
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.cli.viewer import (

@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, cell, command_set, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, cell, command_set, fail
+from uvms_mission.cli.consoles import console, errors
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import UvmsMissionError
 

@@ -15,18 +15,8 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 from rich.text import Text
 
-from uvms_mission.cli.app import (
-    EXIT_FAILURE,
-    EXIT_INTERRUPTED,
-    MaxSteps,
-    cell,
-    command_set,
-    console,
-    errors,
-    fail,
-    literal,
-    print_ok,
-)
+from uvms_mission.cli.app import EXIT_FAILURE, EXIT_INTERRUPTED, MaxSteps, cell, command_set, fail, literal, print_ok
+from uvms_mission.cli.consoles import console, errors
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import InputError, Problem, UvmsMissionError

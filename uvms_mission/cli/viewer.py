@@ -16,7 +16,7 @@ from rich.progress import Progress, ProgressColumn, Task, TaskID, TextColumn
 from rich.text import Text
 from typer.core import TyperCommand
 
-from uvms_mission.cli.app import console
+from uvms_mission.cli.consoles import console
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.viewer.address import DEFAULT_HOST, DEFAULT_PORTS, DEFAULT_TIMEOUT, ViewerAddress
 

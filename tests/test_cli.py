@@ -94,3 +94,34 @@ def test_max_steps_bounds_run_and_validate(tmp_path):
     assert small.exit_code == 2
     assert "simulation.duration: 30 s at dt = 0.01 s is 3e+03 steps; the limit is 1000 (--max-steps)" in small.output
     assert runner.invoke(app, ["validate", str(ASSETS / "small.yaml"), "--max-steps", "3000"]).exit_code == 0
+
+
+def test_tasks_name_shows_one_type_with_its_origin_unit_math_and_parameters():
+    from uvms_mission.tasks import alignment
+
+    shown = runner.invoke(app, ["tasks", "alignment"], env={"COLUMNS": "200"})
+    assert shown.exit_code == 0, shown.output
+    lines = shown.output.splitlines()
+    assert lines[0].startswith("alignment: Point the vehicle x axis at a world point")
+    assert "from: uvms-mission (uvms_mission.tasks.alignment.Alignment)" in lines
+    assert f"value: {alignment.Alignment.summary} [rad]" in lines
+    assert "measured by: a compiled kernel" in lines
+    # The math is the module's docstring after its first line, line by line.
+    for line in alignment.__doc__.strip().splitlines()[2:]:
+        assert line.strip() in shown.output
+    for parameter in ("target", "dofs", "gain", "kind"):
+        assert any(row.startswith(f"│ {parameter} ") for row in lines), parameter
+    # One type's section is the catalogue's (docs/tasks.md), with --markdown.
+    section = runner.invoke(app, ["tasks", "alignment", "--markdown"]).output
+    catalogue = (ASSETS.parent.parent / "docs" / "tasks.md").read_text()
+    assert section.startswith("## `alignment`") and section.strip() in catalogue
+
+
+def test_tasks_name_of_no_type_exits_2_with_the_choices():
+    result = runner.invoke(app, ["tasks", "vehicle_positon"])
+    assert result.exit_code == 2
+    assert result.output.strip().splitlines() == [
+        "uvms tasks: unknown task type 'vehicle_positon'; valid choices: alignment, altitude, horizontal_attitude,"
+        " joint_limits, manipulability, minimum_altitude, preferred_shape, tool_orientation, tool_position,"
+        " vehicle_null_velocity, vehicle_orientation, vehicle_position, vehicle_velocity"
+    ]

@@ -50,3 +50,49 @@ def test_commands_that_do_not_simulate_import_no_numba(statement):
 def test_validating_a_mission_compiles_nothing():
     modules = _imports_after("from uvms_mission.api import compile, load; compile(load('missions/ex6.yaml'))")
     assert "numba" not in modules
+
+
+def _imports_of_command(*arguments: str) -> set[str]:
+    """The modules a fresh ``uvms ARGUMENTS`` process has imported when the command is done."""
+    statement = (
+        "import contextlib, io\n"
+        f"sys.argv = ['uvms', *{list(arguments)!r}]\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "    from uvms_mission.cli import main; main()"
+    )
+    return _imports_after(statement)
+
+
+# What start-up leaves out: the step loop, the sweep machinery, figures, the viewer, the run files.
+NOT_AT_START_UP = {
+    "numba",
+    "matplotlib",
+    "uvms_mission.simulate",
+    "uvms_mission.step",
+    "uvms_mission.results",
+    "uvms_mission.sweep.executors",
+    "uvms_mission.viz",
+    "uvms_mission.viewer.link",
+}
+
+
+def test_validating_a_mission_imports_what_validating_needs_only():
+    modules = _imports_of_command("validate", "missions/ex3.yaml")
+    assert {"uvms_mission.mission.compile", "uvms_mission.cli.validate"} <= modules  # the command ran
+    assert not (NOT_AT_START_UP | {"rich", "uvms_mission.sweep.loader", "uvms_mission.sweep.schema"}) & modules
+    # Of the commands, only validate's module.
+    assert {name for name in modules if name.startswith("uvms_mission.cli.")} == {
+        "uvms_mission.cli.app",
+        "uvms_mission.cli.help",
+        "uvms_mission.cli.output",
+        "uvms_mission.cli.validate",
+    }
+
+
+def test_help_imports_no_library_and_the_reference_commands_no_step_loop():
+    help_modules = _imports_of_command("--help")
+    assert "uvms_mission.cli.sweep" in help_modules  # every command listed
+    assert not {"numpy", "pydantic", "yaml", "uvms_mission.mission.schema"} & help_modules
+    for arguments in (["tasks"], ["tasks", "alignment"], ["schema"]):
+        assert not NOT_AT_START_UP & _imports_of_command(*arguments), arguments
+    assert "rich" not in _imports_of_command("schema")

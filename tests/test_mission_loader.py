@@ -7,7 +7,6 @@ from tests.fuzz import ALIAS_BOMB
 from uvms_mission.api import compile as compile_mission
 from uvms_mission.errors import InputError
 from uvms_mission.mission.loader import load_mission
-from uvms_mission.mission.schema import mission_json_schema
 from uvms_mission.tasks import task_types
 
 ASSETS = Path(__file__).parent / "assets"
@@ -79,13 +78,6 @@ def test_shipped_missions_are_valid():
         assert header.startswith("# yaml-language-server: $schema="), path
         assert (path.parent / header.split("=", 1)[1]).resolve() == REPO / "schemas" / "mission.schema.json", path
         compile_mission(load_mission(path))
-
-
-def test_committed_json_schema_is_current():
-    committed = json.loads((REPO / "schemas" / "mission.schema.json").read_text())
-    assert committed == mission_json_schema(include_plugins=False), (
-        "regenerate with: uvms schema --builtin > schemas/mission.schema.json"
-    )
 
 
 def test_the_readme_override_and_new_paths_are_blamed_on_set():

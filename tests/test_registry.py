@@ -160,3 +160,44 @@ def test_builtin_types_come_from_uvms_mission():
     assert {entry.source for entry in entries.values()} == {"uvms-mission"}
     assert all(entry.cls.compiled is not None for entry in entries.values())
     assert np.all([entry.builtin for entry in entries.values()])
+
+
+def test_a_mission_using_a_broken_plugins_type_names_the_plugin_and_its_error(tmp_path):
+    site = tmp_path / "site"
+    _distribution(
+        site,
+        "uvms-depth",
+        "[uvms_mission.tasks]\ndepth = uvms_depth:Depth\n",
+        {"uvms_depth": "import a_module_that_does_not_exist\n"},
+    )
+    reason = "plug-in depth failed to load: ModuleNotFoundError: No module named 'a_module_that_does_not_exist'"
+    (tmp_path / "depth.yaml").write_text(MISSION, encoding="utf-8")
+    for command in (["validate", "depth.yaml"], ["run", "depth.yaml", "-o", "out", "-q"]):
+        done = _uvms(command, site, tmp_path)
+        assert done.returncode == 2, done.stderr
+        expected = f"depth.yaml:8:11: tasks.depth.type: task type 'depth' is not available: {reason}; valid choices: "
+        assert done.stderr.splitlines()[0].startswith(expected + "alignment, altitude,"), done.stderr
+        assert "Traceback" not in done.stderr
+    assert not (tmp_path / "out").exists()
+    # A type no plug-in is named after: every failed plug-in is listed with the valid choices.
+    (tmp_path / "typo.yaml").write_text(MISSION.replace("type: depth,", "type: dept,"), encoding="utf-8")
+    done = _uvms(["validate", "typo.yaml"], site, tmp_path)
+    assert done.returncode == 2
+    message = done.stderr.splitlines()[0]
+    assert message.startswith("typo.yaml:8:11: tasks.depth.type: unknown task type 'dept'; valid choices: alignment,")
+    assert message.endswith(f"vehicle_velocity (not loaded: {reason})")
+
+
+def test_a_mission_of_built_in_types_is_validated_without_importing_plugins(tmp_path):
+    site = tmp_path / "site"
+    marker = tmp_path / "imported"
+    module = f"import pathlib\npathlib.Path({str(marker)!r}).touch()\n" + readme_block("plugin-module")
+    _distribution(site, "uvms-depth", "[uvms_mission.tasks]\ndepth = uvms_depth:Depth\n", {"uvms_depth": module})
+    builtin = MISSION.replace("type: depth, depth: -34.0,", "type: altitude, target: 2.0,")
+    (tmp_path / "builtin.yaml").write_text(builtin, encoding="utf-8")
+    assert _uvms(["validate", "builtin.yaml"], site, tmp_path).returncode == 0
+    assert not marker.exists()  # a built-in name cannot be a plug-in's: no plug-in was looked for
+    (tmp_path / "depth.yaml").write_text(MISSION, encoding="utf-8")
+    done = _uvms(["validate", "depth.yaml"], site, tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert marker.exists()

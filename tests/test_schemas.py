@@ -6,8 +6,11 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from uvms_mission.mission.schema import MissionSpec
+from uvms_mission.mission.schema import mission_json_schema
 from uvms_mission.sweep import SweepSpec
+from uvms_mission.tasks import register
+from uvms_mission.tasks.registry import unregister
+from uvms_mission.tasks.vehicle_position import VehiclePosition
 from uvms_mission.yamlfile import load_yaml
 
 REPO = Path(__file__).parent.parent
@@ -35,15 +38,34 @@ def _errors(schema: dict, data) -> list[str]:
     return [error.message for error in validator.iter_errors(data)]
 
 
-def test_committed_schemas_are_current():
-    assert json.loads(json.dumps(MissionSpec.model_json_schema(by_alias=True))) == MISSION_SCHEMA, (
-        "regenerate with: uvms schema > schemas/mission.schema.json"
+def _committed_mission_schema_is_current() -> None:
+    # The committed schema describes the built-in task types: installed plug-ins are left out.
+    assert json.loads(json.dumps(mission_json_schema(include_plugins=False))) == MISSION_SCHEMA, (
+        "regenerate with: uvms schema --builtin > schemas/mission.schema.json"
     )
+
+
+def test_committed_schemas_are_current():
+    _committed_mission_schema_is_current()
     assert json.loads(json.dumps(SweepSpec.model_json_schema(by_alias=True))) == SWEEP_SCHEMA, (
         "regenerate with: uvms schema sweep > schemas/sweep.schema.json"
     )
     jsonschema.Draft202012Validator.check_schema(MISSION_SCHEMA)
     jsonschema.Draft202012Validator.check_schema(SWEEP_SCHEMA)
+
+
+@pytest.fixture
+def plugin_type():
+    """A task type registered as a plug-in's would be (not built in)."""
+    cls = type("Beacon", (VehiclePosition,), {"name": "beacon", "summary": "vehicle origin to a beacon (3 rows)"})
+    register(cls, "uvms-beacon")
+    yield cls
+    unregister("beacon")
+
+
+def test_an_installed_plugin_leaves_the_committed_schema_current(plugin_type):
+    assert '"BeaconSpec"' in json.dumps(mission_json_schema())  # `uvms schema` describes it
+    _committed_mission_schema_is_current()
 
 
 @pytest.mark.parametrize(

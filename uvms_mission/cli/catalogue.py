@@ -6,12 +6,10 @@ import json
 from typing import Annotated
 
 import typer
-from rich.table import Table
 
 from uvms_mission.cli.app import EXIT_INPUT, command_set, literal, print_error
-from uvms_mission.cli.consoles import console, errors
 
-# The library is imported inside the commands, when one runs (uvms_mission.cli.app).
+# The library and rich are imported inside the commands, when one runs (uvms_mission.cli.app).
 commands = command_set()
 
 
@@ -20,10 +18,13 @@ def report_plugin_failures() -> None:
     from uvms_mission.tasks.registry import plugin_failures
 
     for failure in plugin_failures():
-        errors.print(failure, markup=False, highlight=False, soft_wrap=True)
+        print_error(failure)
 
 
 def _list_types() -> None:
+    from rich.table import Table
+
+    from uvms_mission.cli.consoles import console
     from uvms_mission.mission.task_specs import parameter_rows, task_spec_model
     from uvms_mission.tasks.registry import registered
 
@@ -61,6 +62,10 @@ def _show_type(name: str, markdown: bool) -> None:
     if markdown:
         typer.echo("\n".join(type_markdown(model)) + "\n", nl=False)
         return
+    from rich.table import Table
+
+    from uvms_mission.cli.consoles import console
+
     declaration = entry.cls
     headline, body = type_math(declaration)
     measured = "a compiled kernel" if declaration.compiled is not None else "Python (the run's Python path)"
@@ -125,5 +130,5 @@ def schema(
 
         typer.echo(json.dumps(SweepSpec.model_json_schema(by_alias=True), indent=2))
     else:
-        errors.print(f"unknown schema {kind!r}; valid choices: mission, sweep", markup=False)
+        print_error(f"unknown schema {kind!r}; valid choices: mission, sweep")
         raise typer.Exit(EXIT_INPUT)

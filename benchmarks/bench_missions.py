@@ -1,4 +1,4 @@
-"""Steps per second of every shipped mission, and the start-up of the CLI: this code against a baseline.
+"""Steps per second of every shipped mission, and a cold `uvms run`: this code against a baseline.
 
 Two implementations run side by side in one invocation, so that both see the same (shared, noisy)
 machine: this checkout and a baseline revision checked out into a temporary git worktree (default
@@ -8,8 +8,8 @@ worker process; repetitions alternate between them. Timings:
 - ``simulate``, warm: the kernels are loaded and one run is done before timing; each repetition
   runs the mission once and counts steps over the simulation's own wall time (median, min, max);
 - cold: a fresh process for ``uvms run missions/ex3.yaml`` (start-up, loading the compiled
-  kernels from the disk cache, the 17 s mission, writing the run folder), ``uvms --help``,
-  ``uvms validate missions/ex3.yaml``, ``uvms tasks`` and ``uvms schema``: wall time to exit.
+  kernels from the disk cache, the 17 s mission, writing the run folder): wall time to exit.
+  The commands that simulate nothing are timed by ``benchmarks/bench_startup.py``.
 
     python benchmarks/bench_missions.py [--baseline REV] [--repeat 5] [--missions ex1,ex4] [--markdown]
 """
@@ -46,10 +46,6 @@ for line in sys.stdin:
 
 CLI_COMMANDS = {
     "uvms run missions/ex3.yaml": ["run", "missions/ex3.yaml", "-q", "-o", "{scratch}"],
-    "uvms --help": ["--help"],
-    "uvms validate missions/ex3.yaml": ["validate", "missions/ex3.yaml"],
-    "uvms tasks": ["tasks"],
-    "uvms schema": ["schema"],
 }
 
 
@@ -112,7 +108,7 @@ def main() -> None:
     parser.add_argument("--baseline", default="HEAD", help="git revision to compare against (default HEAD)")
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--missions", default="", help="comma-separated names (default: every shipped mission)")
-    parser.add_argument("--no-cli", action="store_true", help="skip the start-up timings")
+    parser.add_argument("--no-cli", action="store_true", help="skip the cold run")
     args = parser.parse_args()
     names = [n for n in args.missions.split(",") if n] or sorted(
         [p.stem for p in (REPO / "missions").glob("*.yaml")]

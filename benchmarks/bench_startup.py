@@ -4,7 +4,8 @@ Each command runs in a fresh process (``python -m uvms_mission ...``), from the 
 folder with ``PYTHONPATH`` pointing at it: this checkout, and a baseline revision checked out into
 a temporary git worktree (default ``HEAD``; pass the commit before a change to see what it did).
 Repetitions alternate between the two, so that both see the same (shared, noisy) machine; the
-tables give the median with min and max of wall time to exit.
+tables give the median with min and max of wall time to exit, and of the CPU time (user + system)
+the process used, which a busy machine inflates less.
 
 - warm: the package's bytecode is cached (every command after the first, as an installed
   package starts: pip compiles it at install);
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -60,8 +62,8 @@ class Checkout:
         self.environment.pop("PYTHONDONTWRITEBYTECODE", None)
         self.environment.pop("PYTHONPYCACHEPREFIX", None)
 
-    def seconds(self, arguments: list[str], cold: bool) -> float | None:
-        """Wall time of one fresh process running ``python ARGUMENTS`` in the checkout's folder.
+    def seconds(self, arguments: list[str], cold: bool) -> tuple[float, float] | None:
+        """Wall and CPU time of one fresh process running ``python ARGUMENTS`` in the checkout's folder.
 
         ``None`` when the command fails in the baseline (one it does not have yet); this code must
         run every command.
@@ -71,16 +73,19 @@ class Checkout:
             for cache in (self.root / "uvms_mission").rglob("__pycache__"):
                 shutil.rmtree(cache)
             environment = {**environment, "PYTHONDONTWRITEBYTECODE": "1"}
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         started = time.perf_counter()
         done = subprocess.run(
             [sys.executable, *arguments], cwd=self.root, env=environment, capture_output=True, check=False
         )
         elapsed = time.perf_counter() - started
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime
         if done.returncode != 0:
             if self.root != REPO:
                 return None
             raise SystemExit(f"{self.label}: python {' '.join(arguments)} failed:\n{done.stderr.decode()}")
-        return elapsed
+        return elapsed, cpu
 
 
 def _summary(values: list[float]) -> str:
@@ -89,11 +94,16 @@ def _summary(values: list[float]) -> str:
     return f"{statistics.median(values):.3f} ({min(values):.3f}-{max(values):.3f})"
 
 
-def measure(checkouts: list[Checkout], repeat: int, cold: bool) -> dict[str, dict[str, list[float]]]:
-    """Seconds of every command, by command and checkout; repetitions alternate between checkouts."""
-    times: dict[str, dict[str, list[float]]] = {}
+Times = dict[str, dict[str, list[float]]]  # command -> checkout -> seconds
+
+
+def measure(checkouts: list[Checkout], repeat: int, cold: bool) -> tuple[Times, Times]:
+    """Wall and CPU seconds of every command, by command and checkout; repetitions alternate between checkouts."""
+    times: Times = {}
+    cpu: Times = {}
     for label, arguments in COMMANDS.items():
         times[label] = {checkout.label: [] for checkout in checkouts}
+        cpu[label] = {checkout.label: [] for checkout in checkouts}
         if not cold:
             for checkout in checkouts:
                 checkout.seconds(arguments, cold=False)  # bytecode written
@@ -101,11 +111,12 @@ def measure(checkouts: list[Checkout], repeat: int, cold: bool) -> dict[str, dic
             for checkout in checkouts:
                 seconds = checkout.seconds(arguments, cold)
                 if seconds is not None:
-                    times[label][checkout.label].append(seconds)
-    return times
+                    times[label][checkout.label].append(seconds[0])
+                    cpu[label][checkout.label].append(seconds[1])
+    return times, cpu
 
 
-def print_table(title: str, checkouts: list[Checkout], times: dict[str, dict[str, list[float]]]) -> None:
+def print_table(title: str, checkouts: list[Checkout], times: Times) -> None:
     """One markdown table: median (min-max) per checkout, and the ratio of the medians."""
     print(f"\n{title}")
     print(f"| command | {' | '.join(f'{c.label} [s]' for c in checkouts)} | baseline / this |")
@@ -118,7 +129,7 @@ def print_table(title: str, checkouts: list[Checkout], times: dict[str, dict[str
     floor = {c.label: statistics.median(times[FLOOR][c.label]) for c in checkouts}
     validate = {c.label: statistics.median(times["uvms validate missions/ex3.yaml"][c.label]) for c in checkouts}
     above = ", ".join(f"{c.label} {validate[c.label] - floor[c.label]:.3f} s" for c in checkouts)
-    print(f"\n`uvms validate missions/ex3.yaml` above the floor (medians): {above}")
+    print(f"\n`uvms validate missions/ex3.yaml` above the floor, medians: {above}")
 
 
 def main() -> None:
@@ -138,10 +149,13 @@ def main() -> None:
         try:
             checkouts = [Checkout("this code", REPO), Checkout(f"baseline {args.baseline}", baseline_root)]
             print(f"whole process, fresh each run, median (min-max) of {args.repeat} runs; checkouts alternate")
-            print_table("warm: the package's bytecode cached", checkouts, measure(checkouts, args.repeat, cold=False))
+            warm_wall, warm_cpu = measure(checkouts, args.repeat, cold=False)
+            print_table("warm (the package's bytecode cached), wall time", checkouts, warm_wall)
+            print_table("warm, CPU time (user + system)", checkouts, warm_cpu)
             if not args.no_cold:
-                cold = measure(checkouts, args.repeat, cold=True)
-                print_table("cold: the package's modules compiled from source", checkouts, cold)
+                cold_wall, cold_cpu = measure(checkouts, args.repeat, cold=True)
+                print_table("cold (the package's modules compiled from source), wall time", checkouts, cold_wall)
+                print_table("cold, CPU time (user + system)", checkouts, cold_cpu)
         finally:
             subprocess.run(["git", "worktree", "remove", "--force", str(baseline_root)], cwd=REPO, check=False)
 

@@ -33,20 +33,22 @@ def validate(
     """Check mission and sweep files (every point too); one line per problem: FILE:LINE:COLUMN: field: message."""
     # Imported here, not when `uvms` starts (see uvms_mission.cli.app).
     from uvms_mission import api
-    from uvms_mission.mission.loader import load_mission
-    from uvms_mission.sweep.files import is_sweep_file
+    from uvms_mission.mission.loader import mission_from_data
+    from uvms_mission.sweep.files import is_sweep_data
+    from uvms_mission.yamlfile import read_yaml
 
     failed = 0
     documents = []
     for file in files:
         try:
-            if is_sweep_file(file):
+            data, positions = read_yaml(file)  # read once: whether it is a sweep's, and the mission
+            if is_sweep_data(data):
                 from uvms_mission.sweep.loader import load_sweep, validate_sweep
 
                 sweep = validate_sweep(load_sweep(file, max_steps=max_steps))
                 detail = f": sweep of {len(sweep.points)} runs of {sweep.mission_path}"
             else:
-                api.compile(load_mission(file, max_steps=max_steps))
+                api.compile(mission_from_data(data, positions, file, max_steps=max_steps))
                 detail = ""
         except InputError as error:
             failed += 1

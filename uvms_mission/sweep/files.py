@@ -7,6 +7,7 @@ schema and points.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from uvms_mission.yamlfile import read_yaml
 
@@ -18,4 +19,9 @@ def is_sweep_file(path: str | Path) -> bool:
         InputError: the file cannot be read or parsed.
     """
     data, _ = read_yaml(Path(path))
+    return is_sweep_data(data)
+
+
+def is_sweep_data(data: Any) -> bool:
+    """Whether the data of a YAML file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) is a sweep's."""
     return isinstance(data, dict) and "mission" in data and "parameters" in data

@@ -14,6 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from uvms_mission import api, results, run_folders
+from uvms_mission import simulate as simulate_module
 from uvms_mission.cli import app
 from uvms_mission.errors import OutputError, OutputExistsError
 from uvms_mission.results import read_run, write_run
@@ -291,7 +292,7 @@ def test_of_two_runs_racing_to_a_new_folder_without_force_one_refuses_cleanly(tm
 
 def test_output_under_a_file_fails_before_simulating(tmp_path, monkeypatch):
     (tmp_path / "file").write_text("not a folder")
-    monkeypatch.setattr(api, "simulate", lambda *args, **kwargs: pytest.fail("simulated before checking"))
+    monkeypatch.setattr(simulate_module, "simulate", lambda *args, **kwargs: pytest.fail("simulated before checking"))
     with pytest.raises(OutputError, match="cannot create"):
         api.run(SMALL, output=tmp_path / "file" / "out")
     result = cli.invoke(app, ["run", str(SMALL), "-o", str(tmp_path / "file" / "out"), "-q"])
@@ -325,7 +326,7 @@ def test_read_only_output_is_one_line_and_exit_1_before_simulating(tmp_path):
 
 def test_the_scene_is_checked_before_simulating(tmp_path, monkeypatch):
     monkeypatch.setattr(results, "scene_description", lambda plan, result: {"robot": object()})
-    monkeypatch.setattr(api, "simulate", lambda *args, **kwargs: pytest.fail("simulated before checking"))
+    monkeypatch.setattr(simulate_module, "simulate", lambda *args, **kwargs: pytest.fail("simulated before checking"))
     with pytest.raises(OutputError, match=r"scene\.json cannot be written"):
         api.run(SMALL, output=tmp_path / "out")
     assert os.listdir(tmp_path) == []
@@ -343,7 +344,7 @@ def test_interrupting_a_run_leaves_no_folder(tmp_path, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(api, "simulate", interrupted)
+    monkeypatch.setattr(simulate_module, "simulate", interrupted)
     result = cli.invoke(app, ["run", str(SMALL), "-o", str(tmp_path / "out")])
     assert result.exit_code == 130 and "interrupted: no run folder was written" in result.output
     assert os.listdir(tmp_path) == []

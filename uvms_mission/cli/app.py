@@ -1,4 +1,4 @@
-"""The ``uvms`` application object, its consoles, exit codes and the reporting of errors.
+"""The ``uvms`` application object, its exit codes and the reporting of errors.
 
 A command's module is imported when the command is called (or listed by ``uvms --help``), not
 when ``uvms`` starts: ``uvms validate`` pays for validating, not for the sweep executors, the
@@ -15,11 +15,12 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 import typer.main
 
-if TYPE_CHECKING:
-    from rich.text import Text
 from uvms_mission.cli.help import ReadableCommand, ReadableGroup
 from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.version import __version__
+
+if TYPE_CHECKING:
+    from rich.text import Text
 
 # Every command -> the module of uvms_mission.cli that defines it (in its `commands`), in the
 # order of `uvms --help`: start (examples, new), the workflow (check, run, vary, look back, look),
@@ -148,7 +149,7 @@ def cell(value: object) -> str:
     """A parameter or metric for the terminal (sweep.csv keeps every digit)."""
     if isinstance(value, float):
         return f"{value:.4g}"
-    from uvms_mission.sweep.metrics import metric_text  # with the command that has metrics
+    from uvms_mission.sweep.metrics import metric_text  # imported by the commands that show metrics
 
     return metric_text(value)
 

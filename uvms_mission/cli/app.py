@@ -1,48 +1,69 @@
-"""The ``uvms`` application object, its consoles, exit codes and the reporting of errors."""
+"""The ``uvms`` application object, its exit codes and the reporting of errors.
+
+A command's module is imported when the command is called (or listed by ``uvms --help``), not
+when ``uvms`` starts: ``uvms validate`` pays for validating, not for the sweep executors, the
+figures or the viewer. The modules import the library inside their commands for the same reason.
+"""
 
 from __future__ import annotations
 
+import importlib
 import os
 import warnings
-from typing import Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.text import Text
+import typer.main
 
 from uvms_mission.cli.help import ReadableCommand, ReadableGroup
-from uvms_mission.cli.output import PipeConsole
 from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.sweep.metrics import metric_text
 from uvms_mission.version import __version__
 
-# The order of `uvms --help`: start (examples, new), the workflow (check, run, vary, look back,
-# look), then the reference.
-COMMAND_ORDER = (
-    "examples",
-    "new",
-    "validate",
-    "run",
-    "sweep",
-    "runs",
-    "compare",
-    "plot",
-    "replay",
-    "report",
-    "tasks",
-    "schema",
-)
+if TYPE_CHECKING:
+    from rich.text import Text
+
+# Every command -> the module of uvms_mission.cli that defines it (in its `commands`), in the
+# order of `uvms --help`: start (examples, new), the workflow (check, run, vary, look back, look),
+# then the reference.
+COMMAND_MODULES = {
+    "examples": "examples",
+    "new": "examples",
+    "validate": "validate",
+    "run": "run",
+    "sweep": "sweep",
+    "runs": "runs",
+    "compare": "runs",
+    "plot": "figures",
+    "replay": "figures",
+    "report": "figures",
+    "tasks": "catalogue",
+    "schema": "catalogue",
+}
+COMMAND_ORDER = tuple(COMMAND_MODULES)
 
 
 class _Commands(ReadableGroup):
-    """Lists the commands in :data:`COMMAND_ORDER` (then any other), not in import order."""
+    """The ``uvms`` group: lists :data:`COMMAND_MODULES` in order and loads a command's module on first use."""
 
     def list_commands(self, ctx: Any) -> list[str]:
-        names = list(self.commands)
-        return sorted(names, key=lambda name: COMMAND_ORDER.index(name) if name in COMMAND_ORDER else len(names))
+        """The command names, in the order of :data:`COMMAND_ORDER` (then any added in code)."""
+        return [*COMMAND_ORDER, *(name for name in self.commands if name not in COMMAND_MODULES)]
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        """The command ``cmd_name``, its module imported the first time (``None``: no such command)."""
+        if cmd_name not in self.commands and cmd_name in COMMAND_MODULES:
+            self.commands.update(module_commands(COMMAND_MODULES[cmd_name]))
+        return self.commands.get(cmd_name)
+
+
+def module_commands(module: str) -> dict[str, Any]:
+    """The click commands that ``uvms_mission.cli.<module>`` declares in its ``commands``, by name."""
+    declared = importlib.import_module(f"uvms_mission.cli.{module}").commands
+    return dict(typer.main.get_group(declared).commands)
 
 
 class _App(typer.Typer):
-    """The typer app whose commands show readable help (:mod:`uvms_mission.cli.help`)."""
+    """A typer app whose commands show readable help (:mod:`uvms_mission.cli.help`)."""
 
     def command(  # type: ignore[override]
         self, name: str | None = None, *, cls: type[typer.core.TyperCommand] | None = None, **kwargs: Any
@@ -55,15 +76,16 @@ class _App(typer.Typer):
         return super().command(name, cls=cls, **kwargs)
 
 
+def command_set() -> typer.Typer:
+    """The ``commands`` of one module of the CLI: register them with ``@commands.command()``."""
+    return _App()
+
+
 app = _App(
     cls=_Commands,
     no_args_is_help=True,
     help="Run UVMS missions under iCAT task-priority control.",
 )
-# Messages and tables carry users' text (file names, ids, values): nothing in them is markup or an
-# emoji code (`:x:`), so both consoles print strings as they are; our own styling goes through Text.
-console = PipeConsole(emoji=False, highlight=False, markup=False)
-errors = PipeConsole(stderr=True, emoji=False, highlight=False, markup=False)
 
 EXIT_INPUT = 2
 EXIT_FAILURE = 1
@@ -88,17 +110,24 @@ def printable(text: str) -> str:
 
 def literal(value: object) -> Text:
     """A value for a table cell or a message, shown as it is (no markup)."""
+    from rich.text import Text
+
     return Text(printable(str(value)))
+
+
+# The one-line messages go through click's echo, not a rich console: a command that prints only
+# lines does not import rich. Colour only on a terminal (echo strips it elsewhere), never with NO_COLOR.
 
 
 def print_error(message: str) -> None:
     """One error line on stderr, printed literally and never wrapped."""
-    errors.print(printable(message), soft_wrap=True)
+    typer.echo(printable(message), err=True)
 
 
 def print_ok(subject: object, detail: str = "") -> None:
     """``ok SUBJECT[: DETAIL]`` on stdout, ``ok`` in green."""
-    console.print(Text.assemble(("ok", "green"), " ", printable(str(subject)), printable(detail)), soft_wrap=True)
+    ok = "ok" if "NO_COLOR" in os.environ else typer.style("ok", fg="green")
+    typer.echo(f"{ok} {printable(str(subject))}{printable(detail)}")
 
 
 def report_input_error(error: InputError) -> None:
@@ -120,6 +149,8 @@ def cell(value: object) -> str:
     """A parameter or metric for the terminal (sweep.csv keeps every digit)."""
     if isinstance(value, float):
         return f"{value:.4g}"
+    from uvms_mission.sweep.metrics import metric_text  # imported by the commands that show metrics
+
     return metric_text(value)
 
 

@@ -8,15 +8,19 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.cli.app import EXIT_INPUT, command_set, fail
+from uvms_mission.cli.consoles import console, errors
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
-from uvms_mission.examples import examples, resolve_input, write_new_mission
-from uvms_mission.plugin_template import write_task_package
+
+# The library is imported inside the commands, when one runs (uvms_mission.cli.app).
+commands = command_set()
 
 
-@app.command(name="examples")
+@commands.command(name="examples")
 def list_examples() -> None:
     """List the example missions and sweeps shipped with the package (uvms run NAME runs one)."""
+    from uvms_mission.examples import examples
+
     table = Table(title="shipped examples: uvms run NAME, uvms sweep NAME, uvms new FILE --from NAME")
     table.add_column("name")
     table.add_column("kind")
@@ -26,7 +30,7 @@ def list_examples() -> None:
     console.print(table)
 
 
-@app.command()
+@commands.command()
 def new(
     name: Annotated[
         Path, typer.Argument(metavar="NAME", help="writes NAME.yaml, a mission named NAME (with --task: a task type)")
@@ -39,6 +43,9 @@ def new(
     ] = False,
 ) -> None:
     """Write NAME.yaml, a commented mission copied from a shipped example; or, with --task, a plug-in package."""
+    from uvms_mission.examples import write_new_mission
+    from uvms_mission.plugin_template import write_task_package
+
     try:
         if task:
             folder = write_task_package(str(name))
@@ -59,6 +66,8 @@ def new(
 
 def resolve_or_note(argument: Path, missions: bool = True) -> Path:
     """The file ``argument`` names; says on stderr when it is a shipped example rather than a path."""
+    from uvms_mission.examples import resolve_input
+
     path, example = resolve_input(argument, missions)
     if example is not None:
         errors.print(

@@ -17,7 +17,6 @@ import importlib
 import inspect
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, is_dataclass
-from importlib.metadata import entry_points
 from typing import Any
 
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
@@ -164,6 +163,8 @@ def _load_plugins() -> None:
     if _loaded["plugins"]:
         return
     _loaded["plugins"] = True
+    from importlib.metadata import entry_points  # only when a plug-in is looked for
+
     for entry in entry_points(group=ENTRY_POINT_GROUP):
         distribution = entry.dist.name if entry.dist is not None else entry.module
         try:

@@ -366,7 +366,41 @@ def disturbance(run: RunData) -> Figure | None:
     return _finish(figure, axes, run)
 
 
+def plant_velocity(run: RunData) -> Figure | None:
+    """The dynamic plant: the commanded body velocity (the kinematic layer's) against the actual one."""
+    if not run.has("actual_vx"):
+        return None
+    figure, axes = _figure(2, "commanded and actual vehicle velocity (dynamic plant)", run)
+    for axis, names, unit in zip(axes, (("vx", "vy", "vz"), ("wx", "wy", "wz")), ("m/s", "rad/s"), strict=True):
+        for index, name in enumerate(names):
+            colour = f"C{index}"
+            axis.plot(run.t, run.columns[name], color=colour, linestyle="--", label=f"commanded {name}")
+            axis.plot(run.t, run.columns[f"actual_{name}"], color=colour, label=f"actual {name}")
+        axis.set_ylabel(f"body velocity [{unit}]")
+        _legend(axis)
+    return _finish(figure, axes, run)
+
+
+def thrusters(run: RunData) -> Figure | None:
+    """The dynamic plant's thrusters: each one's force, with the steps where one saturated marked."""
+    names = [name for name in run.columns if name.startswith("thrust.")]
+    if not names:
+        return None
+    figure, axes = _figure(2, "thrusters (dynamic plant)", run)
+    for name in names:
+        axes[0].plot(run.t, run.columns[name], label=name.removeprefix("thrust."))
+    axes[0].set_ylabel("thrust [N]")
+    _legend(axes[0])
+    flags = [run.columns[name] for name in run.columns if name.startswith("saturated.")]
+    saturated = np.sum(flags, axis=0) if flags else np.zeros_like(run.t)
+    axes[1].step(run.t, saturated, where="post", color="C3")
+    axes[1].set_ylabel("saturated thrusters")
+    return _finish(figure, axes, run)
+
+
 RUN_FIGURES: dict[str, Callable[[RunData], Figure | None]] = {
+    "plant_velocity": plant_velocity,
+    "thrusters": thrusters,
     "activations": activations,
     "vehicle_position": vehicle_position,
     "vehicle_orientation": vehicle_orientation,

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import run_mission
-from tests.trajectories import comparable_summary, kinematic_missions, load, shipped_missions
+from tests.trajectories import comparable_summary, load, shipped_missions
 
 TOLERANCE = 1e-12
 # mission -> (relative tolerance, compared up to this time [s] or None for the whole run)
@@ -45,7 +45,7 @@ def _assert_close(actual, expected, tolerance, path="summary"):
         assert actual == expected, path
 
 
-@pytest.mark.parametrize("name", list(kinematic_missions()))
+@pytest.mark.parametrize("name", list(shipped_missions()))
 def test_mission_reproduces_its_recorded_trajectory(name):
     recorded = load(name)
     result = run_mission(shipped_missions()[name])

@@ -26,13 +26,6 @@ def shipped_missions() -> dict[str, Path]:
     return {path.stem: path for path in files}
 
 
-def kinematic_missions() -> dict[str, Path]:
-    """The shipped missions on the kinematic plant: the recorded ones (``plant: dynamic`` ones are not yet)."""
-    from uvms_mission import api
-
-    return {name: path for name, path in shipped_missions().items() if api.load(path).spec.plant == "kinematic"}
-
-
 def comparable_summary(summary: dict) -> dict:
     """The summary without the keys that depend on the machine."""
     return {key: value for key, value in summary.items() if key not in MACHINE_KEYS}
@@ -43,7 +36,7 @@ def record(names: list[str] | None = None) -> None:
     from uvms_mission import api
 
     DATA.mkdir(parents=True, exist_ok=True)
-    for name, path in kinematic_missions().items():
+    for name, path in shipped_missions().items():
         if names and name not in names:
             continue
         result = api.run(path)

@@ -60,10 +60,8 @@ from uvms_mission.icat import (
 from uvms_mission.integrators import integrator
 from uvms_mission.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
 from uvms_mission.layout import compiled_types
-from uvms_mission.plan import Plan
+from uvms_mission.plan import MAX_TASK_TYPES, Plan
 from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
-
-MAX_TASK_TYPES = 16  # task types in one mission (a mission names a handful; the record has fixed slots)
 
 
 @structref.register

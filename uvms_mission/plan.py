@@ -21,6 +21,10 @@ if TYPE_CHECKING:
     from uvms_mission.dynamics.profile import DynamicPlant
 
 
+# Task types one mission may use: the step loop's record of measurements has this many slots.
+MAX_TASK_TYPES = 16
+
+
 @dataclass(frozen=True)
 class LevelPlan:
     """One priority level: indices into the plan's task list and its iCAT parameters."""

@@ -23,7 +23,7 @@ from uvms_mission.mission import schema
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.mission.task_specs import TaskSpec
 from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
-from uvms_mission.plan import LevelPlan, Plan
+from uvms_mission.plan import MAX_TASK_TYPES, LevelPlan, Plan
 from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
@@ -326,6 +326,9 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     if joints.size != robot.joint_count:
         ctx.problem(("initial_state", "joints"), f"has {joints.size} entries, the robot has {robot.joint_count} joints")
     plant = _plant(loaded, robot, ctx)
+    used_types = {type(task).name for task in tasks}
+    if len(used_types) > MAX_TASK_TYPES:
+        ctx.problem(("tasks",), f"uses {len(used_types)} task types; a mission may use at most {MAX_TASK_TYPES}")
     if ctx.problems:
         raise InputError(ctx.problems)
 

@@ -1,0 +1,127 @@
+"""A run as one MCAP file for Foxglove (``uvms export RUN_DIR --format mcap``, ``uvms run --mcap``).
+
+The file holds the channels of :mod:`~uvms_mission.export.channels` (Foxglove's well-known schemas,
+protobuf-encoded, and JSON objects of numbers for the Plot panels), log times in simulated
+nanoseconds, and metadata records: ``mission`` (name, file, effective YAML), ``overrides`` (in
+order), ``provenance`` and ``summary`` (each value as JSON text). It is written under a temporary
+name and renamed: a file named ``*.mcap`` is always complete.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, BinaryIO
+
+from uvms_mission.errors import InputError, OutputError, Problem
+from uvms_mission.export.recorded_run import open_channels, publish_run, run_data_from_result
+from uvms_mission.export.sdk import foxglove_sdk
+from uvms_mission.mission.loader import LoadedMission
+from uvms_mission.plan import Plan
+from uvms_mission.provenance import PROVENANCE_KEY
+from uvms_mission.results import MISSION_FILE, effective_mission_text, json_text
+from uvms_mission.run_result import RunResult
+from uvms_mission.scene import scene_description
+from uvms_mission.viz.run_data import RunData, read_run_data
+
+MCAP_FILE = "run.mcap"  # in the run folder
+SUMMARY_KEYS = ("mission", "completed", "end_reason", "end_time", "steps", "min_altitude", "altitude_source", "final")
+
+
+def _text(value: Any) -> str:
+    return value if isinstance(value, str) else json_text(value, indent=None).rstrip("\n")
+
+
+def metadata_records(run: RunData, mission_text: str | None) -> dict[str, dict[str, str]]:
+    """The MCAP metadata of a run: name -> string pairs (``mission``, ``overrides``, ``provenance``, ``summary``)."""
+    summary = run.summary
+    provenance = dict(summary.get(PROVENANCE_KEY, {}))
+    mission = {"name": run.mission}
+    if "mission_file" in provenance:
+        mission["file"] = str(provenance["mission_file"])
+    if mission_text is not None:
+        mission["effective_yaml"] = mission_text
+    records = {"mission": mission}
+    overrides = provenance.pop("overrides", [])
+    records["overrides"] = {str(index): str(text) for index, text in enumerate(overrides)}
+    records["provenance"] = {key: _text(value) for key, value in provenance.items()}
+    records["summary"] = {key: _text(summary[key]) for key in SUMMARY_KEYS if key in summary}
+    return {name: record for name, record in records.items() if record}
+
+
+def write_mcap(run: RunData, target: Path | BinaryIO, mission_text: str | None = None) -> None:
+    """Write a run's MCAP file to a path (which must not exist) or a binary stream.
+
+    Raises:
+        InputError: the run lacks what the channels need (scene, pose or joint columns).
+        FoxgloveMissingError: the ``foxglove`` extra is missing.
+    """
+    fox = foxglove_sdk()
+    context = fox.Context()
+    writer = fox.open_mcap(target if not isinstance(target, Path) else str(target), context=context)
+    channels = None
+    try:
+        channels = open_channels(context, run)
+        for name, record in metadata_records(run, mission_text).items():
+            writer.write_metadata(name, record)
+        publish_run(channels, run)
+    finally:
+        if channels is not None:
+            channels.close()
+        writer.close()
+
+
+def mcap_bytes(run: RunData, mission_text: str | None = None) -> bytes:
+    """A run's MCAP file, in memory."""
+    buffer = io.BytesIO()
+    write_mcap(run, buffer, mission_text)
+    return buffer.getvalue()
+
+
+def export_run(run_dir: str | Path, output: str | Path | None = None) -> Path:
+    """``uvms export RUN_DIR --format mcap``: write a run folder's MCAP file.
+
+    Args:
+        run_dir: a run folder (``results.csv``, ``summary.json``, ``scene.json``).
+        output: the file (default ``RUN_DIR/run.mcap``); an existing file is replaced whole.
+
+    Returns:
+        The file written.
+
+    Raises:
+        InputError: not a run folder, or one without a scene.
+        OutputError: the file cannot be written.
+        FoxgloveMissingError: the ``foxglove`` extra is missing.
+    """
+    foxglove_sdk()  # before reading anything: say what to install first
+    run = read_run_data(run_dir)
+    mission_path = run.path / MISSION_FILE
+    mission_text = mission_path.read_text(encoding="utf-8") if mission_path.is_file() else None
+    path = Path(output) if output is not None else run.path / MCAP_FILE
+    if path.is_dir():
+        raise InputError([Problem("--output", 0, 0, "", f"{path} is a folder; give a file name (FILE.mcap)")])
+    staging = path.with_name(f".{path.name}.partial")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        staging.unlink(missing_ok=True)
+        write_mcap(run, staging, mission_text)
+        os.replace(staging, path)
+    except OSError as error:
+        staging.unlink(missing_ok=True)
+        raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
+    except BaseException:
+        staging.unlink(missing_ok=True)
+        raise
+    return path
+
+
+def run_mcap_files(mission: LoadedMission, plan: Plan, result: RunResult) -> Mapping[str, bytes]:
+    """The MCAP file of a run that just finished, for its run folder (``uvms run --mcap``, sweeps).
+
+    The values are the simulation's own (no CSV rounding); the scene is the one ``scene.json`` gets.
+    """
+    run = run_data_from_result(result, scene_description(plan, result), Path(plan.name))
+    return {MCAP_FILE: mcap_bytes(run, effective_mission_text(mission))}
+

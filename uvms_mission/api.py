@@ -18,6 +18,7 @@ from uvms_mission.plan import Plan
 from uvms_mission.provenance import utc_now
 from uvms_mission.results import (
     SCENE_FILE,
+    MoreFiles,
     add_provenance,
     checked_mission_text,
     effective_mission_text,
@@ -58,6 +59,7 @@ def run(
     progress: ProgressCallback | None = None,
     link: LiveLink | None = None,
     notice: NoticeCallback | None = None,
+    more_files: MoreFiles | None = None,
 ) -> RunResult:
     """Load (if needed), compile and simulate a mission; optionally write its run folder.
 
@@ -74,6 +76,8 @@ def run(
         progress: ``progress(t, phase)`` callback.
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
         notice: called with a one-line message when something slow happens once (compiling the kernels).
+        more_files: with ``output``, more files of the run folder made from the finished run (e.g.
+            :func:`uvms_mission.export.run_mcap_files`, the MCAP file).
 
     Returns:
         The run's table and summary.
@@ -97,6 +101,9 @@ def run(
         result = simulate(plan, progress=progress, link=link, notice=notice)
         add_provenance(result, loaded, started_at)
         if staged is not None:
-            write_run_files(staged, result, mission_text, extra={SCENE_FILE: scene_text(plan, result)})
+            files: dict[str, str | bytes] = {SCENE_FILE: scene_text(plan, result)}
+            if more_files is not None:
+                files.update(more_files(loaded, plan, result))
+            write_run_files(staged, result, mission_text, extra=files)
             staged.commit()
     return result

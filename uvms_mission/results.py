@@ -12,7 +12,7 @@ import io
 import json
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -32,6 +32,10 @@ RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"
 MISSION_FILE = "mission.yaml"
 SCENE_FILE = "scene.json"
+
+# More files of a run folder, made from the validated mission, its plan and the finished run
+# (provenance recorded): name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.
+MoreFiles = Callable[[LoadedMission, Plan, RunResult], Mapping[str, bytes]]
 
 
 def _format(value: float) -> str:
@@ -85,9 +89,12 @@ def json_text(data: Any, indent: int | None = 2) -> str:
 
 
 def write_run_files(
-    staged: StagedRun, result: RunResult, mission_text: str | None = None, extra: Mapping[str, str] | None = None
+    staged: StagedRun,
+    result: RunResult,
+    mission_text: str | None = None,
+    extra: Mapping[str, str | bytes] | None = None,
 ) -> None:
-    """Write the files of a run into its staging folder: results, summary, mission, and ``extra``.
+    """Write the files of a run into its staging folder: results, summary, mission, and ``extra`` (text or bytes).
 
     Raises:
         OutputError: a file cannot be written.
@@ -105,7 +112,7 @@ def write_run(
     result: RunResult,
     mission_text: str | None = None,
     force: bool = False,
-    extra: Mapping[str, str] | None = None,
+    extra: Mapping[str, str | bytes] | None = None,
 ) -> Path:
     """Write a run folder: aside, then swapped into place when complete.
 
@@ -114,7 +121,7 @@ def write_run(
         result: the run.
         mission_text: the effective mission (copied as ``mission.yaml``), if given.
         force: replace an existing run folder (one this program wrote).
-        extra: more files to write, name -> text.
+        extra: more files to write, name -> text or bytes.
 
     Returns:
         The run folder.
@@ -165,6 +172,11 @@ def _initial_state(plan: Plan) -> RunResult:
     return RunResult(columns, row[np.newaxis, :], [phase.name for phase in plan.phases], {})
 
 
+def initial_scene(plan: Plan) -> dict[str, Any]:
+    """The scene of a run before it runs (the seafloor sampled around the initial pose and the site's points)."""
+    return scene_description(plan, _initial_state(plan))
+
+
 def checked_mission_text(plan: Plan, mission: LoadedMission) -> str:
     """The effective mission's text, once it and the scene are known to be writable (before simulating).
 
@@ -196,9 +208,12 @@ def write_run_directory(
     mission: LoadedMission,
     result: RunResult,
     force: bool = False,
-    extra: Mapping[str, str] | None = None,
+    extra: Mapping[str, str | bytes] | None = None,
+    more_files: MoreFiles | None = None,
 ) -> Path:
     """Write a run folder: results, summary (with provenance), effective mission and scene, swapped in when complete.
+
+    ``extra`` files are written as given; ``more_files`` makes more from the run (after its provenance).
 
     Raises:
         OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
@@ -206,7 +221,9 @@ def write_run_directory(
         OutputError: the place is refused or cannot be written.
     """
     add_provenance(result, mission)
-    files = {SCENE_FILE: scene_text(plan, result), **(extra or {})}
+    files: dict[str, str | bytes] = {SCENE_FILE: scene_text(plan, result), **(extra or {})}
+    if more_files is not None:
+        files.update(more_files(mission, plan, result))
     destination = run_dir if isinstance(run_dir, NewRunFolder) else Path(run_dir)
     return write_run(destination, result, effective_mission_text(mission), force=force, extra=files)
 

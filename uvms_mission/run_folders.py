@@ -399,14 +399,17 @@ class StagedRun:
             return self._destination.path or self.parent / self._name
         return self._destination
 
-    def write_text(self, name: str, text: str) -> None:
-        """Write one file of the run (UTF-8).
+    def write_text(self, name: str, text: str | bytes) -> None:
+        """Write one file of the run (text as UTF-8, bytes as they are).
 
         Raises:
             OutputError: it cannot be written (disk full, an unencodable character).
         """
         try:
-            (self.staging / name).write_text(text, encoding="utf-8")
+            if isinstance(text, bytes):
+                (self.staging / name).write_bytes(text)
+            else:
+                (self.staging / name).write_text(text, encoding="utf-8")
         except (OSError, UnicodeError) as error:
             raise OutputError(f"cannot write {self.path / name}: {getattr(error, 'strerror', None) or error}") from None
 

@@ -28,6 +28,7 @@ COMMAND_ORDER = (
     "plot",
     "replay",
     "report",
+    "export",
     "tasks",
     "schema",
 )

@@ -9,10 +9,17 @@ from typing import Annotated
 import typer
 
 from uvms_mission.cli.app import EXIT_INPUT, app, console, errors, fail
+from uvms_mission.cli.foxglove import (
+    FoxgloveHostOption,
+    FoxgloveOption,
+    FoxgloveOptions,
+    FoxgloveWaitOption,
+    LiveCommand,
+    serve_replay,
+)
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
-    ViewerCommand,
     ViewerOption,
     ViewerPortsOption,
     stream_replay,
@@ -65,7 +72,7 @@ def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[
         raise fail(error) from None
 
 
-@app.command(cls=ViewerCommand)
+@app.command(cls=LiveCommand)
 def replay(
     run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
     output: Annotated[
@@ -74,9 +81,19 @@ def replay(
     viewer: ViewerOption = None,
     viewer_ports: ViewerPortsOption = None,
     realtime: RealtimeOption = None,
+    foxglove: FoxgloveOption = None,
+    foxglove_host: FoxgloveHostOption = None,
+    foxglove_wait: FoxgloveWaitOption = None,
 ) -> None:
-    """Write a self-contained 3D replay (HTML, works offline) of a run, or stream it to the Unity viewer."""
+    """Write a self-contained 3D replay (HTML, works offline) of a run, or stream it to the Unity viewer or Foxglove."""
     live = LiveOptions(viewer, viewer_ports, realtime)
+    fox = FoxgloveOptions(foxglove, foxglove_host, foxglove_wait)
+    if fox.given or fox.host is not None or fox.wait is not None:
+        try:
+            console.print(serve_replay(run_dir, fox, live, output), highlight=False)
+        except UvmsMissionError as error:
+            raise fail(error) from None
+        return
     if live.given:
         try:
             console.print(stream_replay(run_dir, live, output), highlight=False)

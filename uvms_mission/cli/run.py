@@ -13,16 +13,25 @@ from rich.table import Table
 from uvms_mission import api
 from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, app, console, errors, fail
 from uvms_mission.cli.examples import resolve_or_note
+from uvms_mission.cli.foxglove import (
+    FoxgloveHostOption,
+    FoxgloveOption,
+    FoxgloveOptions,
+    FoxgloveWaitOption,
+    LiveCommand,
+    McapOption,
+    foxglove_summary,
+    mcap_files,
+    run_link,
+)
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
     ViewerAltitudeOption,
-    ViewerCommand,
     ViewerOption,
     ViewerPortsOption,
     ViewerTimeoutOption,
-    live_link,
     show_status,
     status_columns,
     summary_text,
@@ -69,7 +78,7 @@ def _notice(message: str) -> None:
     errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True)
 
 
-@app.command(cls=ViewerCommand)
+@app.command(cls=LiveCommand)
 def run(
     ctx: typer.Context,
     file: Annotated[
@@ -94,6 +103,10 @@ def run(
     realtime: RealtimeOption = None,
     viewer_altitude: ViewerAltitudeOption = False,
     viewer_timeout: ViewerTimeoutOption = None,
+    foxglove: FoxgloveOption = None,
+    foxglove_host: FoxgloveHostOption = None,
+    foxglove_wait: FoxgloveWaitOption = None,
+    mcap: McapOption = False,
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (the summary and the run directory), nothing else")
     ] = False,
@@ -107,13 +120,15 @@ def run(
     """
     quiet = quiet or json_
     live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
+    fox = FoxgloveOptions(foxglove, foxglove_host, foxglove_wait)
     try:
+        more_files = mcap_files(mcap)
         mission = load_mission(resolve_or_note(file), set_ or [], max_steps)
-        link = live_link(ctx, live, mission)
+        link = run_link(ctx, fox, live, mission)
         run_dir: Path | NewRunFolder = output if output is not None else NewRunFolder(default_folder(mission.spec.name))
         duration = mission.spec.simulation.duration
         if quiet:
-            result = api.run(mission, output=run_dir, force=force, link=link, notice=_notice)
+            result = api.run(mission, output=run_dir, force=force, link=link, notice=_notice, more_files=more_files)
         else:
             with Progress(
                 TextColumn("[bold]{task.fields[phase]}"),
@@ -133,6 +148,7 @@ def run(
                     progress=lambda t, phase: bar.update(job, completed=t, phase=escape(phase)),
                     link=link,
                     notice=_notice,
+                    more_files=more_files,
                 )
     except UvmsMissionError as error:
         if json_:
@@ -155,5 +171,5 @@ def run(
             f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
             f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {where}"
         )
-        if (viewer_line := summary_text(link)) is not None:
+        if (viewer_line := summary_text(link) or foxglove_summary(link)) is not None:
             console.print(viewer_line, highlight=False)

@@ -28,6 +28,7 @@ from uvms_mission.cli.app import (
     print_ok,
 )
 from uvms_mission.cli.examples import resolve_or_note
+from uvms_mission.cli.foxglove import McapOption, mcap_files
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.loader import DEFAULT_MAX_STEPS
@@ -203,6 +204,7 @@ def sweep(
         str | None, typer.Option("--name", metavar="NAME", help="with --param on a mission file: the sweep's name")
     ] = None,
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
+    mcap: McapOption = False,
 ) -> None:
     """Run every variant of a mission that a sweep file (or --param) describes; write DIR/sweep.csv and DIR/runs/.
 
@@ -214,6 +216,7 @@ def sweep(
     sweep_dir: Path | None = None
     finished = 0
     try:
+        more_files = mcap_files(mcap)  # the extra checked before anything runs
         loaded = _load(file, param or [], set_ or [], mode, name, max_steps)
         parameters = list(loaded.spec.parameters)
         if dry_run:
@@ -238,7 +241,9 @@ def sweep(
         prepare_kernels(lambda message: errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True))
         with _interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
             if quiet:
-                report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=count)
+                report = run_sweep(
+                    loaded, sweep_dir, executor, resume=resume, force=force, on_row=count, more_files=more_files
+                )
             else:
                 with Progress(
                     TextColumn("[bold]runs"),
@@ -257,7 +262,9 @@ def sweep(
                         failed += row.status == "failed"
                         bar.update(job, advance=1, failed=failed)
 
-                    report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance)
+                    report = run_sweep(
+                        loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance, more_files=more_files
+                    )
     except UvmsMissionError as error:
         if json_:
             print_json(error_document(error))

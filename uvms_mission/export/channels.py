@@ -71,7 +71,9 @@ class NumericTopic:
 
 
 NUMERIC_TOPICS = (
-    NumericTopic("/vehicle/pose", "VehiclePose", "", POSE_NAMES, "x, y, z [m] and roll, pitch, yaw [rad] of <v> in <w>"),
+    NumericTopic(
+        "/vehicle/pose", "VehiclePose", "", POSE_NAMES, "x, y, z [m] and roll, pitch, yaw [rad] of <v> in <w>"
+    ),
     NumericTopic("/tool/pose", "ToolPose", "tool_", POSE_NAMES, "x, y, z [m] and roll, pitch, yaw [rad] of <t> in <w>"),
     NumericTopic(
         "/vehicle/velocity_command",
@@ -88,11 +90,17 @@ NUMERIC_TOPICS = (
         "actual velocity of <v> (command plus current) [m/s, rad/s], in <v>",
     ),
     NumericTopic(
-        "/vehicle/disturbance", "VehicleVelocity", "disturbance_", VELOCITY_NAMES, "the current's velocity [m/s, rad/s], in <v>"
+        "/vehicle/disturbance",
+        "VehicleVelocity",
+        "disturbance_",
+        VELOCITY_NAMES,
+        "the current's velocity [m/s, rad/s], in <v>",
     ),
     NumericTopic("/arm/joint_rate_command", "JointRates", "qdot", (), "commanded joint rates [rad/s]"),
     NumericTopic("/vehicle/altitude", "Altitude", "", ("altitude",), "altitude [m], null without a reading"),
-    NumericTopic("/control/velocity_scale", "VelocityScale", "", ("velocity_scale",), "command scaling into the limits (1: none)"),
+    NumericTopic(
+        "/control/velocity_scale", "VelocityScale", "", ("velocity_scale",), "command scaling into the limits (1: none)"
+    ),
     NumericTopic("/tasks/value", "TaskValues", "x.", (), "each task's value, in its type's unit (uvms tasks)"),
     NumericTopic("/tasks/activation", "TaskActivations", "A.", (), "each task's total activation, 0 to 1"),
 )
@@ -188,7 +196,9 @@ class RunChannels:
         log_time = nanoseconds(t)
         action = self._phase_actions.get(name)
         text = f"phase {name}" + (f" (action {action})" if action else "") + f" entered at t = {t:.3f} s"
-        message = self._m.Log(timestamp=self._timestamp(log_time), level=self._m.LogLevel.Info, message=text, name=LOG_NAME)
+        message = self._m.Log(
+            timestamp=self._timestamp(log_time), level=self._m.LogLevel.Info, message=text, name=LOG_NAME
+        )
         self._phases.log(message, log_time=log_time)
 
     def log_state(self, t: float, q: ArrayLike, pose: ArrayLike, qdot: ArrayLike | None = None) -> None:

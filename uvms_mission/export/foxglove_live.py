@@ -150,6 +150,7 @@ class FoxgloveLink:
 
     Attributes:
         altitude_source: always ``None``: the server measures nothing.
+        url: where the server listens.
         steps: steps published.
     """
 
@@ -175,6 +176,7 @@ class FoxgloveLink:
         joints = len(scene["robot"]["dh_d"])
         columns = ["t", *POSE_NAMES, *(f"q{i + 1}" for i in range(joints)), *(f"tool_{n}" for n in POSE_NAMES)]
         self.channels = RunChannels(server.context, scene, columns, phase_actions)
+        self.url = server.url
         self.pacer = pacer
         self.steps = 0
         self._phase: str | None = None

@@ -124,4 +124,3 @@ def run_mcap_files(mission: LoadedMission, plan: Plan, result: RunResult) -> Map
     """
     run = run_data_from_result(result, scene_description(plan, result), Path(plan.name))
     return {MCAP_FILE: mcap_bytes(run, effective_mission_text(mission))}
-

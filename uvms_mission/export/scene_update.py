@@ -10,6 +10,7 @@ the DH offsets, the tool offset). The altitude ray is per row (:func:`altitude_r
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -52,7 +53,9 @@ def _z_to(axis: Any) -> np.ndarray:
 
 def _seafloor(m: Any, seafloor: dict[str, Any]) -> Any:
     xs, ys, heights = seafloor["x"], seafloor["y"], seafloor["z"]
-    points = [m.Point3(x=float(x), y=float(y), z=float(heights[j][i])) for j, y in enumerate(ys) for i, x in enumerate(xs)]
+    points = [
+        m.Point3(x=float(x), y=float(y), z=float(heights[j][i])) for j, y in enumerate(ys) for i, x in enumerate(xs)
+    ]
     columns = len(xs)
     indices: list[int] = []
     for j in range(len(ys) - 1):
@@ -75,7 +78,9 @@ def _object_entity(m: Any, obj: dict[str, Any]) -> Any:
         )
         return m.SceneEntity(frame_id=WORLD, id=f"object/{obj['name']}", cylinders=[cylinder])
     sphere = m.SpherePrimitive(
-        pose=_pose(m, obj["centre"]), size=m.Vector3(x=diameter, y=diameter, z=diameter), color=_colour(m, OBJECT_COLOUR)
+        pose=_pose(m, obj["centre"]),
+        size=m.Vector3(x=diameter, y=diameter, z=diameter),
+        color=_colour(m, OBJECT_COLOUR),
     )
     return m.SceneEntity(frame_id=WORLD, id=f"object/{obj['name']}", spheres=[sphere])
 
@@ -95,7 +100,7 @@ def _point_entity(m: Any, name: str, position: list[float]) -> Any:
     )
 
 
-def _polyline(m: Any, frame: str, entity_id: str, points: list[Any], colour: tuple[float, ...]) -> Any:
+def _polyline(m: Any, frame: str, entity_id: str, points: list[Any], colour: tuple[float, float, float, float]) -> Any:
     line = m.LinePrimitive(
         type=m.LinePrimitiveLineType.LineStrip,
         pose=_pose(m),
@@ -113,21 +118,23 @@ def _parent_origin(matrix: np.ndarray) -> np.ndarray:
 
 def _robot_entities(m: Any, robot: dict[str, Any]) -> list[Any]:
     length, width, height = VEHICLE_BOX
-    body = m.CubePrimitive(
-        pose=_pose(m), size=m.Vector3(x=length, y=width, z=height), color=_colour(m, VEHICLE_COLOUR)
-    )
+    body = m.CubePrimitive(pose=_pose(m), size=m.Vector3(x=length, y=width, z=height), color=_colour(m, VEHICLE_COLOUR))
     entities = [m.SceneEntity(frame_id=VEHICLE, id="robot/vehicle", frame_locked=True, cubes=[body])]
-    entities.append(_polyline(m, ARM_BASE, "robot/mounting", [(0, 0, 0), _parent_origin(np.array(robot["vTb"]))], ARM_COLOUR))
+    entities.append(
+        _polyline(m, ARM_BASE, "robot/mounting", [(0, 0, 0), _parent_origin(np.array(robot["vTb"]))], ARM_COLOUR)
+    )
     for index, (d, a, alpha) in enumerate(zip(robot["dh_d"], robot["dh_a"], robot["dh_alpha"], strict=True)):
         # In link i's frame, whatever q_i: the DH offsets a (along x_i) then d (along z_{i-1}) lead back.
         corner = (-a, 0.0, 0.0)
         previous = (-a, -d * math.sin(alpha), -d * math.cos(alpha))
-        entities.append(_polyline(m, link_frame(index + 1), f"robot/link_{index + 1}", [(0, 0, 0), corner, previous], ARM_COLOUR))
+        entities.append(
+            _polyline(m, link_frame(index + 1), f"robot/link_{index + 1}", [(0, 0, 0), corner, previous], ARM_COLOUR)
+        )
     entities.append(_polyline(m, TOOL, "robot/tool", [(0, 0, 0), _parent_origin(np.array(robot["eTt"]))], ARM_COLOUR))
     return entities
 
 
-def site_scene(scene: dict[str, Any], goal_names: list[str]) -> Any:
+def site_scene(scene: Mapping[str, Any], goal_names: list[str]) -> Any:
     """The ``foxglove.SceneUpdate`` of the site and the robot's body (sent once, and again to late clients).
 
     Args:
@@ -143,7 +150,11 @@ def site_scene(scene: dict[str, Any], goal_names: list[str]) -> Any:
     entities += [_point_entity(m, name, position) for name, position in environment.get("points", {}).items()]
     for name in goal_names:
         label = m.TextPrimitive(
-            pose=_pose(m, (0.0, 0.0, LABEL_SIZE)), billboard=True, font_size=LABEL_SIZE, color=_colour(m, POINT_COLOUR), text=name
+            pose=_pose(m, (0.0, 0.0, LABEL_SIZE)),
+            billboard=True,
+            font_size=LABEL_SIZE,
+            color=_colour(m, POINT_COLOUR),
+            text=name,
         )
         entities.append(m.SceneEntity(frame_id=name, id=f"label/{name}", frame_locked=True, texts=[label]))
     if "robot" in scene:
@@ -166,5 +177,7 @@ def altitude_ray(distance: float, timestamp: Any) -> Any:
             )
         )
     return m.SceneUpdate(
-        entities=[m.SceneEntity(timestamp=timestamp, frame_id=VEHICLE, id=ALTITUDE_RAY_ID, frame_locked=True, lines=lines)]
+        entities=[
+            m.SceneEntity(timestamp=timestamp, frame_id=VEHICLE, id=ALTITUDE_RAY_ID, frame_locked=True, lines=lines)
+        ]
     )

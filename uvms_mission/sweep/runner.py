@@ -29,7 +29,7 @@ from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import mission_hash
-from uvms_mission.results import json_text, read_run, write_run_directory, write_text_atomic
+from uvms_mission.results import MoreFiles, json_text, read_run, write_run_directory, write_text_atomic
 from uvms_mission.run_folders import open_sweep_folder, remove_run_folder
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.loader import LoadedSweep, load_point
@@ -117,6 +117,7 @@ def run_sweep(
     resume: bool = False,
     force: bool = False,
     on_row: Callable[[SweepRow], None] | None = None,
+    more_files: MoreFiles | None = None,
 ) -> SweepReport:
     """Run every point of a sweep and write its table.
 
@@ -133,6 +134,7 @@ def run_sweep(
         force: start over: the sweep's own runs (``runs/NNNN`` with a run marker) are removed,
             anything else in the folder stays.
         on_row: called with every finished row (progress).
+        more_files: more files of every point's run folder (``--mcap``: the MCAP file).
 
     Returns:
         The rows and where the table is.
@@ -196,7 +198,9 @@ def run_sweep(
                     continue
                 record = json_text({"index": index, "parameters": point, "hash": digest})
                 try:
-                    write_run_directory(run_dir, plan, mission, result, force=True, extra={POINT_FILE: record})
+                    write_run_directory(
+                        run_dir, plan, mission, result, force=True, extra={POINT_FILE: record}, more_files=more_files
+                    )
                     # From the files, as a resumed sweep computes them: the same digits either way.
                     metrics = _metrics(sweep, *read_run(run_dir))
                 except UvmsMissionError as error:

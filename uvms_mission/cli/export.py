@@ -1,0 +1,40 @@
+"""``uvms export``: a run folder in another tool's format (MCAP, for Foxglove)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from uvms_mission.cli.app import app, console, fail
+from uvms_mission.errors import InputError, Problem, UvmsMissionError
+from uvms_mission.export.mcap_file import MCAP_FILE, export_run
+
+FORMATS = ("mcap",)
+
+
+@app.command()
+def export(
+    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
+    fmt: Annotated[
+        str, typer.Option("--format", "-f", metavar="FORMAT", help="mcap (Foxglove, ros2 bag, PlotJuggler)")
+    ] = "mcap",
+    output: Annotated[
+        Path | None, typer.Option("--output", "-o", metavar="FILE", help=f"the file (default RUN_DIR/{MCAP_FILE})")
+    ] = None,
+) -> None:
+    """Write a run as one MCAP file: frames, site scene, task values, activations, commands, phases, metadata.
+
+    Needs the foxglove extra (pip install 'uvms-mission[foxglove]'). Exit codes: 0 written, 1 the
+    extra missing or the file not writable, 2 not a run directory or an unknown format.
+    """
+    try:
+        if fmt not in FORMATS:
+            raise InputError(
+                [Problem("--format", 0, 0, "", f"unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}")]
+            )
+        path = export_run(run_dir, output)
+    except UvmsMissionError as error:
+        raise fail(error) from None
+    console.print(f"wrote {path}: open it in Foxglove (topics and frames: docs/foxglove.md)", highlight=False)

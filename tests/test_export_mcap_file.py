@@ -1,0 +1,291 @@
+"""The MCAP file of a run, read back with the ``mcap`` library's reader (a client nobody here wrote)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from typer.testing import CliRunner
+
+from tests.foxglove_decoding import message_class, pose_in_root, rpy_matrix, stamp_ns
+from uvms_mission import api
+from uvms_mission.cli import app
+from uvms_mission.export import MCAP_FILE, export_run, run_mcap_files
+from uvms_mission.export import mcap_file as mcap_module
+from uvms_mission.run_result import POSE_NAMES
+from uvms_mission.scene import robot_from_description
+
+REPO = Path(__file__).parent.parent
+RUNS = {"ex3": (), "ex6": ("simulation.duration=6",)}  # site with altitude / parallel TPIKs in a current
+
+FOXGLOVE_SCHEMAS = {
+    "/tf": "foxglove.FrameTransforms",
+    "/scene": "foxglove.SceneUpdate",
+    "/phases": "foxglove.Log",
+    "/arm/joint_states": "foxglove.JointStates",
+    "/altitude_ray": "foxglove.SceneUpdate",
+}
+NUMERIC_SCHEMAS = {
+    "/vehicle/pose": "uvms_mission.VehiclePose",
+    "/tool/pose": "uvms_mission.ToolPose",
+    "/vehicle/velocity_command": "uvms_mission.VehicleVelocity",
+    "/vehicle/measured_velocity": "uvms_mission.VehicleVelocity",
+    "/vehicle/disturbance": "uvms_mission.VehicleVelocity",
+    "/arm/joint_rate_command": "uvms_mission.JointRates",
+    "/vehicle/altitude": "uvms_mission.Altitude",
+    "/control/velocity_scale": "uvms_mission.VelocityScale",
+    "/tasks/value": "uvms_mission.TaskValues",
+    "/tasks/activation": "uvms_mission.TaskActivations",
+}
+
+
+class Recording:
+    """An MCAP file read back whole: channels, schemas, messages per topic (in file order), metadata."""
+
+    def __init__(self, path: Path) -> None:
+        with path.open("rb") as handle:
+            reader = make_reader(handle)
+            self.summary = reader.get_summary()
+            self.messages: dict[str, list] = {}
+            self.order: list[int] = []
+            self.schemas = {}
+            for schema, channel, message in reader.iter_messages(log_time_order=False):
+                self.messages.setdefault(channel.topic, []).append(message)
+                self.schemas[channel.topic] = (schema, channel)
+                self.order.append(message.log_time)
+            self.metadata = {record.name: dict(record.metadata) for record in reader.iter_metadata()}
+
+    def decoded(self, topic: str) -> list:
+        schema, channel = self.schemas[topic]
+        if channel.message_encoding == "json":
+            return [json.loads(message.data) for message in self.messages[topic]]
+        cls = message_class(schema.name, schema.data)
+        return [cls.FromString(message.data) for message in self.messages[topic]]
+
+
+@pytest.fixture(scope="module", params=sorted(RUNS))
+def written(request, tmp_path_factory):
+    """A run written with its MCAP file (``uvms run --mcap``'s path), and the run as simulated."""
+    name = request.param
+    run_dir = tmp_path_factory.mktemp(name) / "run"
+    result = api.run(REPO / "missions" / f"{name}.yaml", RUNS[name], output=run_dir, more_files=run_mcap_files)
+    return name, run_dir, result, Recording(run_dir / MCAP_FILE)
+
+
+def _row_times(result) -> list[int]:
+    return [round(t * 1e9) for t in result.column("t")]
+
+
+def test_every_channel_has_the_schema_named(written):
+    _, _, result, recording = written
+    import foxglove.messages
+
+    for topic, (schema, channel) in recording.schemas.items():
+        if topic in FOXGLOVE_SCHEMAS:
+            assert schema.name == FOXGLOVE_SCHEMAS[topic]
+            assert (schema.encoding, channel.message_encoding) == ("protobuf", "protobuf")
+            # Foxglove's own definition of the type, as its SDK ships it.
+            expected = getattr(foxglove.messages, schema.name.removeprefix("foxglove.")).get_schema()
+            assert schema.data == expected.data
+        else:
+            assert schema.name == NUMERIC_SCHEMAS[topic], topic
+            assert (schema.encoding, channel.message_encoding) == ("jsonschema", "json")
+            properties = json.loads(schema.data)["properties"]
+            assert all(message.keys() == properties.keys() for message in recording.decoded(topic))
+    expected_topics = {"/tf", "/scene", "/phases", "/arm/joint_states", "/tasks/value", "/tasks/activation"}
+    assert expected_topics <= recording.schemas.keys()
+    has_current = "disturbance_vx" in result.columns
+    assert ("/vehicle/disturbance" in recording.schemas) == has_current
+    assert ("/vehicle/measured_velocity" in recording.schemas) == has_current
+
+
+def test_message_counts_match_the_logged_rows(written):
+    _, _, result, recording = written
+    rows = len(result.data)
+    entered = [p for p in result.summary["phases"] if p["entered_at"] is not None]
+    counts = recording.summary.statistics.channel_message_counts
+    by_topic = {channel.topic: counts[channel_id] for channel_id, channel in recording.summary.channels.items()}
+    for topic, count in by_topic.items():
+        assert len(recording.messages[topic]) == count
+        if topic == "/scene":
+            assert count == 1
+        elif topic == "/phases":
+            assert count == len(entered) >= 1
+        else:
+            assert count == rows, topic
+
+
+def test_the_chain_of_transforms_gives_the_logged_tool_pose(written):
+    _, _, result, recording = written
+    tool = np.column_stack([result.column(f"tool_{name}") for name in POSE_NAMES])
+    pose = np.column_stack([result.column(name) for name in POSE_NAMES])
+    transforms = recording.decoded("/tf")
+    assert len(transforms) == len(tool)
+    for row, message in enumerate(transforms):
+        wTt, root = pose_in_root(message, "tool")
+        assert root == "world"
+        assert np.max(np.abs(wTt - rpy_matrix(tool[row, :3], tool[row, 3:]))) < 1e-9
+        wTv, _ = pose_in_root(message, "vehicle")
+        assert np.max(np.abs(wTv - rpy_matrix(pose[row, :3], pose[row, 3:]))) < 1e-9
+        assert all(stamp_ns(t.timestamp) == recording.messages["/tf"][row].log_time for t in message.transforms)
+
+
+def test_the_tree_names_every_arm_link_and_the_goals(written):
+    name, _, result, recording = written
+    frames = {t.child_frame_id: t.parent_frame_id for t in recording.decoded("/tf")[0].transforms}
+    joints = len([c for c in result.columns if c.startswith("q") and c[1:].isdigit()])
+    chain = ["world", "vehicle", "arm_base", *(f"arm_link_{i}" for i in range(1, joints + 1)), "tool"]
+    assert [frames.get(child) for child in chain[1:]] == chain[:-1]
+    goals = {child for child in frames if child.startswith(("goal/", "target/"))}
+    scene = json.loads((written[1] / "scene.json").read_text())
+    for task in scene["tasks"]:
+        if "goal_position" in task:
+            assert f"goal/{task['id']}" in goals
+    if name == "ex6":
+        assert goals  # the tool goal at the pipe
+
+
+def test_time_stamps_are_simulated_time_and_monotone(written):
+    _, _, result, recording = written
+    assert recording.order == sorted(recording.order)
+    for topic, messages in recording.messages.items():
+        times = [m.log_time for m in messages]
+        if topic not in ("/scene", "/phases"):
+            assert times == _row_times(result), topic
+    entered = [round(p["entered_at"] * 1e9) for p in result.summary["phases"] if p["entered_at"] is not None]
+    assert [m.log_time for m in recording.messages["/phases"]] == entered
+
+
+def test_numeric_topics_hold_the_logged_values(written):
+    _, _, result, recording = written
+    for topic, prefix in (("/tasks/value", "x."), ("/tasks/activation", "A.")):
+        # Field names are the task ids (A.tpik2.measured_velocity: dots as _, since Plot paths split on dots).
+        columns = {c[len(prefix) :].replace(".", "_"): c for c in result.columns if c.startswith(prefix)}
+        for row, message in enumerate(recording.decoded(topic)):
+            assert message.keys() == columns.keys()
+            for field, value in message.items():
+                expected = float(result.column(columns[field])[row])
+                assert (value is None and math.isnan(expected)) or value == expected, (topic, field)
+    commanded = recording.decoded("/vehicle/velocity_command")
+    assert [m["vx"] for m in commanded] == result.column("vx").tolist()
+    joints = recording.decoded("/arm/joint_states")
+    assert [j.position for j in joints[-1].joints] == [
+        float(result.column(f"q{i + 1}")[-1]) for i in range(len(joints[-1].joints))
+    ]
+    assert [j.velocity for j in joints[-1].joints] == [
+        float(result.column(f"qdot{i + 1}")[-1]) for i in range(len(joints[-1].joints))
+    ]
+
+
+def test_phases_are_log_messages_at_their_entry(written):
+    _, _, result, recording = written
+    logs = recording.decoded("/phases")
+    entered = [p for p in result.summary["phases"] if p["entered_at"] is not None]
+    for log, phase in zip(logs, entered, strict=True):
+        assert f"phase {phase['name']} (action {phase['action']})" in log.message
+        assert stamp_ns(log.timestamp) == round(phase["entered_at"] * 1e9)
+
+
+def test_the_scene_draws_the_site_and_the_altitude_ray(written):
+    name, run_dir, result, recording = written
+    (update,) = recording.decoded("/scene")
+    entities = {entity.id: entity for entity in update.entities}
+    scene = json.loads((run_dir / "scene.json").read_text())
+    grid = scene["environment"]["seafloor"]
+    floor = entities["seafloor"].triangles[0]
+    assert len(floor.points) == len(grid["x"]) * len(grid["y"])
+    assert len(floor.indices) == 6 * (len(grid["x"]) - 1) * (len(grid["y"]) - 1)
+    assert max(p.z for p in floor.points) == pytest.approx(max(max(row) for row in grid["z"]))
+    for obj in scene["environment"]["objects"]:
+        assert f"object/{obj['name']}" in entities
+    joints = len(scene["robot"]["dh_d"])
+    assert {f"robot/link_{i}" for i in range(1, joints + 1)} | {"robot/vehicle", "robot/tool"} <= entities.keys()
+    if name == "ex3":  # the robust robot has an altitude sensor
+        rays = recording.decoded("/altitude_ray")
+        roll, pitch, altitude = result.column("roll"), result.column("pitch"), result.column("altitude")
+        for row in (0, len(rays) // 2, len(rays) - 1):
+            (line,) = rays[row].entities[0].lines
+            length = -line.points[1].z
+            # The logged altitude is the vertical component of the ray along -z_v.
+            assert length * math.cos(roll[row]) * math.cos(pitch[row]) == pytest.approx(altitude[row], abs=1e-12)
+
+
+def test_metadata_hold_the_mission_overrides_and_provenance(written):
+    name, run_dir, result, recording = written
+    metadata = recording.metadata
+    assert metadata["mission"]["name"] == result.summary["mission"]
+    assert metadata["mission"]["effective_yaml"] == (run_dir / "mission.yaml").read_text()
+    provenance = result.summary["provenance"]
+    assert [metadata.get("overrides", {})[str(i)] for i in range(len(provenance["overrides"]))] == list(RUNS[name])
+    assert metadata["provenance"]["mission_hash"] == provenance["mission_hash"]
+    assert json.loads(metadata["summary"]["completed"]) == result.summary["completed"]
+
+
+def test_export_of_a_run_folder_reads_the_csv(written, tmp_path):
+    _, run_dir, _, _ = written
+    output = export_run(run_dir, tmp_path / "out.mcap")
+    assert output == tmp_path / "out.mcap"
+    recording = Recording(output)
+    scene = json.loads((run_dir / "scene.json").read_text())
+    robot = robot_from_description(scene["robot"])
+    csv = np.genfromtxt(run_dir / "results.csv", delimiter=",", names=True, dtype=None, encoding="utf-8")
+    for row, message in enumerate(recording.decoded("/tf")):
+        q = [csv[f"q{i + 1}"][row] for i in range(robot.joint_count)]
+        pose = [csv[name][row] for name in POSE_NAMES]
+        wTt, _ = pose_in_root(message, "tool")
+        # The same inputs through the robot model's own product: equal to rounding.
+        assert np.max(np.abs(wTt - robot.wTt(q, pose))) < 1e-9
+        # The CSV's tool pose has 10 significant digits: ~5e-9 m at 40 m from the origin.
+        logged = rpy_matrix(
+            [csv[f"tool_{n}"][row] for n in POSE_NAMES[:3]], [csv[f"tool_{n}"][row] for n in POSE_NAMES[3:]]
+        )
+        assert np.max(np.abs(wTt - logged)) < 1e-7
+
+
+def test_a_failed_export_leaves_no_file(written, tmp_path, monkeypatch):
+    _, run_dir, _, _ = written
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(mcap_module, "publish_run", broken)
+    with pytest.raises(RuntimeError):
+        export_run(run_dir, tmp_path / "out.mcap")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_export_and_its_errors(written, tmp_path):
+    _, run_dir, _, _ = written
+    runner = CliRunner()
+    result = runner.invoke(app, ["export", str(run_dir), "-o", str(tmp_path / "a.mcap")])
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "a.mcap").stat().st_size > 0
+    result = runner.invoke(app, ["export", str(run_dir), "--format", "bag"])
+    assert result.exit_code == 2
+    assert "--format: unknown format 'bag'; valid choices: mcap" in result.output
+    result = runner.invoke(app, ["export", str(tmp_path / "nothing")])
+    assert result.exit_code == 2
+    assert "no such run directory" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_without_the_extra_the_commands_say_what_to_install(written, tmp_path, monkeypatch):
+    _, run_dir, _, _ = written
+    monkeypatch.setitem(sys.modules, "foxglove", None)  # import foxglove now raises ImportError
+    runner = CliRunner()
+    for args in (
+        ["export", str(run_dir)],
+        ["run", "ex3", "--mcap", "-o", str(tmp_path / "r"), "-q"],
+        ["replay", str(run_dir), "--foxglove"],
+        ["run", "ex3", "--foxglove", "-q", "-o", str(tmp_path / "r")],
+    ):
+        result = runner.invoke(app, args)
+        assert result.exit_code == 1, (args, result.output)
+        assert "pip install 'uvms-mission[foxglove]'" in result.output
+        assert "Traceback" not in result.output
+    assert not (tmp_path / "r").exists()

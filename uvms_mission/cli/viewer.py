@@ -62,7 +62,7 @@ RealtimeOption = Annotated[
     typer.Option(
         "--realtime",
         metavar="FACTOR",
-        help="pace at FACTOR times real time (2 = twice as fast, 0 = unpaced); default 1 with --viewer, else 0",
+        help="pace at FACTOR times real time (2 = twice as fast, 0 = unpaced); default 1 live (--viewer, --foxglove)",
         rich_help_panel=PANEL,
     ),
 ]

@@ -37,6 +37,7 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8765  # Foxglove's usual port
 SCENE_EVERY = 2.0  # [s] of wall time between repeats of the scene
 FLUSH_TIME = 0.5  # [s] the server is kept up after the last message, for the clients to receive it
+BACKLOG = 8192  # messages queued per client before the oldest is dropped (a few seconds of a paced run)
 
 
 class FoxgloveError(UvmsMissionError):
@@ -94,6 +95,7 @@ class FoxgloveServer:
                     port=self._requested_port,
                     context=self.context,
                     server_listener=self._listener,
+                    message_backlog_size=BACKLOG,
                 )
             except Exception as error:  # the SDK raises its own RuntimeError-like errors
                 raise FoxgloveError(

@@ -50,3 +50,9 @@ def test_commands_that_do_not_simulate_import_no_numba(statement):
 def test_validating_a_mission_compiles_nothing():
     modules = _imports_after("from uvms_mission.api import compile, load; compile(load('missions/ex6.yaml'))")
     assert "numba" not in modules
+
+
+@pytest.mark.parametrize("statement", ["from uvms_mission.cli import app", "import uvms_mission.export"])
+def test_the_foxglove_extra_is_imported_only_when_used(statement):
+    modules = _imports_after(statement)
+    assert not {"foxglove", "mcap", "google.protobuf"} & modules

@@ -1,0 +1,34 @@
+"""The Foxglove options of ``uvms run`` and ``uvms replay``: a bare ``--foxglove``, and the option checks."""
+
+from __future__ import annotations
+
+from typer.testing import CliRunner
+
+from uvms_mission.cli import app
+from uvms_mission.cli.foxglove import with_default_port
+
+
+def test_a_bare_foxglove_gets_the_default_port():
+    assert with_default_port(["m.yaml", "--foxglove"]) == ["m.yaml", "--foxglove", "8765"]
+    assert with_default_port(["--foxglove", "m.yaml"]) == ["--foxglove", "8765", "m.yaml"]
+    assert with_default_port(["--foxglove", "-q", "m.yaml"]) == ["--foxglove", "8765", "-q", "m.yaml"]
+    assert with_default_port(["m.yaml", "--foxglove", "9000"]) == ["m.yaml", "--foxglove", "9000"]
+    assert with_default_port(["m.yaml", "--", "--foxglove"]) == ["m.yaml", "--", "--foxglove"]
+
+
+def test_option_problems_are_input_errors(tmp_path):
+    runner = CliRunner()
+    cases = [
+        (["run", "ex3", "--foxglove-host", "0.0.0.0"], "--foxglove-host: needs --foxglove"),
+        (["run", "ex3", "--foxglove-wait", "3"], "--foxglove-wait: needs --foxglove"),
+        (["run", "ex3", "--foxglove", "70000"], "--foxglove: the port must be in 0..65535"),
+        (["run", "ex3", "--foxglove", "--viewer"], "--foxglove: not with --viewer"),
+        (["run", "ex3", "--foxglove", "0", "--foxglove-wait", "-1"], "--foxglove-wait: must be >= 0 seconds"),
+        (["replay", str(tmp_path), "--foxglove", "-o", str(tmp_path / "r.html")], "--output: not with --foxglove"),
+    ]
+    for args, message in cases:
+        result = runner.invoke(app, [*args, "-o", str(tmp_path / "run")] if args[0] == "run" else args)
+        assert result.exit_code == 2, (args, result.output)
+        assert message in result.output, (args, result.output)
+        assert "Traceback" not in result.output
+    assert not (tmp_path / "run").exists()

@@ -17,6 +17,7 @@ from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.export import MCAP_FILE, export_run, run_mcap_files
 from uvms_mission.export import mcap_file as mcap_module
+from uvms_mission.run_folders import RUN_ENTRIES
 from uvms_mission.run_result import POSE_NAMES
 from uvms_mission.scene import robot_from_description
 
@@ -289,3 +290,14 @@ def test_without_the_extra_the_commands_say_what_to_install(written, tmp_path, m
         assert "pip install 'uvms-mission[foxglove]'" in result.output
         assert "Traceback" not in result.output
     assert not (tmp_path / "r").exists()
+
+
+def test_a_run_folder_with_its_mcap_file_is_still_a_run_folder(tmp_path):
+    folder = tmp_path / "run"
+    short = ["simulation.duration=1"]
+    api.run(REPO / "missions" / "ex3.yaml", short, output=folder, more_files=run_mcap_files)
+    export_run(folder)  # replaced whole, in place
+    api.run(REPO / "missions" / "ex3.yaml", short, output=folder, force=True)  # --force may replace it
+    assert not (folder / MCAP_FILE).exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+    assert MCAP_FILE in RUN_ENTRIES

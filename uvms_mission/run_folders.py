@@ -54,7 +54,7 @@ RUNS_FOLDER = Path("runs")  # the default base of run and sweep folders
 LATEST = "latest"  # RUNS_FOLDER/<name>/latest -> the newest run of that mission
 
 # What a run folder and a sweep folder may hold (and ``--force`` may therefore remove): the files
-# of results.py, the sweep runner and the figure commands.
+# of results.py, the sweep runner, the figure commands and the MCAP export.
 RUN_ENTRIES = frozenset(
     {
         RUN_MARKER,
@@ -66,6 +66,7 @@ RUN_ENTRIES = frozenset(
         "figures",
         "replay.html",
         "report.html",
+        "run.mcap",
     }
 )
 SWEEP_ENTRIES = frozenset({SWEEP_MARKER, "sweep.csv", "sweep.yaml", "runs", "figures"})

@@ -18,7 +18,7 @@ from uvms_mission.export.frame_tree import (
     goal_frames,
     link_frame,
     pose_matrix,
-    quaternion_from_rotation,
+    quaternions_from_rotations,
 )
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector
 from uvms_mission.robot_file import load_robot
@@ -40,11 +40,15 @@ def _rotations():
 
 
 def test_quaternions_give_back_their_rotation():
-    for R in _rotations():
-        x, y, z, w = quaternion_from_rotation(R)
+    rotations = _rotations()
+    quaternions = quaternions_from_rotations(np.array(rotations))
+    assert quaternions.shape == (len(rotations), 4)
+    for R, (x, y, z, w) in zip(rotations, quaternions, strict=True):
         assert math.isclose(x * x + y * y + z * z + w * w, 1.0, abs_tol=1e-15)
         assert w >= 0.0
         assert np.max(np.abs(rotation_from_quaternion(_Q(x, y, z, w)) - R)) < 1e-14
+    # One matrix or many: the same numbers.
+    assert np.array_equal(quaternions_from_rotations(rotations[3]), quaternions[3])
 
 
 @pytest.mark.parametrize("robot_name", ["robust", "dexrov"])
@@ -59,6 +63,12 @@ def test_the_chain_is_the_model_tool_pose(robot_name):
         assert np.max(np.abs(compose(edges, TOOL) - robot.wTt(q, pose))) < 1e-12
         assert np.max(np.abs(compose(edges, ARM_BASE) - robot.wTv(pose) @ robot.vTb)) < 1e-12
         assert np.max(np.abs(compose(edges, link_frame(robot.joint_count)) - robot.wTv(pose) @ robot.vTe(q))) < 1e-12
+    # Many states at once: the same transforms as one at a time.
+    qs = rng.uniform(robot.joint_min, robot.joint_max, (5, robot.joint_count))
+    poses = rng.uniform(-1, 1, (5, 6))
+    many = tree.matrices(qs, poses)
+    for k in range(5):
+        assert np.array_equal(many[k], np.array([edge.matrix for edge in tree.edges(qs[k], poses[k])]))
     names = [edge.child for edge in edges]
     assert names == [VEHICLE, ARM_BASE, *(link_frame(i + 1) for i in range(robot.joint_count)), TOOL]
     assert edges[0].parent == WORLD

@@ -1,7 +1,7 @@
 """Runs for the tools roboticists use: MCAP files for Foxglove and a live Foxglove WebSocket server."""
 
 from uvms_mission.export.channels import NUMERIC_TOPICS, RunChannels, nanoseconds
-from uvms_mission.export.frame_tree import FrameTree, compose, goal_frames, quaternion_from_rotation
+from uvms_mission.export.frame_tree import FrameTree, compose, goal_frames, quaternions_from_rotations
 from uvms_mission.export.mcap_file import MCAP_FILE, export_run, mcap_bytes, run_mcap_files, write_mcap
 from uvms_mission.export.sdk import FOXGLOVE_MISSING, FoxgloveMissingError
 
@@ -17,7 +17,7 @@ __all__ = [
     "goal_frames",
     "mcap_bytes",
     "nanoseconds",
-    "quaternion_from_rotation",
+    "quaternions_from_rotations",
     "run_mcap_files",
     "write_mcap",
 ]

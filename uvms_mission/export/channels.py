@@ -16,15 +16,16 @@ time in nanoseconds from the start of the run.
 
 from __future__ import annotations
 
+import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uvms_mission.export.frame_tree import TOOL, FrameTree, compose, goal_frames, quaternion_from_rotation
+from uvms_mission.export.frame_tree import TOOL, Edge, FrameTree, compose, goal_frames, quaternions_from_rotations
 from uvms_mission.export.scene_update import altitude_ray, site_scene
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.geometry import rpy_from_rotation
@@ -125,6 +126,21 @@ def _number(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
+def _json_numbers(values: np.ndarray) -> list[str]:
+    """Each value as JSON text: the shortest text that reads back as the same float; ``null`` if not finite."""
+    return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
+
+
+def json_payloads(fields: Sequence[str], columns: Sequence[np.ndarray]) -> list[bytes]:
+    """One JSON object ``{field: value}`` per row of the columns, encoded (many rows at once)."""
+    keys = [json.dumps(name) for name in fields]
+    texts = [_json_numbers(np.asarray(column, dtype=np.float64)) for column in columns]
+    return [
+        ("{" + ",".join(f"{key}:{value}" for key, value in zip(keys, row, strict=True)) + "}").encode()
+        for row in zip(*texts, strict=True)
+    ]
+
+
 class RunChannels:
     """The channels of one run on a Foxglove context, and the logging of its messages.
 
@@ -179,10 +195,6 @@ class RunChannels:
         """Topic -> schema name of every channel."""
         return {channel.topic(): str(channel.schema_name()) for channel in self._channels}
 
-    def has_subscribers(self) -> bool:
-        """Whether a sink (a connected client, a file) takes the transforms."""
-        return bool(self._tf.has_sinks())
-
     def _timestamp(self, log_time: int) -> Any:
         seconds, nanos = divmod(log_time, 1_000_000_000)
         return self._m.Timestamp(seconds, nanos)
@@ -201,69 +213,118 @@ class RunChannels:
         )
         self._phases.log(message, log_time=log_time)
 
-    def log_state(self, t: float, q: ArrayLike, pose: ArrayLike, qdot: ArrayLike | None = None) -> None:
-        """The transforms and joint states of a state at simulated time ``t`` [s] (and, live, the poses).
+    def _log_transforms(self, log_time: int, stamp: Any, matrices: np.ndarray, quaternions: np.ndarray) -> None:
+        m = self._m
+        translations = matrices[:, :3, 3].tolist()
+        transforms = [
+            m.FrameTransform(
+                timestamp=stamp,
+                parent_frame_id=parent,
+                child_frame_id=child,
+                translation=m.Vector3(x=p[0], y=p[1], z=p[2]),
+                rotation=m.Quaternion(x=r[0], y=r[1], z=r[2], w=r[3]),
+            )
+            for (parent, child), p, r in zip(self.tree.names, translations, quaternions.tolist(), strict=True)
+        ]
+        self._tf.log(m.FrameTransforms(transforms=transforms), log_time=log_time)
+
+    def _log_joints(self, log_time: int, stamp: Any, q: list[float], qdot: list[float] | None) -> None:
+        m = self._m
+        joints = [
+            m.JointState(name=name, position=q[i], velocity=None if qdot is None else _number(qdot[i]))
+            for i, name in enumerate(self.joint_names)
+        ]
+        self._joints.log(m.JointStates(timestamp=stamp, joints=joints), log_time=log_time)
+
+    def log_state(self, t: float, q: ArrayLike, pose: ArrayLike) -> None:
+        """One live step at simulated time ``t`` [s]: transforms, joint angles, vehicle and tool poses.
 
         Args:
             t: simulated time [s].
             q: joint angles [rad].
             pose: vehicle pose ``[x, y, z, roll, pitch, yaw]`` [m, rad].
-            qdot: commanded joint rates [rad/s], when known.
         """
-        m = self._m
         log_time = nanoseconds(t)
         stamp = self._timestamp(log_time)
-        edges = self.tree.edges(q, pose)
-        transforms = []
-        for edge in edges:
-            x, y, z, w = quaternion_from_rotation(edge.matrix[:3, :3])
-            translation = edge.matrix[:3, 3]
-            transforms.append(
-                m.FrameTransform(
-                    timestamp=stamp,
-                    parent_frame_id=edge.parent,
-                    child_frame_id=edge.child,
-                    translation=m.Vector3(x=float(translation[0]), y=float(translation[1]), z=float(translation[2])),
-                    rotation=m.Quaternion(x=x, y=y, z=z, w=w),
-                )
-            )
-        self._tf.log(m.FrameTransforms(transforms=transforms), log_time=log_time)
-        angles = np.asarray(q, dtype=np.float64)
-        rates = None if qdot is None else np.asarray(qdot, dtype=np.float64)
-        joints = [
-            m.JointState(
-                name=name,
-                position=float(angles[i]),
-                velocity=None if rates is None else _number(float(rates[i])),
-            )
-            for i, name in enumerate(self.joint_names)
-        ]
-        self._joints.log(m.JointStates(timestamp=stamp, joints=joints), log_time=log_time)
-        if qdot is None:
-            self._log_live_poses(log_time, np.asarray(pose, dtype=np.float64), compose(edges, TOOL))
-
-    def _log_live_poses(self, log_time: int, pose: np.ndarray, wTt: np.ndarray) -> None:
+        pose = np.asarray(pose, dtype=np.float64)
+        matrices = self.tree.matrices(q, pose)[0]
+        self._log_transforms(log_time, stamp, matrices, quaternions_from_rotations(matrices[:, :3, :3]))
+        self._log_joints(log_time, stamp, np.asarray(q, dtype=np.float64).tolist(), None)
+        wTt = compose([Edge(p, c, matrix) for (p, c), matrix in zip(self.tree.names, matrices, strict=True)], TOOL)
         tool = np.concatenate([wTt[:3, 3], rpy_from_rotation(np.ascontiguousarray(wTt[:3, :3]))])
         for topic, values in (("/vehicle/pose", pose), ("/tool/pose", tool)):
             channel = self._by_topic.get(topic)
             if channel is not None:
-                channel.log(dict(zip(POSE_NAMES, (float(v) for v in values), strict=True)), log_time=log_time)
+                channel.log(dict(zip(POSE_NAMES, values.tolist(), strict=True)), log_time=log_time)
 
-    def log_row(self, t: float, row: Mapping[str, float]) -> None:
-        """Every message of one logged row (``results.csv`` column -> value) at simulated time ``t`` [s]."""
-        q = [row[name] for name in self.joint_names]
-        pose = [row[name] for name in POSE_NAMES]
-        rates = [row.get(f"qdot{i + 1}", math.nan) for i in range(self.tree.joint_count)]
-        self.log_state(t, q, pose, rates)
-        log_time = nanoseconds(t)
-        for channel, pairs in self._numeric:
-            channel.log({name: _number(float(row[column])) for column, name in pairs}, log_time=log_time)
-        if self._ray is not None:
-            altitude, roll, pitch = row["altitude"], row["roll"], row["pitch"]
-            # The altitude is the vertical component of the ray along -z_v: d = h / (cos(roll) cos(pitch)).
-            down = math.cos(roll) * math.cos(pitch)
-            distance = altitude / down if down > 1e-9 else math.nan
-            self._ray.log(altitude_ray(distance, self._timestamp(log_time)), log_time=log_time)
+    def log_rows(
+        self,
+        columns: Mapping[str, np.ndarray],
+        phases: Sequence[tuple[float, str]] = (),
+        before: Callable[[float], None] | None = None,
+    ) -> int:
+        """Every message of a recorded run, in time order: the scene, then the rows with the phase entries.
+
+        Args:
+            columns: ``results.csv`` column -> values, one per row (``t``, the pose and the joints at least).
+            phases: ``(entry time [s], phase)`` of every phase entered, in order.
+            before: called with each message's simulated time [s] before it is logged (real-time pacing).
+
+        Returns:
+            The number of rows logged.
+        """
+        times = np.asarray(columns["t"], dtype=np.float64)
+        q = np.column_stack([columns[name] for name in self.joint_names])
+        poses = np.column_stack([columns[name] for name in POSE_NAMES])
+        qdot_names = [f"qdot{i + 1}" for i in range(self.tree.joint_count)]
+        rates = (
+            np.column_stack([columns[n] for n in qdot_names]).tolist()
+            if all(n in columns for n in qdot_names)
+            else None
+        )
+        # Many rows at once: the transforms and their quaternions, the JSON objects of the numbers.
+        matrices = self.tree.matrices(q, poses)
+        quaternions = quaternions_from_rotations(matrices[..., :3, :3])
+        payloads = [
+            (channel, json_payloads([name for _, name in pairs], [columns[column] for column, _ in pairs]))
+            for channel, pairs in self._numeric
+        ]
+        distances = self._ray_lengths(columns) if self._ray is not None else None
+        angles = q.tolist()
+        pending = list(phases)
+
+        def entries_until(t: float) -> None:
+            while pending and pending[0][0] <= t:
+                entered_at, name = pending.pop(0)
+                if before is not None:
+                    before(entered_at)
+                self.log_phase(entered_at, name)
+
+        if before is not None:
+            before(float(times[0]))
+        self.log_scene(float(times[0]))
+        for row, t in enumerate(times.tolist()):
+            entries_until(t)
+            if before is not None:
+                before(t)
+            log_time = nanoseconds(t)
+            stamp = self._timestamp(log_time)
+            self._log_transforms(log_time, stamp, matrices[row], quaternions[row])
+            self._log_joints(log_time, stamp, angles[row], None if rates is None else rates[row])
+            for channel, texts in payloads:
+                channel.log(texts[row], log_time=log_time)
+            if self._ray is not None and distances is not None:
+                self._ray.log(altitude_ray(distances[row], stamp), log_time=log_time)
+        entries_until(math.inf)  # entered after the last logged row
+        return len(times)
+
+    @staticmethod
+    def _ray_lengths(columns: Mapping[str, np.ndarray]) -> list[float]:
+        # The altitude is the vertical component of the ray along -z_v: d = h / (cos(roll) cos(pitch)).
+        down = np.cos(columns["roll"]) * np.cos(columns["pitch"])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            lengths = np.where(down > 1e-9, np.asarray(columns["altitude"], dtype=np.float64) / down, np.nan)
+        return lengths.tolist()
 
     def close(self) -> None:
         """Close every channel (a server's clients see them go)."""

@@ -10,13 +10,13 @@ Every edge is the pose of a child frame in its parent (``parentTchild``, see doc
 - ``world -> goal/<task>`` and ``world -> target/<task>``: the tool goals and vehicle targets of the
   mission's tasks (fixed).
 
-The links come from the robot model's own DH kernel (:func:`uvms_mission.robot.dh_arm_kinematics_into`)
-applied to one link at a time, so the product of the chain is the model's ``wTt``.
+Each link is ``Rz(q_i)`` times the robot model's own DH link at ``q_i = 0``
+(:func:`uvms_mission.robot.dh_arm_kinematics_into` on that link alone), so the product of the chain
+is the model's ``wTt``; many states are computed at once (a recorded run's every row).
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -48,28 +48,32 @@ class Edge:
     matrix: FloatArray
 
 
-def quaternion_from_rotation(R: ArrayLike) -> tuple[float, float, float, float]:
-    """The unit quaternion ``(x, y, z, w)`` of a rotation matrix, ``w >= 0`` (Shepperd's method).
+def quaternions_from_rotations(R: ArrayLike) -> FloatArray:
+    """The unit quaternions ``(x, y, z, w)`` of rotation matrices (``... x 3 x 3``), ``w >= 0`` (Shepperd's method).
 
-    The largest of the four candidates for the pivot keeps every division well conditioned.
+    For each matrix the largest of the four candidates is the pivot, which keeps every division
+    well conditioned (half turns included).
     """
     m = np.asarray(R, dtype=np.float64)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        x, y, z, w = (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
-        x, y, z, w = 0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s
-    elif m[1, 1] > m[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
-        x, y, z, w = (m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s
-    else:
-        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
-        x, y, z, w = (m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s
-    sign = -1.0 if w < 0.0 else 1.0
-    norm = sign * math.sqrt(x * x + y * y + z * z + w * w)
-    return float(x / norm), float(y / norm), float(z / norm), float(w / norm)
+    m00, m11, m22 = m[..., 0, 0], m[..., 1, 1], m[..., 2, 2]
+    candidates = np.stack([1.0 + m00 - m11 - m22, 1.0 - m00 + m11 - m22, 1.0 - m00 - m11 + m22, 1.0 + m00 + m11 + m22])
+    pivot = np.argmax(candidates, axis=0)
+    s = 2.0 * np.sqrt(np.maximum(np.take_along_axis(candidates, pivot[np.newaxis], axis=0)[0], 1e-300))
+    zy, yz = m[..., 2, 1], m[..., 1, 2]
+    xz, zx = m[..., 0, 2], m[..., 2, 0]
+    yx, xy = m[..., 1, 0], m[..., 0, 1]
+    by_pivot = [
+        (0.25 * s, (xy + yx) / s, (xz + zx) / s, (zy - yz) / s),  # x largest
+        ((xy + yx) / s, 0.25 * s, (yz + zy) / s, (xz - zx) / s),  # y largest
+        ((xz + zx) / s, (yz + zy) / s, 0.25 * s, (yx - xy) / s),  # z largest
+        ((zy - yz) / s, (xz - zx) / s, (yx - xy) / s, 0.25 * s),  # w largest
+    ]
+    q = np.zeros((*m.shape[:-2], 4))
+    for index, components in enumerate(by_pivot):
+        chosen = pivot == index
+        q[chosen] = np.stack(components, axis=-1)[chosen]
+    q *= np.where(q[..., 3:] < 0.0, -1.0, 1.0)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
 def pose_matrix(position: ArrayLike, rpy: ArrayLike) -> FloatArray:
@@ -94,10 +98,17 @@ def goal_frames(tasks: list[dict[str, Any]]) -> dict[str, FloatArray]:
 
 
 class FrameTree:
-    """The transforms of the tree for any state of one robot."""
+    """The transforms of the tree for any state of one robot.
+
+    A link's transform is ``Rz(q_i) C_i`` with ``C_i = Tz(d_i) Tx(a_i) Rx(alpha_i)`` the model's DH
+    link at ``q_i = 0``, so many states are computed at once.
+
+    Attributes:
+        names: ``(parent, child)`` of every edge, parents before children.
+    """
 
     def __init__(self, robot: robot_model.Robot, goals: dict[str, FloatArray] | None = None) -> None:
-        """Prepare the fixed edges and the per-link DH parameters.
+        """Prepare the fixed edges and each link's fixed part.
 
         Args:
             robot: the kinematic model (``scene.robot_from_description`` of a run's scene).
@@ -105,47 +116,69 @@ class FrameTree:
         """
         self.robot = robot
         self.joint_count = robot.joint_count
-        self._links = [
-            (
-                np.ascontiguousarray(robot.dh_d[i : i + 1], dtype=np.float64),
-                np.ascontiguousarray(robot.dh_a[i : i + 1], dtype=np.float64),
-                np.ascontiguousarray(robot.dh_alpha[i : i + 1], dtype=np.float64),
-            )
-            for i in range(self.joint_count)
-        ]
-        self._fixed_top = Edge(VEHICLE, ARM_BASE, np.asarray(robot.vTb, dtype=np.float64))
-        self._fixed_tool = Edge(link_frame(self.joint_count), TOOL, np.asarray(robot.eTt, dtype=np.float64))
-        self._goals = [Edge(WORLD, name, matrix) for name, matrix in (goals or {}).items()]
-        self._work = (np.empty((6, 1)), np.empty((1, 6, 1)), np.empty((1, 3)), np.empty((1, 3)))
+        links = [link_frame(i + 1) for i in range(self.joint_count)]
+        goals = goals or {}
+        self.names = [(WORLD, VEHICLE), (VEHICLE, ARM_BASE)]
+        self.names += list(zip([ARM_BASE, *links[:-1]], links, strict=True))
+        self.names += [(links[-1], TOOL), *((WORLD, name) for name in goals)]
+        self._link_parts = np.array([self._link_at_zero(i) for i in range(self.joint_count)])
+        self._fixed_after_arm = [np.asarray(robot.eTt, dtype=np.float64), *goals.values()]
 
     @property
     def frames(self) -> list[str]:
         """Every frame of the tree, root first."""
-        links = [link_frame(i + 1) for i in range(self.joint_count)]
-        return [WORLD, VEHICLE, ARM_BASE, *links, TOOL, *(edge.child for edge in self._goals)]
+        return [WORLD, *(child for _, child in self.names)]
 
-    def link_transform(self, index: int, angle: float) -> FloatArray:
-        """``{i-1}T{i}`` of link ``index`` (0-based) at joint angle ``angle`` [rad], by the model's DH kernel."""
-        d, a, alpha = self._links[index]
-        matrix = np.empty((4, 4))
-        bJe, dJdq, axes, origins = self._work
+    def _link_at_zero(self, index: int) -> FloatArray:
+        """``C_i``: the model's DH kernel on link ``index`` alone at ``q_i = 0``."""
+        n = 1
+        matrix, bJe, dJdq = np.empty((4, 4)), np.empty((6, n)), np.empty((n, 6, n))
         robot_model.dh_arm_kinematics_into(
-            np.array([angle], dtype=np.float64), d, a, alpha, matrix, bJe, dJdq, axes, origins, False
+            np.zeros(1),
+            np.ascontiguousarray(self.robot.dh_d[index : index + 1], dtype=np.float64),
+            np.ascontiguousarray(self.robot.dh_a[index : index + 1], dtype=np.float64),
+            np.ascontiguousarray(self.robot.dh_alpha[index : index + 1], dtype=np.float64),
+            matrix,
+            bJe,
+            dJdq,
+            np.empty((n, 3)),
+            np.empty((n, 3)),
+            False,
         )
         return matrix
 
+    def matrices(self, q: ArrayLike, poses: ArrayLike) -> FloatArray:
+        """The transform of every edge (in :attr:`names` order) for many states.
+
+        Args:
+            q: joint angles [rad], one row per state (``N x n``).
+            poses: vehicle poses ``[x, y, z, roll, pitch, yaw]`` [m, rad], one row per state (``N x 6``).
+
+        Returns:
+            ``N x edges x 4 x 4``.
+        """
+        q = np.atleast_2d(np.asarray(q, dtype=np.float64))
+        poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
+        states = len(q)
+        out = np.empty((states, len(self.names), 4, 4))
+        out[:, 0] = [pose_matrix(pose[:3], pose[3:]) for pose in poses]
+        out[:, 1] = self.robot.vTb
+        cos, sin = np.cos(q), np.sin(q)
+        for index, part in enumerate(self._link_parts):
+            c, s = cos[:, index, np.newaxis], sin[:, index, np.newaxis]
+            link = out[:, 2 + index]
+            link[:, 0] = c * part[0] - s * part[1]  # Rz(q) C: rows 0 and 1 turn, rows 2 and 3 stay
+            link[:, 1] = s * part[0] + c * part[1]
+            link[:, 2:] = part[2:]
+        out[:, 2 + self.joint_count :] = self._fixed_after_arm
+        return out
+
     def edges(self, q: ArrayLike, pose: ArrayLike) -> list[Edge]:
         """Every edge at joints ``q`` [rad] and vehicle pose ``pose`` [m, rad], parents before children."""
-        q = np.asarray(q, dtype=np.float64)
-        pose = np.asarray(pose, dtype=np.float64)
-        edges = [Edge(WORLD, VEHICLE, pose_matrix(pose[:3], pose[3:])), self._fixed_top]
-        parent = ARM_BASE
-        for index in range(self.joint_count):
-            child = link_frame(index + 1)
-            edges.append(Edge(parent, child, self.link_transform(index, float(q[index]))))
-            parent = child
-        edges.append(self._fixed_tool)
-        return edges + self._goals
+        matrices = self.matrices(
+            np.asarray(q, dtype=np.float64)[np.newaxis], np.asarray(pose, dtype=np.float64)[np.newaxis]
+        )[0]
+        return [Edge(parent, child, matrix) for (parent, child), matrix in zip(self.names, matrices, strict=True)]
 
 
 def compose(edges: list[Edge], frame: str) -> FloatArray:

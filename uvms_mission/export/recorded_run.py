@@ -53,39 +53,11 @@ def open_channels(context: Any, run: RunData) -> RunChannels:
 
 
 def publish_run(channels: RunChannels, run: RunData, before: Callable[[float], None] | None = None) -> int:
-    """Log every message of a recorded run, in time order.
-
-    The scene goes first (at the first row's time), each phase's entry at its time, then every row.
+    """Log every message of a recorded run, in time order (see :meth:`RunChannels.log_rows`); the rows logged.
 
     Args:
         channels: the run's channels (:func:`open_channels`).
         run: the recorded run.
         before: called with each message's simulated time [s] before it is logged (real-time pacing).
-
-    Returns:
-        The number of rows logged.
     """
-    names = list(run.columns)
-    table = np.column_stack([run.columns[name] for name in names])
-    times = run.t
-    entries = phase_entries(run)
-    pending = 0
-    if before is not None:
-        before(float(times[0]))
-    channels.log_scene(float(times[0]))
-    for index in range(len(times)):
-        t = float(times[index])
-        while pending < len(entries) and entries[pending][0] <= t:
-            entered_at, name = entries[pending]
-            if before is not None:
-                before(entered_at)
-            channels.log_phase(entered_at, name)
-            pending += 1
-        if before is not None:
-            before(t)
-        channels.log_row(t, dict(zip(names, table[index].tolist(), strict=True)))
-    for entered_at, name in entries[pending:]:  # entered after the last logged row
-        if before is not None:
-            before(entered_at)
-        channels.log_phase(entered_at, name)
-    return len(times)
+    return channels.log_rows(run.columns, phase_entries(run), before)

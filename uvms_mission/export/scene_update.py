@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.export.frame_tree import ARM_BASE, TOOL, VEHICLE, WORLD, link_frame, quaternion_from_rotation
+from uvms_mission.export.frame_tree import ARM_BASE, TOOL, VEHICLE, WORLD, link_frame, quaternions_from_rotations
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.viz.replay import VEHICLE_BOX
 
@@ -36,7 +36,7 @@ def _colour(m: Any, rgba: tuple[float, float, float, float]) -> Any:
 
 
 def _pose(m: Any, position: Any = (0.0, 0.0, 0.0), rotation: Any = None) -> Any:
-    x, y, z, w = (0.0, 0.0, 0.0, 1.0) if rotation is None else quaternion_from_rotation(rotation)
+    x, y, z, w = (0.0, 0.0, 0.0, 1.0) if rotation is None else quaternions_from_rotations(rotation).tolist()
     p = [float(v) for v in position]
     return m.Pose(position=m.Vector3(x=p[0], y=p[1], z=p[2]), orientation=m.Quaternion(x=x, y=y, z=z, w=w))
 

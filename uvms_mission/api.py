@@ -17,12 +17,11 @@ from uvms_mission.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import utc_now
 from uvms_mission.results import (
-    SCENE_FILE,
     MoreFiles,
     add_provenance,
     checked_mission_text,
     effective_mission_text,
-    scene_text,
+    run_folder_files,
     write_run_directory,
     write_run_files,
 )
@@ -96,14 +95,13 @@ def run(
             destination = output if isinstance(output, NewRunFolder) else Path(output)
             staged = stack.enter_context(stage_run(destination, force))
         plan = compile_mission(loaded)
-        mission_text = checked_mission_text(plan, loaded) if staged is not None else None
+        mission_text = checked_mission_text(plan, loaded) if staged is not None else ""
         started_at = utc_now()
         result = simulate(plan, progress=progress, link=link, notice=notice)
         add_provenance(result, loaded, started_at)
         if staged is not None:
-            files: dict[str, str | bytes] = {SCENE_FILE: scene_text(plan, result)}
-            if more_files is not None:
-                files.update(more_files(loaded, plan, result))
-            write_run_files(staged, result, mission_text, extra=files)
+            write_run_files(
+                staged, result, mission_text, extra=run_folder_files(plan, result, mission_text, more_files)
+            )
             staged.commit()
     return result

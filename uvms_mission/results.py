@@ -33,9 +33,9 @@ SUMMARY_FILE = "summary.json"
 MISSION_FILE = "mission.yaml"
 SCENE_FILE = "scene.json"
 
-# More files of a run folder, made from the validated mission, its plan and the finished run
-# (provenance recorded): name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.
-MoreFiles = Callable[[LoadedMission, Plan, RunResult], Mapping[str, bytes]]
+# More files of a run folder, made from the finished run (provenance recorded), its effective
+# mission's text and its scene: name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.
+MoreFiles = Callable[[RunResult, str, dict[str, Any]], Mapping[str, bytes]]
 
 
 def _format(value: float) -> str:
@@ -147,16 +147,31 @@ def effective_mission_text(mission: LoadedMission) -> str:
     return header + yaml.safe_dump(data, sort_keys=False)
 
 
-def scene_text(plan: Plan, result: RunResult) -> str:
-    """The ``scene.json`` text of a run.
+def scene_text(plan: Plan, result: RunResult, scene: dict[str, Any] | None = None) -> str:
+    """The ``scene.json`` text of a run (of ``scene`` when it is already made).
 
     Raises:
         OutputError: the scene cannot be written as JSON.
     """
     try:
-        return json_text(scene_description(plan, result), indent=None)
+        return json_text(scene if scene is not None else scene_description(plan, result), indent=None)
     except (TypeError, ValueError, RecursionError) as error:
         raise OutputError(f"the run's {SCENE_FILE} cannot be written: {error}") from None
+
+
+def run_folder_files(
+    plan: Plan, result: RunResult, mission_text: str, more_files: MoreFiles | None = None
+) -> dict[str, str | bytes]:
+    """The files of a run folder besides the results and the summary: ``scene.json`` and ``more_files``'.
+
+    Raises:
+        OutputError: the scene cannot be written as JSON.
+    """
+    scene = scene_description(plan, result)
+    files: dict[str, str | bytes] = {SCENE_FILE: scene_text(plan, result, scene)}
+    if more_files is not None:
+        files.update(more_files(result, mission_text, scene))
+    return files
 
 
 def _initial_state(plan: Plan) -> RunResult:
@@ -221,11 +236,10 @@ def write_run_directory(
         OutputError: the place is refused or cannot be written.
     """
     add_provenance(result, mission)
-    files: dict[str, str | bytes] = {SCENE_FILE: scene_text(plan, result), **(extra or {})}
-    if more_files is not None:
-        files.update(more_files(mission, plan, result))
+    mission_text = effective_mission_text(mission)
+    files = {**run_folder_files(plan, result, mission_text, more_files), **(extra or {})}
     destination = run_dir if isinstance(run_dir, NewRunFolder) else Path(run_dir)
-    return write_run(destination, result, effective_mission_text(mission), force=force, extra=files)
+    return write_run(destination, result, mission_text, force=force, extra=files)
 
 
 def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, Any]]:

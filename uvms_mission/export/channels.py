@@ -126,19 +126,20 @@ def _number(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
+_NOT_FINITE = {"NaN": "null", "Infinity": "null", "-Infinity": "null"}
+
+
 def _json_numbers(values: np.ndarray) -> list[str]:
-    """Each value as JSON text: the shortest text that reads back as the same float; ``null`` if not finite."""
-    return [repr(v) if math.isfinite(v) else "null" for v in values.tolist()]
+    """Each value as JSON text (the shortest that reads back as the same float), ``null`` if not finite."""
+    texts = json.dumps(np.asarray(values, dtype=np.float64).tolist())[1:-1].split(", ")
+    return [_NOT_FINITE.get(text, text) for text in texts] if len(values) else []
 
 
 def json_payloads(fields: Sequence[str], columns: Sequence[np.ndarray]) -> list[bytes]:
     """One JSON object ``{field: value}`` per row of the columns, encoded (many rows at once)."""
-    keys = [json.dumps(name) for name in fields]
-    texts = [_json_numbers(np.asarray(column, dtype=np.float64)) for column in columns]
-    return [
-        ("{" + ",".join(f"{key}:{value}" for key, value in zip(keys, row, strict=True)) + "}").encode()
-        for row in zip(*texts, strict=True)
-    ]
+    template = "{" + ",".join(json.dumps(name).replace("%", "%%") + ":%s" for name in fields) + "}"
+    texts = [_json_numbers(column) for column in columns]
+    return [(template % row).encode() for row in zip(*texts, strict=True)]
 
 
 class RunChannels:

@@ -18,12 +18,9 @@ from typing import Any, BinaryIO
 from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.export.recorded_run import open_channels, publish_run, run_data_from_result
 from uvms_mission.export.sdk import foxglove_sdk
-from uvms_mission.mission.loader import LoadedMission
-from uvms_mission.plan import Plan
 from uvms_mission.provenance import PROVENANCE_KEY
-from uvms_mission.results import MISSION_FILE, effective_mission_text, json_text
+from uvms_mission.results import MISSION_FILE, json_text
 from uvms_mission.run_result import RunResult
-from uvms_mission.scene import scene_description
 from uvms_mission.viz.run_data import RunData, read_run_data
 
 MCAP_FILE = "run.mcap"  # in the run folder
@@ -117,10 +114,13 @@ def export_run(run_dir: str | Path, output: str | Path | None = None) -> Path:
     return path
 
 
-def run_mcap_files(mission: LoadedMission, plan: Plan, result: RunResult) -> Mapping[str, bytes]:
+def run_mcap_files(result: RunResult, mission_text: str, scene: dict[str, Any]) -> Mapping[str, bytes]:
     """The MCAP file of a run that just finished, for its run folder (``uvms run --mcap``, sweeps).
 
-    The values are the simulation's own (no CSV rounding); the scene is the one ``scene.json`` gets.
+    Args:
+        result: the finished run, its provenance recorded: the simulation's own values (no CSV rounding).
+        mission_text: the effective mission (``mission.yaml``).
+        scene: the run's scene (``scene.json``).
     """
-    run = run_data_from_result(result, scene_description(plan, result), Path(plan.name))
-    return {MCAP_FILE: mcap_bytes(run, effective_mission_text(mission))}
+    run = run_data_from_result(result, scene, Path(str(result.summary.get("mission", "run"))))
+    return {MCAP_FILE: mcap_bytes(run, mission_text)}

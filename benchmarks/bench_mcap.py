@@ -5,7 +5,8 @@ noisy) machine. Timings:
 
 - warm: in one process with the kernels loaded and one run of each variant done, ``api.run`` of
   the mission into a run folder (simulation, results, scene) without and with the MCAP file
-  (``more_files=run_mcap_files``): wall time of the call;
+  (``more_files=run_mcap_files``): wall time of the call; and the MCAP file alone
+  (``run_mcap_files`` on the finished run), the least noisy measure of what it adds;
 - cold: a fresh process for ``uvms run MISSION -q -o DIR --force`` and the same with ``--mcap``
   (start-up, loading the cached kernels, importing the Foxglove SDK, the run, the folder): wall time
   to exit; and ``uvms export DIR`` alone.
@@ -36,29 +37,36 @@ def _overhead(without: list[float], with_mcap: list[float]) -> str:
     return f"{100.0 * (statistics.median(with_mcap) / statistics.median(without) - 1.0):+.1f} %"
 
 
-def warm(missions: list[str], repeat: int, scratch: Path) -> list[tuple[str, int, list[float], list[float]]]:
+def warm(
+    missions: list[str], repeat: int, scratch: Path
+) -> list[tuple[str, int, list[float], list[float], list[float]]]:
     from uvms_mission import api
     from uvms_mission.export import run_mcap_files
+    from uvms_mission.results import effective_mission_text
+    from uvms_mission.scene import scene_description
 
     rows = []
     for name in missions:
         mission = api.load(REPO / "missions" / f"{name}.yaml")
+        plan = api.compile(mission)
         folder = scratch / name
 
-        def once(more_files, mission=mission, folder=folder) -> float:
+        def once(more_files, mission=mission, folder=folder):
             started = time.perf_counter()
             result = api.run(mission, output=folder, force=True, more_files=more_files)
-            elapsed = time.perf_counter() - started
-            once.rows = len(result.data)
-            return elapsed
+            return time.perf_counter() - started, result
 
-        once(None)
+        _, result = once(None)
         once(run_mcap_files)  # warm both paths (the SDK imported, the kernels loaded)
-        without, with_mcap = [], []
+        text, scene = effective_mission_text(mission), scene_description(plan, result)
+        without, with_mcap, alone = [], [], []
         for _ in range(repeat):
-            without.append(once(None))
-            with_mcap.append(once(run_mcap_files))
-        rows.append((name, once.rows, without, with_mcap))
+            without.append(once(None)[0])
+            with_mcap.append(once(run_mcap_files)[0])
+            started = time.perf_counter()
+            run_mcap_files(result, text, scene)
+            alone.append(time.perf_counter() - started)
+        rows.append((name, len(result.data), without, with_mcap, alone))
     return rows
 
 
@@ -95,12 +103,14 @@ def main() -> None:
         cold_rows = cold(options.cold_mission, options.repeat, scratch)
     separator = " | " if options.markdown else "  "
     print(f"warm api.run into a run folder, {options.repeat} alternating repetitions [s]")
-    header = ["mission", "rows", "without MCAP", "with MCAP", "overhead"]
+    header = ["mission", "rows", "without MCAP", "with MCAP", "overhead", "MCAP alone", "alone / without"]
     print(separator.join(header))
     if options.markdown:
-        print("|".join(["---", "---:", "---:", "---:", "---:"]))
-    for name, rows, without, with_mcap in warm_rows:
-        print(separator.join([name, str(rows), _summary(without), _summary(with_mcap), _overhead(without, with_mcap)]))
+        print("|".join(["---", *["---:"] * 6]))
+    for name, rows, without, with_mcap, alone in warm_rows:
+        share = f"{100.0 * statistics.median(alone) / statistics.median(without):.1f} %"
+        cells = [name, str(rows), _summary(without), _summary(with_mcap), _overhead(without, with_mcap)]
+        print(separator.join([*cells, _summary(alone), share]))
     without, with_mcap, export = cold_rows
     print()
     print(f"cold commands (fresh process), {options.repeat} alternating repetitions [s]")

@@ -301,3 +301,21 @@ def test_a_run_folder_with_its_mcap_file_is_still_a_run_folder(tmp_path):
     assert not (folder / MCAP_FILE).exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
     assert MCAP_FILE in RUN_ENTRIES
+
+
+def test_a_sweep_with_mcap_writes_one_file_per_run(tmp_path):
+    runner = CliRunner()
+    folder = tmp_path / "sweep"
+    args = ["sweep", str(REPO / "missions" / "ex3.yaml"), "--param", "tasks.alignment.gain=0.3,0.5"]
+    args += ["--set", "simulation.duration=1", "-o", str(folder), "-w", "1", "-q", "--mcap"]
+    result = runner.invoke(app, args)
+    assert result.exit_code == 0, result.output
+    for point in ("0000", "0001"):
+        run_dir = folder / "runs" / point
+        recording = Recording(run_dir / MCAP_FILE)
+        rows = len((run_dir / "results.csv").read_text().splitlines()) - 1
+        assert len(recording.messages["/tf"]) == rows
+        assert recording.metadata["overrides"] == {
+            "0": "simulation.duration=1",
+            "1": f"tasks.alignment.gain={0.3 if point == '0000' else 0.5}",
+        }

@@ -14,7 +14,7 @@ import typer
 
 from uvms_mission import api
 from uvms_mission.cli.app import errors
-from uvms_mission.cli.viewer import LiveOptions, ViewerCommand, live_link
+from uvms_mission.cli.viewer import LiveOptions, ViewerCommand, live_link, with_option_default
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.export.foxglove_live import (
     DEFAULT_HOST,
@@ -33,32 +33,24 @@ from uvms_mission.viz import read_run_data
 
 PANEL = "Foxglove"
 
+
+def _option(name: str, metavar: str, text: str) -> Any:
+    return typer.Option(name, metavar=metavar, help=text, rich_help_panel=PANEL)
+
+
 FoxgloveOption = Annotated[
     int | None,
-    typer.Option(
-        "--foxglove",
-        metavar="[PORT]",
-        help=f"serve the run live to Foxglove on a WebSocket (default port {DEFAULT_PORT}), paced to real time",
-        rich_help_panel=PANEL,
-    ),
+    _option("--foxglove", "[PORT]", f"serve the run live to Foxglove on a WebSocket (default port {DEFAULT_PORT})"),
 ]
 FoxgloveHostOption = Annotated[
     str | None,
-    typer.Option(
-        "--foxglove-host",
-        metavar="HOST",
-        help=f"interface the Foxglove server listens on (default {DEFAULT_HOST}: this machine only)",
-        rich_help_panel=PANEL,
+    _option(
+        "--foxglove-host", "HOST", f"interface the Foxglove server listens on (default {DEFAULT_HOST}: this machine)"
     ),
 ]
 FoxgloveWaitOption = Annotated[
     float | None,
-    typer.Option(
-        "--foxglove-wait",
-        metavar="SECONDS",
-        help="wait up to SECONDS for a Foxglove client to subscribe before starting (default 0)",
-        rich_help_panel=PANEL,
-    ),
+    _option("--foxglove-wait", "SECONDS", "wait up to SECONDS for a Foxglove client to subscribe before starting"),
 ]
 McapOption = Annotated[
     bool,
@@ -68,15 +60,7 @@ McapOption = Annotated[
 
 def with_default_port(args: list[str]) -> list[str]:
     """The command line with ``--foxglove`` given the default port where no port number follows it."""
-    completed: list[str] = []
-    for index, token in enumerate(args):
-        if token == "--":
-            return completed + args[index:]
-        completed.append(token)
-        following = args[index + 1] if index + 1 < len(args) else None
-        if token == "--foxglove" and (following is None or not following.isdigit()):
-            completed.append(str(DEFAULT_PORT))
-    return completed
+    return with_option_default(args, "--foxglove", str(DEFAULT_PORT), str.isdigit)
 
 
 class LiveCommand(ViewerCommand):

@@ -7,6 +7,7 @@ directory argument).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any
@@ -90,17 +91,24 @@ def _is_argument(token: str) -> bool:
     return "/" in token or "\\" in token or token.endswith((".yaml", ".yml")) or Path(token).exists()
 
 
-def with_default_host(args: list[str]) -> list[str]:
-    """The command line with ``--viewer`` given the default host where no host follows it."""
+def with_option_default(args: list[str], option: str, default: str, is_value: Callable[[str], bool]) -> list[str]:
+    """The command line with ``option`` given ``default`` where what follows it is not its value."""
     completed: list[str] = []
     for index, token in enumerate(args):
         if token == "--":
             return completed + args[index:]
         completed.append(token)
         following = args[index + 1] if index + 1 < len(args) else None
-        if token == "--viewer" and (following is None or following.startswith("-") or _is_argument(following)):
-            completed.append(DEFAULT_HOST)
+        if token == option and (following is None or not is_value(following)):
+            completed.append(default)
     return completed
+
+
+def with_default_host(args: list[str]) -> list[str]:
+    """The command line with ``--viewer`` given the default host where no host follows it."""
+    return with_option_default(
+        args, "--viewer", DEFAULT_HOST, lambda token: not (token.startswith("-") or _is_argument(token))
+    )
 
 
 class ViewerCommand(TyperCommand):

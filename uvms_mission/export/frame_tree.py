@@ -11,13 +11,13 @@ Every edge is the pose of a child frame in its parent (``parentTchild``, see doc
   mission's tasks (fixed).
 
 Each link is ``Rz(q_i)`` times the robot model's own DH link at ``q_i = 0``
-(:func:`uvms_mission.robot.dh_arm_kinematics_into` on that link alone), so the product of the chain
+(:meth:`uvms_mission.robot.Robot.arm_kinematics` of that link alone), so the product of the chain
 is the model's ``wTt``; many states are computed at once (a recorded run's every row).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -130,22 +130,19 @@ class FrameTree:
         return [WORLD, *(child for _, child in self.names)]
 
     def _link_at_zero(self, index: int) -> FloatArray:
-        """``C_i``: the model's DH kernel on link ``index`` alone at ``q_i = 0``."""
-        n = 1
-        matrix, bJe, dJdq = np.empty((4, 4)), np.empty((6, n)), np.empty((n, 6, n))
-        robot_model.dh_arm_kinematics_into(
-            np.zeros(1),
-            np.ascontiguousarray(self.robot.dh_d[index : index + 1], dtype=np.float64),
-            np.ascontiguousarray(self.robot.dh_a[index : index + 1], dtype=np.float64),
-            np.ascontiguousarray(self.robot.dh_alpha[index : index + 1], dtype=np.float64),
-            matrix,
-            bJe,
-            dJdq,
-            np.empty((n, 3)),
-            np.empty((n, 3)),
-            False,
+        """``C_i``: the model's forward kinematics of link ``index`` alone, at ``q_i = 0``."""
+        one = slice(index, index + 1)
+        link = replace(
+            self.robot,
+            dh_d=self.robot.dh_d[one],
+            dh_a=self.robot.dh_a[one],
+            dh_alpha=self.robot.dh_alpha[one],
+            joint_min=self.robot.joint_min[one],
+            joint_max=self.robot.joint_max[one],
+            q0=self.robot.q0[one],
+            velocity_limits=robot_model.VelocityLimits(),
         )
-        return matrix
+        return link.arm_kinematics(np.zeros(1))[0]
 
     def matrices(self, q: ArrayLike, poses: ArrayLike) -> FloatArray:
         """The transform of every edge (in :attr:`names` order) for many states.

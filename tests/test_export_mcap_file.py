@@ -15,8 +15,9 @@ from typer.testing import CliRunner
 from tests.foxglove_decoding import message_class, pose_in_root, rpy_matrix, stamp_ns
 from uvms_mission import api
 from uvms_mission.cli import app
-from uvms_mission.export import MCAP_FILE, export_run, run_mcap_files
+from uvms_mission.export import export_run, run_mcap_files
 from uvms_mission.export import mcap_file as mcap_module
+from uvms_mission.results import MCAP_FILE
 from uvms_mission.run_folders import RUN_ENTRIES
 from uvms_mission.run_result import POSE_NAMES
 from uvms_mission.scene import robot_from_description

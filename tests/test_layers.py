@@ -56,3 +56,16 @@ def test_validating_a_mission_compiles_nothing():
 def test_the_foxglove_extra_is_imported_only_when_used(statement):
     modules = _imports_after(statement)
     assert not {"foxglove", "mcap", "google.protobuf"} & modules
+    # The export package loads its modules on first use: the CLI's start-up does not grow.
+    assert {name for name in modules if name.startswith("uvms_mission.export.")} <= {
+        "uvms_mission.export.server_address"
+    }
+
+
+def test_the_export_package_offers_every_name_it_lists():
+    import uvms_mission.export as export
+
+    for name in export.__all__:
+        assert name.isupper() or getattr(export, name).__module__.startswith("uvms_mission.export.")
+    with pytest.raises(AttributeError):
+        export.no_such_name  # noqa: B018

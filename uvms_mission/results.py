@@ -32,6 +32,7 @@ RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"
 MISSION_FILE = "mission.yaml"
 SCENE_FILE = "scene.json"
+MCAP_FILE = "run.mcap"  # uvms run --mcap, uvms export: the run for Foxglove
 
 # More files of a run folder, made from the finished run (provenance recorded), its effective
 # mission's text and its scene: name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.

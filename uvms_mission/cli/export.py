@@ -9,7 +9,7 @@ import typer
 
 from uvms_mission.cli.app import app, console, fail
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.export.mcap_file import MCAP_FILE, export_run
+from uvms_mission.results import MCAP_FILE
 
 FORMATS = ("mcap",)
 
@@ -34,6 +34,8 @@ def export(
             raise InputError(
                 [Problem("--format", 0, 0, "", f"unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}")]
             )
+        from uvms_mission.export.mcap_file import export_run  # on demand: the CLI's start-up stays light
+
         path = export_run(run_dir, output)
     except UvmsMissionError as error:
         raise fail(error) from None

@@ -12,19 +12,11 @@ from typing import Annotated, Any
 
 import typer
 
-from uvms_mission import api
+from uvms_mission import api, export
 from uvms_mission.cli.app import errors
 from uvms_mission.cli.viewer import LiveOptions, ViewerCommand, live_link, with_option_default
 from uvms_mission.errors import InputError, Problem
-from uvms_mission.export.foxglove_live import (
-    DEFAULT_HOST,
-    DEFAULT_PORT,
-    FoxgloveLink,
-    FoxgloveServer,
-    serve_recorded_run,
-)
-from uvms_mission.export.mcap_file import run_mcap_files
-from uvms_mission.export.sdk import foxglove_sdk
+from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
 from uvms_mission.live import LiveLink
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.results import MoreFiles, initial_scene
@@ -105,13 +97,13 @@ class FoxgloveOptions:
         factor = live.realtime if live.realtime is not None else 1.0
         return Pacer(factor) if factor > 0.0 else None
 
-    def server(self) -> FoxgloveServer:
+    def server(self) -> export.FoxgloveServer:
         """The server asked for (not started).
 
         Raises:
             FoxgloveMissingError: the ``foxglove`` extra is missing.
         """
-        return FoxgloveServer(DEFAULT_PORT if self.port is None else self.port, self.host or DEFAULT_HOST)
+        return export.FoxgloveServer(DEFAULT_PORT if self.port is None else self.port, self.host or DEFAULT_HOST)
 
 
 def _note(message: str) -> None:
@@ -122,10 +114,10 @@ def _checked(options: FoxgloveOptions, live: LiveOptions) -> None:
     problems = options.check(live) + live.check()
     if problems:
         raise InputError(problems)
-    foxglove_sdk()
+    export.foxglove_sdk()
 
 
-def _wait(server: FoxgloveServer, options: FoxgloveOptions) -> None:
+def _wait(server: export.FoxgloveServer, options: FoxgloveOptions) -> None:
     _note(f"serving on {server.url}: in Foxglove, Open connection > Foxglove WebSocket > {server.url}")
     if options.wait:
         _note(f"waiting up to {options.wait:g} s for a client to subscribe")
@@ -133,7 +125,7 @@ def _wait(server: FoxgloveServer, options: FoxgloveOptions) -> None:
 
 def foxglove_link(
     ctx: typer.Context, options: FoxgloveOptions, live: LiveOptions, mission: LoadedMission
-) -> FoxgloveLink:
+) -> export.FoxgloveLink:
     """The live link of ``uvms run --foxglove``: a started server, its channels, paced (closed with the command).
 
     Raises:
@@ -144,7 +136,9 @@ def foxglove_link(
     _checked(options, live)
     plan = api.compile(mission)
     server = ctx.with_resource(options.server())
-    link = FoxgloveLink(server, initial_scene(plan), {p.name: p.action for p in plan.phases}, options.pacer(live))
+    link = export.FoxgloveLink(
+        server, initial_scene(plan), {p.name: p.action for p in plan.phases}, options.pacer(live)
+    )
     ctx.call_on_close(link.close)
     _wait(server, options)
     server.wait_for_client(options.wait or 0.0)
@@ -170,9 +164,9 @@ def run_link(
     return live_link(ctx, live, mission)
 
 
-def foxglove_summary(link: LiveLink | None) -> str | None:
+def foxglove_summary(link: LiveLink | None, options: FoxgloveOptions) -> str | None:
     """What the server did over the run, for the end of the output (``None`` without ``--foxglove``)."""
-    if not isinstance(link, FoxgloveLink):
+    if not options.given or not isinstance(link, export.FoxgloveLink):
         return None
     return f"foxglove {link.url}: {link.steps} steps served"
 
@@ -191,7 +185,7 @@ def serve_replay(run_dir: Path, options: FoxgloveOptions, live: LiveOptions, htm
     run = read_run_data(run_dir)
     with options.server() as server:
         _wait(server, options)
-        rows = serve_recorded_run(server, run, options.pacer(live), wait=options.wait or 0.0)
+        rows = export.serve_recorded_run(server, run, options.pacer(live), wait=options.wait or 0.0)
         url = server.url
     return f"served {rows} rows of {run_dir} on {url}"
 
@@ -204,5 +198,5 @@ def mcap_files(mcap: bool) -> MoreFiles | None:
     """
     if not mcap:
         return None
-    foxglove_sdk()
-    return run_mcap_files
+    export.foxglove_sdk()
+    return export.run_mcap_files

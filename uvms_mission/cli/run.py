@@ -171,5 +171,5 @@ def run(
             f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
             f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {where}"
         )
-        if (viewer_line := summary_text(link) or foxglove_summary(link)) is not None:
+        if (viewer_line := summary_text(link) or foxglove_summary(link, fox)) is not None:
             console.print(viewer_line, highlight=False)

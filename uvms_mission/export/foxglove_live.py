@@ -29,12 +29,11 @@ from uvms_mission.errors import UvmsMissionError
 from uvms_mission.export.channels import RunChannels
 from uvms_mission.export.recorded_run import open_channels, publish_run
 from uvms_mission.export.sdk import foxglove_sdk
+from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
 from uvms_mission.run_result import POSE_NAMES
 from uvms_mission.viewer.pacing import Pacer
 from uvms_mission.viz.run_data import RunData
 
-DEFAULT_HOST = "127.0.0.1"
-DEFAULT_PORT = 8765  # Foxglove's usual port
 SCENE_EVERY = 2.0  # [s] of wall time between repeats of the scene
 FLUSH_TIME = 0.5  # [s] the server is kept up after the last message, for the clients to receive it
 BACKLOG = 8192  # messages queued per client before the oldest is dropped (a few seconds of a paced run)

@@ -32,3 +32,36 @@ def test_option_problems_are_input_errors(tmp_path):
         assert message in result.output, (args, result.output)
         assert "Traceback" not in result.output
     assert not (tmp_path / "run").exists()
+
+
+def test_uvms_replay_foxglove_serves_a_client(tmp_path):
+    """The command end to end: a process serving on a free port, a client on loopback receiving every row."""
+    import re
+    import subprocess
+    import sys
+
+    from tests.test_export_foxglove_live import DEADLINE, Client
+    from uvms_mission import api
+
+    run_dir = tmp_path / "run"
+    result = api.run("missions/ex3.yaml", ["simulation.duration=3"], output=run_dir)
+    command = [sys.executable, "-m", "uvms_mission", "replay", str(run_dir), "--foxglove", "0"]
+    command += ["--foxglove-wait", "60", "--realtime", "10"]
+    with subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) as process:
+        try:
+            assert process.stderr is not None
+            line = process.stderr.readline()
+            match = re.search(r"serving on (ws://127\.0\.0\.1:\d+)", line)
+            assert match, line
+            client = Client(match.group(1), ["/tasks/activation"])
+            client.start()
+            out, err = process.communicate(timeout=120)
+            client.publisher_done.set()
+            client.join(DEADLINE)
+        finally:
+            process.kill()
+    assert process.returncode == 0, err
+    assert f"served {len(result.data)} rows" in out
+    assert client.error is None
+    activations = client.decoded("/tasks/activation")
+    assert [m["alignment"] for m in activations] == result.column("A.alignment").tolist()

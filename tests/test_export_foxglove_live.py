@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
 
 from tests.foxglove_decoding import message_class, pose_in_root, rpy_matrix
@@ -75,6 +76,8 @@ class Client(threading.Thread):
                     if self.publisher_done.is_set():
                         return
                     continue
+                except ConnectionClosed:  # the server stopped: everything it sent has arrived
+                    return
                 if isinstance(data, bytes) and data[0] == 0x01:  # message data
                     _, subscription, log_time = struct.unpack_from("<BIQ", data)
                     self.received[topic_of[subscription]].append((log_time, data[13:]))

@@ -99,7 +99,7 @@ class FoxgloveServer:
             except Exception as error:  # the SDK raises its own RuntimeError-like errors
                 raise FoxgloveError(
                     f"--foxglove: cannot listen on {self.host}:{self._requested_port} ({error}); "
-                    "choose another port with --foxglove PORT"
+                    "choose another port with --foxglove PORT (or another --foxglove-host)"
                 ) from None
         return self
 
@@ -117,6 +117,11 @@ class FoxgloveServer:
     def wait_for_client(self, timeout: float) -> bool:
         """Wait up to ``timeout`` seconds for a client to subscribe to a channel; whether one did."""
         return self._listener.subscribed.wait(timeout) if timeout > 0 else self._listener.subscribed.is_set()
+
+    def flush(self) -> None:
+        """Give the clients :data:`FLUSH_TIME` to receive what was sent (when one subscribed)."""
+        if self._server is not None and self._listener.subscribed.is_set():
+            time.sleep(FLUSH_TIME)
 
     def stop(self) -> None:
         """Stop the server (idempotent)."""
@@ -177,6 +182,7 @@ class FoxgloveLink:
         joints = len(scene["robot"]["dh_d"])
         columns = ["t", *POSE_NAMES, *(f"q{i + 1}" for i in range(joints)), *(f"tool_{n}" for n in POSE_NAMES)]
         self.channels = RunChannels(server.context, scene, columns, phase_actions)
+        self._server = server
         self.url = server.url
         self.pacer = pacer
         self.steps = 0
@@ -199,7 +205,8 @@ class FoxgloveLink:
         self.steps += 1
 
     def close(self) -> None:
-        """Close the run's channels."""
+        """Close the run's channels, once the clients had time to receive the last steps."""
+        self._server.flush()
         self.channels.close()
 
 
@@ -233,7 +240,7 @@ def serve_recorded_run(
 
     try:
         rows = publish_run(channels, run, before)
-        time.sleep(FLUSH_TIME)
+        server.flush()
     finally:
         channels.close()
     return rows

@@ -147,7 +147,7 @@ class RunChannels:
 
     Attributes:
         tree: the frame tree of the run's robot and goals.
-        topics: every topic logged onto, with its schema name.
+        joint_names: the joint columns, ``q1``...
     """
 
     def __init__(
@@ -190,11 +190,6 @@ class RunChannels:
         self._channels = [self._tf, self._scene, self._phases, self._joints, *(c for c, _ in self._numeric)]
         if self._ray is not None:
             self._channels.append(self._ray)
-
-    @property
-    def topics(self) -> dict[str, str]:
-        """Topic -> schema name of every channel."""
-        return {channel.topic(): str(channel.schema_name()) for channel in self._channels}
 
     def _timestamp(self, log_time: int) -> Any:
         seconds, nanos = divmod(log_time, 1_000_000_000)
@@ -253,7 +248,7 @@ class RunChannels:
         self._log_joints(log_time, stamp, np.asarray(q, dtype=np.float64).tolist(), None)
         wTt = compose([Edge(p, c, matrix) for (p, c), matrix in zip(self.tree.names, matrices, strict=True)], TOOL)
         tool = np.concatenate([wTt[:3, 3], rpy_from_rotation(np.ascontiguousarray(wTt[:3, :3]))])
-        for topic, values in (("/vehicle/pose", pose), ("/tool/pose", tool)):
+        for topic, values in zip(LIVE_TOPICS, (pose, tool), strict=True):
             channel = self._by_topic.get(topic)
             if channel is not None:
                 channel.log(dict(zip(POSE_NAMES, values.tolist(), strict=True)), log_time=log_time)

@@ -320,3 +320,17 @@ def test_a_sweep_with_mcap_writes_one_file_per_run(tmp_path):
             "0": "simulation.duration=1",
             "1": f"tasks.alignment.gain={0.3 if point == '0000' else 0.5}",
         }
+
+
+def test_json_numbers_read_back_exactly_and_not_finite_as_null():
+    from uvms_mission.export.channels import json_payloads
+
+    values = [0.1, -0.0, 1e-5, 1e300, -5e-324, 2.0 / 3.0, math.nan, math.inf, -math.inf]
+    payloads = json_payloads(["a", "b%s", "c.d"], [np.array(values), np.array(values[::-1]), np.zeros(len(values))])
+    for row, payload in enumerate(payloads):
+        message = json.loads(payload)
+        assert list(message) == ["a", "b%s", "c.d"]
+        for got, expected in ((message["a"], values[row]), (message["b%s"], values[::-1][row])):
+            assert (got is None and not math.isfinite(expected)) or (
+                got == expected and math.copysign(1, got) == math.copysign(1, expected)
+            )

@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uvms_mission.export.frame_tree import TOOL, Edge, FrameTree, compose, goal_frames, quaternions_from_rotations
-from uvms_mission.export.scene_update import altitude_ray, site_scene
+from uvms_mission.export.scene_update import AltitudeRay, site_scene
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.geometry import rpy_from_rotation
 from uvms_mission.run_result import POSE_NAMES, VELOCITY_NAMES
@@ -126,20 +126,28 @@ def _number(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
-_NOT_FINITE = {"NaN": "null", "Infinity": "null", "-Infinity": "null"}
-
-
-def _json_numbers(values: np.ndarray) -> list[str]:
-    """Each value as JSON text (the shortest that reads back as the same float), ``null`` if not finite."""
-    texts = json.dumps(np.asarray(values, dtype=np.float64).tolist())[1:-1].split(", ")
-    return [_NOT_FINITE.get(text, text) for text in texts] if len(values) else []
-
-
 def json_payloads(fields: Sequence[str], columns: Sequence[np.ndarray]) -> list[bytes]:
-    """One JSON object ``{field: value}`` per row of the columns, encoded (many rows at once)."""
-    template = "{" + ",".join(json.dumps(name).replace("%", "%%") + ":%s" for name in fields) + "}"
-    texts = [_json_numbers(column) for column in columns]
-    return [(template % row).encode() for row in zip(*texts, strict=True)]
+    """One JSON object ``{field: value}`` per row of the columns, encoded (many rows at once).
+
+    A number is written as its shortest text that reads back as the same float (``repr``); a value
+    that is not finite (an empty CSV cell) as ``null``.
+    """
+    keys = [json.dumps(name).replace("%", "%%") for name in fields]
+    template = "{" + ",".join(f"{key}:%r" for key in keys) + "}"
+    table = np.column_stack([np.asarray(column, dtype=np.float64) for column in columns])
+    finite = np.logical_and.reduce(np.isfinite(table), axis=1)
+    payloads = []
+    for row, ok in zip(table.tolist(), finite.tolist(), strict=True):
+        values = tuple(row) if ok else tuple(_JsonNumber(value) for value in row)
+        payloads.append((template % values).encode())
+    return payloads
+
+
+class _JsonNumber(float):
+    """A float whose ``repr`` is JSON: ``null`` when it is not finite."""
+
+    def __repr__(self) -> str:
+        return float.__repr__(self) if math.isfinite(self) else "null"
 
 
 class RunChannels:
@@ -286,6 +294,7 @@ class RunChannels:
             for channel, pairs in self._numeric
         ]
         distances = self._ray_lengths(columns) if self._ray is not None else None
+        ray = AltitudeRay()
         angles = q.tolist()
         pending = list(phases)
 
@@ -310,7 +319,7 @@ class RunChannels:
             for channel, texts in payloads:
                 channel.log(texts[row], log_time=log_time)
             if self._ray is not None and distances is not None:
-                self._ray.log(altitude_ray(distances[row], stamp), log_time=log_time)
+                self._ray.log(ray.message(distances[row], stamp), log_time=log_time)
         entries_until(math.inf)  # entered after the last logged row
         return len(times)
 

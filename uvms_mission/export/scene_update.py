@@ -162,22 +162,31 @@ def site_scene(scene: Mapping[str, Any], goal_names: list[str]) -> Any:
     return m.SceneUpdate(entities=entities)
 
 
-def altitude_ray(distance: float, timestamp: Any) -> Any:
-    """The altitude ray along ``-z_v`` from the vehicle origin, ``distance`` [m] long (NaN: no reading, no ray)."""
-    m = foxglove_sdk().messages
-    lines = []
-    if math.isfinite(distance):
-        lines.append(
-            m.LinePrimitive(
-                type=m.LinePrimitiveLineType.LineList,
-                pose=_pose(m),
-                thickness=0.03,
-                points=[m.Point3(x=0.0, y=0.0, z=0.0), m.Point3(x=0.0, y=0.0, z=-distance)],
-                color=_colour(m, RAY_COLOUR),
+class AltitudeRay:
+    """The altitude ray along ``-z_v`` from the vehicle origin, one ``foxglove.SceneUpdate`` per row.
+
+    Its fixed parts are made once (a message copies what it is given).
+    """
+
+    def __init__(self) -> None:
+        self._m = foxglove_sdk().messages
+        self._pose = _pose(self._m)
+        self._colour = _colour(self._m, RAY_COLOUR)
+        self._origin = self._m.Point3(x=0.0, y=0.0, z=0.0)
+
+    def message(self, distance: float, timestamp: Any) -> Any:
+        """The ray ``distance`` [m] long at ``timestamp`` (NaN: no reading, no ray)."""
+        m = self._m
+        lines = []
+        if math.isfinite(distance):
+            end = m.Point3(x=0.0, y=0.0, z=-distance)
+            line_type = m.LinePrimitiveLineType.LineList
+            lines.append(
+                m.LinePrimitive(
+                    type=line_type, pose=self._pose, thickness=0.03, points=[self._origin, end], color=self._colour
+                )
             )
+        entity = m.SceneEntity(
+            timestamp=timestamp, frame_id=VEHICLE, id=ALTITUDE_RAY_ID, frame_locked=True, lines=lines
         )
-    return m.SceneUpdate(
-        entities=[
-            m.SceneEntity(timestamp=timestamp, frame_id=VEHICLE, id=ALTITUDE_RAY_ID, frame_locked=True, lines=lines)
-        ]
-    )
+        return m.SceneUpdate(entities=[entity])

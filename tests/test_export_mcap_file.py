@@ -334,3 +334,22 @@ def test_json_numbers_read_back_exactly_and_not_finite_as_null():
             assert (got is None and not math.isfinite(expected)) or (
                 got == expected and math.copysign(1, got) == math.copysign(1, expected)
             )
+
+
+def test_the_robot_body_joins_each_frame_to_its_parent(written):
+    _, _, _, recording = written
+    (update,) = recording.decoded("/scene")
+    entities = {entity.id: entity for entity in update.entities}
+    transforms = recording.decoded("/tf")[len(recording.messages["/tf"]) // 2]
+    parents = {t.child_frame_id: t.parent_frame_id for t in transforms.transforms}
+    bodies = {"robot/mounting": "arm_base", "robot/tool": "tool"}
+    bodies |= {name: f"arm_link_{name.rsplit('_', 1)[1]}" for name in entities if name.startswith("robot/link_")}
+    for name, frame in bodies.items():
+        (line,) = entities[name].lines
+        assert entities[name].frame_id == frame and entities[name].frame_locked
+        first, last = line.points[0], line.points[-1]
+        frame_pose, _ = pose_in_root(transforms, frame)
+        parent_pose, _ = pose_in_root(transforms, parents[frame])
+        # Drawn in its own frame from its origin back to its parent's origin: whatever the joints.
+        assert np.allclose(frame_pose @ [first.x, first.y, first.z, 1], frame_pose[:, 3], atol=1e-12)
+        assert np.allclose(frame_pose @ [last.x, last.y, last.z, 1], parent_pose[:, 3], atol=1e-9)

@@ -269,7 +269,9 @@ def stream_replay(run_dir: Path, options: LiveOptions, html_output: Path | None 
     """
     problems = options.check()
     if options.viewer is None and options.realtime is not None:
-        problems.append(Problem("--realtime", 0, 0, "", "needs --viewer (the HTML replay has its own speed control)"))
+        problems.append(
+            Problem("--realtime", 0, 0, "", "needs --viewer or --foxglove (the HTML replay has its own speed control)")
+        )
     if options.viewer is not None and html_output is not None:
         problems.append(Problem("--output", 0, 0, "", "not with --viewer (the replay is streamed, not written)"))
     if problems:

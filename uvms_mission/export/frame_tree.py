@@ -158,7 +158,9 @@ class FrameTree:
         poses = np.atleast_2d(np.asarray(poses, dtype=np.float64))
         states = len(q)
         out = np.empty((states, len(self.names), 4, 4))
-        out[:, 0] = [pose_matrix(pose[:3], pose[3:]) for pose in poses]
+        out[:, 0, 3] = (0.0, 0.0, 0.0, 1.0)
+        out[:, 0, :3, 3] = poses[:, :3]
+        out[:, 0, :3, :3] = [rotation_from_rpy(roll, pitch, yaw) for roll, pitch, yaw in poses[:, 3:].tolist()]
         out[:, 1] = self.robot.vTb
         cos, sin = np.cos(q), np.sin(q)
         for index, part in enumerate(self._link_parts):

@@ -110,6 +110,7 @@ def test_message_counts_match_the_logged_rows(written):
     _, _, result, recording = written
     rows = len(result.data)
     entered = [p for p in result.summary["phases"] if p["entered_at"] is not None]
+    assert {chunk.compression for chunk in recording.summary.chunk_indexes} == {"lz4"}
     counts = recording.summary.statistics.channel_message_counts
     by_topic = {channel.topic: counts[channel_id] for channel_id, channel in recording.summary.channels.items()}
     for topic, count in by_topic.items():

@@ -56,7 +56,11 @@ def write_mcap(run: RunData, target: Path | BinaryIO, mission_text: str | None =
     """
     fox = foxglove_sdk()
     context = fox.Context()
-    writer = fox.open_mcap(target if not isinstance(target, Path) else str(target), context=context)
+    # LZ4 chunks: about 10 % less time than zstd for the whole file, 40 % more bytes (every MCAP reader has both).
+    options = fox.mcap.MCAPWriteOptions(compression=fox.mcap.MCAPCompression.Lz4)
+    writer = fox.open_mcap(
+        target if not isinstance(target, Path) else str(target), context=context, writer_options=options
+    )
     channels = None
     try:
         channels = open_channels(context, run)

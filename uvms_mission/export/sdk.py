@@ -21,7 +21,7 @@ class FoxgloveMissingError(UvmsMissionError):
 
 
 def foxglove_sdk() -> ModuleType:
-    """The ``foxglove`` package with its ``messages`` and ``channels`` modules loaded.
+    """The ``foxglove`` package with its ``messages``, ``channels`` and ``mcap`` modules loaded.
 
     Raises:
         FoxgloveMissingError: the extra is not installed.
@@ -29,6 +29,7 @@ def foxglove_sdk() -> ModuleType:
     try:
         import foxglove
         import foxglove.channels
+        import foxglove.mcap
         import foxglove.messages
     except ImportError:
         raise FoxgloveMissingError(FOXGLOVE_MISSING) from None

@@ -96,3 +96,22 @@ def test_help_imports_no_library_and_the_reference_commands_no_step_loop():
     for arguments in (["tasks"], ["tasks", "alignment"], ["schema"]):
         assert not NOT_AT_START_UP & _imports_of_command(*arguments), arguments
     assert "rich" not in _imports_of_command("schema")
+
+
+@pytest.mark.parametrize("statement", ["from uvms_mission.cli import app", "import uvms_mission.export"])
+def test_the_foxglove_extra_is_imported_only_when_used(statement):
+    modules = _imports_after(statement)
+    assert not {"foxglove", "mcap", "google.protobuf"} & modules
+    # The export package loads its modules on first use: the CLI's start-up does not grow.
+    assert {name for name in modules if name.startswith("uvms_mission.export.")} <= {
+        "uvms_mission.export.server_address"
+    }
+
+
+def test_the_export_package_offers_every_name_it_lists():
+    import uvms_mission.export as export
+
+    for name in export.__all__:
+        assert name.isupper() or getattr(export, name).__module__.startswith("uvms_mission.export.")
+    with pytest.raises(AttributeError):
+        export.no_such_name  # noqa: B018

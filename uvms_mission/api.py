@@ -19,7 +19,7 @@ from uvms_mission.plan import Plan
 
 if TYPE_CHECKING:
     from uvms_mission.live import LiveLink
-    from uvms_mission.results import effective_mission_text, write_run_directory
+    from uvms_mission.results import MoreFiles, effective_mission_text, write_run_directory
     from uvms_mission.run_folders import NewRunFolder
     from uvms_mission.run_result import RunResult
     from uvms_mission.simulate import NoticeCallback, ProgressCallback
@@ -59,6 +59,7 @@ def run(
     progress: ProgressCallback | None = None,
     link: LiveLink | None = None,
     notice: NoticeCallback | None = None,
+    more_files: MoreFiles | None = None,
 ) -> RunResult:
     """Load (if needed), compile and simulate a mission; optionally write its run folder.
 
@@ -75,6 +76,8 @@ def run(
         progress: ``progress(t, phase)`` callback.
         link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
         notice: called with a one-line message when something slow happens once (compiling the kernels).
+        more_files: with ``output``, more files of the run folder made from the finished run (e.g.
+            :func:`uvms_mission.export.run_mcap_files`, the MCAP file).
 
     Returns:
         The run's table and summary.
@@ -89,7 +92,7 @@ def run(
     # The step loop and the run files are imported by the first run, not by `load` and `compile`
     # (which `uvms validate` calls).
     from uvms_mission.provenance import utc_now
-    from uvms_mission.results import SCENE_FILE, add_provenance, checked_mission_text, scene_text, write_run_files
+    from uvms_mission.results import add_provenance, checked_mission_text, run_folder_files, write_run_files
     from uvms_mission.run_folders import NewRunFolder, stage_run
     from uvms_mission.simulate import simulate
 
@@ -100,11 +103,13 @@ def run(
             destination = output if isinstance(output, NewRunFolder) else Path(output)
             staged = stack.enter_context(stage_run(destination, force))
         plan = compile_mission(loaded)
-        mission_text = checked_mission_text(plan, loaded) if staged is not None else None
+        mission_text = checked_mission_text(plan, loaded) if staged is not None else ""
         started_at = utc_now()
         result = simulate(plan, progress=progress, link=link, notice=notice)
         add_provenance(result, loaded, started_at)
         if staged is not None:
-            write_run_files(staged, result, mission_text, extra={SCENE_FILE: scene_text(plan, result)})
+            write_run_files(
+                staged, result, mission_text, extra=run_folder_files(plan, result, mission_text, more_files)
+            )
             staged.commit()
     return result

@@ -12,7 +12,7 @@ import io
 import json
 import math
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from datetime import datetime, timedelta
 from pathlib import Path
 from typing import Any
@@ -32,6 +32,11 @@ RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"
 MISSION_FILE = "mission.yaml"
 SCENE_FILE = "scene.json"
+MCAP_FILE = "run.mcap"  # uvms run --mcap, uvms export: the run for Foxglove
+
+# More files of a run folder, made from the finished run (provenance recorded), its effective
+# mission's text and its scene: name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.
+MoreFiles = Callable[[RunResult, str, dict[str, Any]], Mapping[str, bytes]]
 
 
 def _format(value: float) -> str:
@@ -85,9 +90,12 @@ def json_text(data: Any, indent: int | None = 2) -> str:
 
 
 def write_run_files(
-    staged: StagedRun, result: RunResult, mission_text: str | None = None, extra: Mapping[str, str] | None = None
+    staged: StagedRun,
+    result: RunResult,
+    mission_text: str | None = None,
+    extra: Mapping[str, str | bytes] | None = None,
 ) -> None:
-    """Write the files of a run into its staging folder: results, summary, mission, and ``extra``.
+    """Write the files of a run into its staging folder: results, summary, mission, and ``extra`` (text or bytes).
 
     Raises:
         OutputError: a file cannot be written.
@@ -105,7 +113,7 @@ def write_run(
     result: RunResult,
     mission_text: str | None = None,
     force: bool = False,
-    extra: Mapping[str, str] | None = None,
+    extra: Mapping[str, str | bytes] | None = None,
 ) -> Path:
     """Write a run folder: aside, then swapped into place when complete.
 
@@ -114,7 +122,7 @@ def write_run(
         result: the run.
         mission_text: the effective mission (copied as ``mission.yaml``), if given.
         force: replace an existing run folder (one this program wrote).
-        extra: more files to write, name -> text.
+        extra: more files to write, name -> text or bytes.
 
     Returns:
         The run folder.
@@ -140,16 +148,31 @@ def effective_mission_text(mission: LoadedMission) -> str:
     return header + yaml.safe_dump(data, sort_keys=False)
 
 
-def scene_text(plan: Plan, result: RunResult) -> str:
-    """The ``scene.json`` text of a run.
+def scene_text(plan: Plan, result: RunResult, scene: dict[str, Any] | None = None) -> str:
+    """The ``scene.json`` text of a run (of ``scene`` when it is already made).
 
     Raises:
         OutputError: the scene cannot be written as JSON.
     """
     try:
-        return json_text(scene_description(plan, result), indent=None)
+        return json_text(scene if scene is not None else scene_description(plan, result), indent=None)
     except (TypeError, ValueError, RecursionError) as error:
         raise OutputError(f"the run's {SCENE_FILE} cannot be written: {error}") from None
+
+
+def run_folder_files(
+    plan: Plan, result: RunResult, mission_text: str, more_files: MoreFiles | None = None
+) -> dict[str, str | bytes]:
+    """The files of a run folder besides the results and the summary: ``scene.json`` and ``more_files``'.
+
+    Raises:
+        OutputError: the scene cannot be written as JSON.
+    """
+    scene = scene_description(plan, result)
+    files: dict[str, str | bytes] = {SCENE_FILE: scene_text(plan, result, scene)}
+    if more_files is not None:
+        files.update(more_files(result, mission_text, scene))
+    return files
 
 
 def _initial_state(plan: Plan) -> RunResult:
@@ -163,6 +186,11 @@ def _initial_state(plan: Plan) -> RunResult:
     for index, value in enumerate(plan.initial_joints):
         row[columns.index(f"q{index + 1}")] = value
     return RunResult(columns, row[np.newaxis, :], [phase.name for phase in plan.phases], {})
+
+
+def initial_scene(plan: Plan) -> dict[str, Any]:
+    """The scene of a run before it runs (the seafloor sampled around the initial pose and the site's points)."""
+    return scene_description(plan, _initial_state(plan))
 
 
 def checked_mission_text(plan: Plan, mission: LoadedMission) -> str:
@@ -196,9 +224,12 @@ def write_run_directory(
     mission: LoadedMission,
     result: RunResult,
     force: bool = False,
-    extra: Mapping[str, str] | None = None,
+    extra: Mapping[str, str | bytes] | None = None,
+    more_files: MoreFiles | None = None,
 ) -> Path:
     """Write a run folder: results, summary (with provenance), effective mission and scene, swapped in when complete.
+
+    ``extra`` files are written as given; ``more_files`` makes more from the run (after its provenance).
 
     Raises:
         OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
@@ -206,9 +237,10 @@ def write_run_directory(
         OutputError: the place is refused or cannot be written.
     """
     add_provenance(result, mission)
-    files = {SCENE_FILE: scene_text(plan, result), **(extra or {})}
+    mission_text = effective_mission_text(mission)
+    files = {**run_folder_files(plan, result, mission_text, more_files), **(extra or {})}
     destination = run_dir if isinstance(run_dir, NewRunFolder) else Path(run_dir)
-    return write_run(destination, result, effective_mission_text(mission), force=force, extra=files)
+    return write_run(destination, result, mission_text, force=force, extra=files)
 
 
 def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, Any]]:

@@ -54,7 +54,7 @@ RUNS_FOLDER = Path("runs")  # the default base of run and sweep folders
 LATEST = "latest"  # RUNS_FOLDER/<name>/latest -> the newest run of that mission
 
 # What a run folder and a sweep folder may hold (and ``--force`` may therefore remove): the files
-# of results.py, the sweep runner and the figure commands.
+# of results.py, the sweep runner, the figure commands and the MCAP export.
 RUN_ENTRIES = frozenset(
     {
         RUN_MARKER,
@@ -66,6 +66,7 @@ RUN_ENTRIES = frozenset(
         "figures",
         "replay.html",
         "report.html",
+        "run.mcap",
     }
 )
 SWEEP_ENTRIES = frozenset({SWEEP_MARKER, "sweep.csv", "sweep.yaml", "runs", "figures"})
@@ -399,14 +400,17 @@ class StagedRun:
             return self._destination.path or self.parent / self._name
         return self._destination
 
-    def write_text(self, name: str, text: str) -> None:
-        """Write one file of the run (UTF-8).
+    def write_text(self, name: str, text: str | bytes) -> None:
+        """Write one file of the run (text as UTF-8, bytes as they are).
 
         Raises:
             OutputError: it cannot be written (disk full, an unencodable character).
         """
         try:
-            (self.staging / name).write_text(text, encoding="utf-8")
+            if isinstance(text, bytes):
+                (self.staging / name).write_bytes(text)
+            else:
+                (self.staging / name).write_text(text, encoding="utf-8")
         except (OSError, UnicodeError) as error:
             raise OutputError(f"cannot write {self.path / name}: {getattr(error, 'strerror', None) or error}") from None
 

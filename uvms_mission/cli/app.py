@@ -36,6 +36,7 @@ COMMAND_MODULES = {
     "plot": "figures",
     "replay": "figures",
     "report": "figures",
+    "export": "export",
     "tasks": "catalogue",
     "schema": "catalogue",
 }

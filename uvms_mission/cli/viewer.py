@@ -7,6 +7,7 @@ directory argument).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
@@ -55,7 +56,7 @@ RealtimeOption = Annotated[
     typer.Option(
         "--realtime",
         metavar="FACTOR",
-        help="pace at FACTOR times real time (2 = twice as fast, 0 = unpaced); default 1 with --viewer, else 0",
+        help="pace at FACTOR times real time (2 = twice as fast, 0 = unpaced); default 1 live (--viewer, --foxglove)",
         rich_help_panel=PANEL,
     ),
 ]
@@ -83,17 +84,24 @@ def _is_argument(token: str) -> bool:
     return "/" in token or "\\" in token or token.endswith((".yaml", ".yml")) or Path(token).exists()
 
 
-def with_default_host(args: list[str]) -> list[str]:
-    """The command line with ``--viewer`` given the default host where no host follows it."""
+def with_option_default(args: list[str], option: str, default: str, is_value: Callable[[str], bool]) -> list[str]:
+    """The command line with ``option`` given ``default`` where what follows it is not its value."""
     completed: list[str] = []
     for index, token in enumerate(args):
         if token == "--":
             return completed + args[index:]
         completed.append(token)
         following = args[index + 1] if index + 1 < len(args) else None
-        if token == "--viewer" and (following is None or following.startswith("-") or _is_argument(following)):
-            completed.append(DEFAULT_HOST)
+        if token == option and (following is None or not is_value(following)):
+            completed.append(default)
     return completed
+
+
+def with_default_host(args: list[str]) -> list[str]:
+    """The command line with ``--viewer`` given the default host where no host follows it."""
+    return with_option_default(
+        args, "--viewer", DEFAULT_HOST, lambda token: not (token.startswith("-") or _is_argument(token))
+    )
 
 
 class ViewerCommand(TyperCommand):
@@ -265,7 +273,9 @@ def stream_replay(run_dir: Path, options: LiveOptions, html_output: Path | None 
     """
     problems = options.check()
     if options.viewer is None and options.realtime is not None:
-        problems.append(Problem("--realtime", 0, 0, "", "needs --viewer (the HTML replay has its own speed control)"))
+        problems.append(
+            Problem("--realtime", 0, 0, "", "needs --viewer or --foxglove (the HTML replay has its own speed control)")
+        )
     if options.viewer is not None and html_output is not None:
         problems.append(Problem("--output", 0, 0, "", "not with --viewer (the replay is streamed, not written)"))
     if problems:

@@ -1,8 +1,11 @@
 """Where the runs of a sweep execute: in this process, a local process pool, or a Dask cluster.
 
-Every executor takes ``(key, plan)`` jobs and yields ``(key, outcome)`` as runs finish, in any
-order; the simulation is deterministic, so the numbers do not depend on the executor or the
-number of workers. Plans are compiled (and validated) by the caller; only the simulation travels.
+Every executor takes ``(key, payload)`` jobs and a module-level function, runs ``function(payload)``
+where it runs things, and yields ``(key, value, error)`` as jobs finish, in any order
+(:meth:`Executor.run`); :meth:`Executor.map` does that for compiled plans. Jobs are taken from
+their iterable only when a worker is free (a pool) or a bounded batch has room (Dask), so a
+caller can generate them lazily and this process never holds all of them. The simulation is
+deterministic, so the numbers do not depend on the executor or the number of workers.
 
 A per-point time limit (``point_timeout`` [s]) makes a run that takes longer a failed point
 ("timed out after N s") and the sweep goes on. Every executor checks it between simulation steps;
@@ -14,6 +17,7 @@ Ctrl-C (this process stops them) and exit by themselves when this process dies, 
 from __future__ import annotations
 
 import abc
+import itertools
 import multiprocessing
 import os
 import signal
@@ -88,6 +92,15 @@ def _simulate_job(job: tuple[Plan, float | None]) -> Outcome:
     return simulate_plan(*job)
 
 
+def _call(job: tuple[Callable[[Any], Any], Any]) -> Any:
+    function, payload = job
+    return function(payload)
+
+
+Result = tuple[Any, Any, str | None]
+"""What :meth:`Executor.run` yields: ``(key, value, error)``; ``error`` is None when the job returned ``value``."""
+
+
 def _refuse_worker_bootstrap() -> None:
     """Stop a worker process that is starting a sweep while it imports the user's script again."""
     if getattr(multiprocessing.current_process(), "_inheriting", False):
@@ -95,15 +108,34 @@ def _refuse_worker_bootstrap() -> None:
 
 
 class Executor(abc.ABC):
-    """Runs plans and yields their outcomes as they finish."""
+    """Runs jobs and yields their outcomes as they finish.
+
+    Attributes:
+        workers: how many jobs run at once.
+        description: where they run, for the report.
+        point_timeout: time limit of one simulation [s]; None for none.
+        shares_files: whether the workers see this machine's files (they can write the run folders).
+    """
 
     workers: int
     description: str
     point_timeout: float | None = None
+    shares_files: bool = True
 
     @abc.abstractmethod
+    def run(self, function: Callable[[Any], Any], jobs: Iterable[tuple[Any, Any]]) -> Iterator[Result]:
+        """Run ``function(payload)`` for every ``(key, payload)`` job; yield ``(key, value, error)`` as they finish.
+
+        ``function`` is a module-level function (workers import it by name). ``error`` is why a
+        job gave no value: the exception it raised, its worker's death or the time limit.
+        Closing the iterator early stops the jobs still running.
+        """
+
     def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
-        """Run every job; yield ``(key, outcome)`` in completion order."""
+        """Simulate every ``(key, plan)`` job; yield ``(key, outcome)`` in completion order."""
+        timeout = self.point_timeout
+        for key, value, error in self.run(_simulate_job, ((key, (plan, timeout)) for key, plan in jobs)):
+            yield key, value if error is None else Outcome(None, error)
 
     def close(self) -> None:  # noqa: B027 - executors without resources need nothing
         """Release workers and connections."""
@@ -126,10 +158,15 @@ class InProcessExecutor(Executor):
         self.point_timeout = point_timeout
         self.description = "this process"
 
-    def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
+    def run(self, function: Callable[[Any], Any], jobs: Iterable[tuple[Any, Any]]) -> Iterator[Result]:
         """See :class:`Executor`."""
-        for key, plan in jobs:
-            yield key, simulate_plan(plan, self.point_timeout)
+        for key, payload in jobs:
+            try:
+                value = function(payload)
+            except Exception as error:  # a job's failure is the job's, as on a worker
+                yield key, None, _one_line(error)
+                continue
+            yield key, value, None
 
 
 _READY = "ready"
@@ -242,14 +279,31 @@ class WorkerPool:
         Raises:
             UvmsMissionError: a worker process exited while starting (its error is printed).
         """
-        queue = deque(jobs)
-        while len(self._workers) < min(self.size, len(queue)):
+        source = iter(jobs)
+        queue: deque[tuple[Any, Any]] = deque()  # at most one job taken ahead of a free worker
+
+        def waiting() -> int:
+            if not queue:
+                queue.extend(itertools.islice(source, 1))
+            return self.size if queue else 0
+
+        try:
+            yield from self._serve_jobs(queue, waiting)
+        finally:
+            # Stopped early (the caller closed the iterator): busy workers would answer the next map.
+            for worker in [worker for worker in self._workers if worker.busy or not worker.ready]:
+                self._drop(worker, kill=True)
+
+    def _serve_jobs(
+        self, queue: deque[tuple[Any, Any]], waiting: Callable[[], int]
+    ) -> Iterator[tuple[Any, Any, str | None]]:
+        while len(self._workers) < min(self.size, waiting()):
             self._start()
-        while queue or any(worker.busy for worker in self._workers):
+        while waiting() or any(worker.busy for worker in self._workers):
             if not self._workers:
                 self._start()
             for worker in self._workers:
-                if worker.ready and not worker.busy and queue:
+                if worker.ready and not worker.busy and waiting():
                     worker.key, payload = queue.popleft()
                     worker.connection.send((worker.key, payload))
                     worker.busy = True
@@ -280,12 +334,12 @@ class WorkerPool:
                         )
                     if worker.busy:
                         yield worker.key, None, f"the worker process died ({_exit_text(worker.process.exitcode)})"
-                    if len(self._workers) < min(self.size, len(queue) + sum(w.busy for w in self._workers)):
+                    if len(self._workers) < min(self.size, waiting() + sum(w.busy for w in self._workers)):
                         self._start()
                 elif worker.busy and self.timeout is not None and time.monotonic() > worker.deadline:
                     self._drop(worker, kill=True)
                     yield worker.key, None, timed_out_message(self.timeout)
-                    if len(self._workers) < min(self.size, len(queue) + sum(w.busy for w in self._workers)):
+                    if len(self._workers) < min(self.size, waiting() + sum(w.busy for w in self._workers)):
                         self._start()
 
     def close(self) -> None:
@@ -309,13 +363,11 @@ class LocalPoolExecutor(Executor):
         self.workers = workers
         self.point_timeout = point_timeout
         self.description = f"local process pool, {workers} workers"
-        self._pool = WorkerPool(workers, _simulate_job, timeout=point_timeout, grace=KILL_GRACE_S)
+        self._pool = WorkerPool(workers, _call, timeout=point_timeout, grace=KILL_GRACE_S)
 
-    def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
+    def run(self, function: Callable[[Any], Any], jobs: Iterable[tuple[Any, Any]]) -> Iterator[Result]:
         """See :class:`Executor`."""
-        timeout = self.point_timeout
-        for key, value, error in self._pool.map((key, (plan, timeout)) for key, plan in jobs):
-            yield key, value if error is None else Outcome(None, error)
+        return self._pool.map((key, (function, payload)) for key, payload in jobs)
 
     def close(self) -> None:
         """See :class:`Executor`."""
@@ -325,14 +377,20 @@ class LocalPoolExecutor(Executor):
 class DaskExecutor(Executor):
     """A ``dask.distributed`` cluster: a running scheduler's address, or ``local`` for a LocalCluster.
 
-    Workers of a remote cluster need ``uvms-mission`` installed; they receive compiled plans and
-    return results, so they need no access to the mission files or the output directory. The time
-    limit is checked between simulation steps, on the worker.
+    Workers of a remote cluster need ``uvms-mission`` installed; they receive what a job needs
+    (the mission's data, not its file) and return results, so they need no access to the mission
+    files or the output directory (``shares_files`` is false: this process writes the run folders);
+    the workers of a LocalCluster write them themselves. The time limit is checked between
+    simulation steps, on the worker. At most ``in_flight`` jobs (default: twice the workers) are
+    submitted at a time; more are submitted as results come back.
     """
 
-    def __init__(self, address: str, workers: int, point_timeout: float | None = None) -> None:
+    def __init__(
+        self, address: str, workers: int, point_timeout: float | None = None, in_flight: int | None = None
+    ) -> None:
         _refuse_worker_bootstrap()
         self.point_timeout = point_timeout
+        self.shares_files = address == "local"
         try:
             from dask.distributed import Client, LocalCluster
         except ImportError:
@@ -351,22 +409,37 @@ class DaskExecutor(Executor):
                 raise UvmsMissionError(f"cannot reach the Dask scheduler at {address}: {error}") from None
             self.description = f"Dask scheduler {address}"
         self.workers = max(1, len(self._client.scheduler_info().get("workers", {})))
+        self.in_flight = in_flight or 2 * self.workers
 
-    def map(self, jobs: Iterable[tuple[int, Plan]]) -> Iterator[tuple[int, Outcome]]:
+    def run(self, function: Callable[[Any], Any], jobs: Iterable[tuple[Any, Any]]) -> Iterator[Result]:
         """See :class:`Executor`."""
         from dask.distributed import as_completed
 
-        keys: dict[Any, int] = {}
-        futures = []
-        for key, plan in jobs:
-            future = self._client.submit(simulate_plan, plan, self.point_timeout, pure=False)
-            keys[future.key] = key
-            futures.append(future)
+        source = iter(jobs)
+        keys: dict[Any, Any] = {}
+
+        def submit(count: int) -> list[Any]:
+            futures = []
+            for key, payload in itertools.islice(source, count):
+                future = self._client.submit(function, payload, pure=False)
+                keys[future.key] = key
+                futures.append(future)
+            return futures
+
+        running = as_completed(submit(self.in_flight))
         try:
-            for future, outcome in as_completed(futures, with_results=True):
-                yield keys[future.key], outcome
+            for future in running:
+                key = keys.pop(future.key)
+                try:
+                    value, error = future.result(), None
+                except Exception as failure:  # the job's failure, as on a local worker
+                    value, error = None, _one_line(failure)
+                future.release()
+                for more in submit(1):
+                    running.add(more)
+                yield key, value, error
         finally:
-            for future in futures:
+            for future in running.futures:
                 future.cancel()
 
     def close(self) -> None:

@@ -28,9 +28,12 @@ from uvms_mission.mission.loader import (
     parse_override,
     parse_path,
 )
+from uvms_mission.plan import Plan
 from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
-from uvms_mission.sweep.points import Origin, Point, expand_with_origins
-from uvms_mission.sweep.schema import SweepSpec
+from uvms_mission.sweep.point_run import PointRecipe, overrides_of, point_mission
+from uvms_mission.sweep.points import Origin, Point, Points
+from uvms_mission.sweep.schema import GENERATORS, SweepSpec
+from uvms_mission.sweep.success import Condition, parse_condition
 from uvms_mission.yamlfile import (
     FieldPath,
     Positions,
@@ -86,35 +89,51 @@ class LoadedSweep:
         spec: the validated sweep (command-line parameters and overrides included).
         path: the sweep file (the mission file for a sweep built on the command line).
         mission_path: the base mission file.
-        points: the run points, in run order.
-        metrics: the columns of the table.
+        points: the run points, in run order, built when asked for (never all held at once).
+        metrics: the columns of the table (the success condition's metrics included).
         text: what ``DIR/sweep.yaml`` holds: the sweep file, or the equivalent sweep file.
-        origins: for each point, the index of the value each parameter took.
         source: where each field came from, to locate problems.
         max_steps: the most steps a point's mission may need.
         mission_data: the base mission file's data and positions, read once.
+        success: the success condition, if the sweep declares one.
     """
 
     spec: SweepSpec
     path: Path
     mission_path: Path
-    points: list[Point]
+    points: Points
     metrics: list[Metric]
     text: str
-    origins: list[Origin] = field(default_factory=list)
     source: SweepSource = field(default_factory=lambda: SweepSource(""))
     max_steps: int = DEFAULT_MAX_STEPS
     mission_data: tuple[Any, Positions] | None = None
+    success: Condition | None = None
+
+    @property
+    def metric_names(self) -> list[str]:
+        """The names of the table's metrics."""
+        return [metric.name for metric in self.metrics]
 
 
 def _as_overrides(values: dict[str, Any]) -> list[str]:
-    """``path=value`` overrides; JSON is YAML, so every value reads back as written."""
-    return [f"{path}={json.dumps(value)}" for path, value in values.items()]
+    return overrides_of(values)
 
 
-def point_overrides(sweep: LoadedSweep, point: Point) -> list[str]:
-    """The ``--set`` overrides of one point: the fixed ones, then the point's parameters."""
-    return _as_overrides({**sweep.spec.overrides, **point})
+def sweep_recipe(sweep: LoadedSweep, timeout: float | None = None) -> PointRecipe:
+    """What a sweep's points share, for the workers that run them.
+
+    Args:
+        sweep: the sweep.
+        timeout: time limit of one simulation [s]; None for none.
+    """
+    return PointRecipe(
+        sweep.mission_path,
+        sweep.mission_data,
+        dict(sweep.spec.overrides),
+        sweep.max_steps,
+        tuple(sweep.metric_names),
+        timeout,
+    )
 
 
 def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
@@ -123,10 +142,7 @@ def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
     Raises:
         InputError: the point's mission is invalid (problems against ``--set`` or the mission file).
     """
-    if sweep.mission_data is None:
-        return load_mission(sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
-    data, positions = sweep.mission_data
-    return mission_from_data(data, positions, sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
+    return point_mission(sweep_recipe(sweep), point)
 
 
 def is_sweep_file(path: str | Path) -> bool:
@@ -193,21 +209,34 @@ def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, ma
             problems.append(source.problem(("metrics", index), str(error)))
     if len(set(names)) != len(names):
         problems.append(source.problem(("metrics",), "a metric is listed twice"))
+    success = None
+    if spec.success is not None:
+        try:
+            success, read = condition_metrics(spec.success, plan, names)
+            metrics += read
+        except ValueError as error:
+            problems.append(source.problem(("success",), str(error)))
     if problems:
         raise InputError(problems)
-    expanded = expand_with_origins(spec)
-    return LoadedSweep(
-        spec,
-        path,
-        mission_path,
-        [point for point, _ in expanded],
-        metrics,
-        text,
-        [origin for _, origin in expanded],
-        source,
-        max_steps,
-        mission_data,
-    )
+    return LoadedSweep(spec, path, mission_path, Points(spec), metrics, text, source, max_steps, mission_data, success)
+
+
+def condition_metrics(text: str, plan: Plan, known: Sequence[str] = ()) -> tuple[Condition, list[Metric]]:
+    """A parsed condition and the metrics it reads that are not among ``known`` (resolved for ``plan``).
+
+    Raises:
+        ValueError: the condition is not well formed, or names an unknown metric.
+    """
+    condition = parse_condition(text)
+    metrics = []
+    for name in condition.metric_names:
+        try:
+            metric = resolve_metric(name, plan)
+        except ValueError as error:
+            raise ValueError(f"in {text!r}: {error}") from None
+        if name not in known:
+            metrics.append(metric)
+    return condition, metrics
 
 
 def _parse_parameter(text: str) -> tuple[str, Any]:
@@ -227,7 +256,7 @@ def _parse_parameter(text: str) -> tuple[str, Any]:
         raise InputError(
             [Problem(PARAM_OPTION, 0, 0, path, f"values {shorten(values_text)!r}: {p.message}") for p in error.problems]
         ) from None
-    if len(values) == 1 and isinstance(values[0], dict) and {"linspace", "logspace", "uniform"} & set(values[0]):
+    if len(values) == 1 and isinstance(values[0], dict) and set(GENERATORS) & set(values[0]):
         return path, values[0]
     return path, values
 
@@ -343,7 +372,7 @@ def point_problems(sweep: LoadedSweep) -> list[Problem]:
     Identical problems of several points are reported once, naming the points.
     """
     found: dict[tuple[str, int, int, str, str], list[int]] = {}
-    for index, (point, origin) in enumerate(zip(sweep.points, sweep.origins or [{}] * len(sweep.points), strict=True)):
+    for index, (point, origin) in enumerate(sweep.points.with_origins()):
         try:
             compile_mission(load_point(sweep, point))
         except InputError as error:

@@ -1,45 +1,49 @@
-"""Running a sweep: validate it, expand its points, run them on an executor, write the table.
+"""Running a sweep: hand its points to an executor one by one, append the rows that come back.
 
 Output directory layout::
 
     DIR/.uvms-sweep         the marker of a sweep folder (JSON; ``complete`` once every point ran)
     DIR/sweep.yaml          copy of the sweep file (the equivalent sweep file of a --param sweep)
-    DIR/sweep.csv           one row per finished run: index, status, parameters, metrics, error
+    DIR/sweep.csv           one row per finished run: index, status, parameters, metrics, [success], error
+    DIR/sweep.json          what the sweep did: counts, executor, and the success rate with its intervals
     DIR/runs/NNNN/          the run folder of point NNNN (as ``uvms run`` writes it) plus
                             point.json: its parameters and the content hash of its mission
 
-``sweep.csv`` is valid at every instant (rewritten atomically after every finished run and when
-the sweep stops), so an interrupted sweep leaves a valid table of what finished. ``resume``
-reuses a run folder whose hash matches the point's effective mission (defaults filled in,
-overrides applied) and the package version.
+Points are built, validated, compiled and run by the workers (:mod:`uvms_mission.sweep.point_run`),
+which write their own run folders; this process holds neither the points nor the rows.
+``sweep.csv`` is valid at every instant (appended row by row, sorted once at the end), so an
+interrupted sweep leaves a valid table of what finished. ``resume`` reuses a run folder whose
+hash matches the point's effective mission (defaults filled in, overrides applied) and the
+package version.
+
+With a success condition, ``until_halfwidth`` stops the sweep once the Wilson interval of the
+first k points (in index order, whatever order they finish in) is narrower than plus or minus
+the half-width: the table then holds exactly points 0 to k-1, the same on every rerun.
 """
 
 from __future__ import annotations
 
-import csv
-import io
-import json
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import LoadedMission
-from uvms_mission.plan import Plan
-from uvms_mission.provenance import mission_hash
-from uvms_mission.results import json_text, read_run, write_run_directory, write_text_atomic
+from uvms_mission.errors import InputError, Problem
+from uvms_mission.results import json_text, write_text_atomic
 from uvms_mission.run_folders import open_sweep_folder, remove_run_folder
 from uvms_mission.sweep.executors import Executor
-from uvms_mission.sweep.loader import LoadedSweep, load_point
-from uvms_mission.sweep.metrics import Columns, metric_text
+from uvms_mission.sweep.intervals import DEFAULT_LEVEL, SuccessRate, wilson_halfwidth
+from uvms_mission.sweep.loader import LoadedSweep, sweep_recipe
+from uvms_mission.sweep.point_run import PointJob, PointOutcome, run_point, write_point
 from uvms_mission.sweep.points import Point
+from uvms_mission.sweep.table import TableWriter, read_table_rows, typed_cell
 
 TABLE_FILE = "sweep.csv"
 SWEEP_COPY = "sweep.yaml"
-POINT_FILE = "point.json"
+SUMMARY_FILE = "sweep.json"
 RUNS_DIR = "runs"
+SUCCESS_COLUMN = "success"
+TRAILING_COLUMNS = ("error", "run_dir", "reused")
 
 
 @dataclass
@@ -53,61 +57,84 @@ class SweepRow:
     error: str = ""
     run_dir: str = ""
     reused: bool = False
+    success: bool | None = None  # the success condition held (None: the sweep declares none)
 
 
 @dataclass
 class SweepReport:
-    """What a sweep did."""
+    """What a sweep did; its rows are read back from the table when asked for.
 
-    rows: list[SweepRow]
+    Attributes:
+        table: ``sweep.csv``.
+        executor: where the runs ran.
+        parameters: the swept parameters (the table's columns after ``status``).
+        metrics: the metric columns.
+        runs: rows in the table.
+        failed: failed rows.
+        reused: rows taken from an earlier sweep (``resume``).
+        success: the success rate, if the sweep declares a condition.
+        stopped_at: the number of points after which ``until_halfwidth`` stopped the sweep (None: it ran them all).
+    """
+
     table: Path
     executor: str
+    parameters: list[str]
+    metrics: list[str]
+    runs: int = 0
+    failed: int = 0
+    reused: int = 0
+    success: SuccessRate | None = None
+    stopped_at: int | None = None
 
     @property
-    def failed(self) -> int:
-        """Number of failed runs."""
-        return sum(row.status == "failed" for row in self.rows)
-
-    @property
-    def reused(self) -> int:
-        """Number of runs taken from an earlier sweep (``resume``)."""
-        return sum(row.reused for row in self.rows)
+    def rows(self) -> list[SweepRow]:
+        """Every row of the table, in index order, values typed."""
+        return list(iter_rows(self.table, self.parameters, self.metrics))
 
 
-def _metrics(sweep: LoadedSweep, columns: Columns, phases: list[str], summary: dict[str, Any]) -> dict[str, Any]:
-    return {metric.name: metric.compute(columns, phases, summary) for metric in sweep.metrics}
-
-
-def table_text(sweep: LoadedSweep, rows: list[SweepRow]) -> str:
-    """The ``sweep.csv`` text of the finished rows, in point order."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    metric_names = [metric.name for metric in sweep.metrics]
-    writer.writerow(["index", "status", *sweep.spec.parameters, *metric_names, "error", "run_dir", "reused"])
-    for row in sorted(rows, key=lambda r: r.index):
-        writer.writerow(
-            [
-                row.index,
-                row.status,
-                *(metric_text(row.parameters[path]) for path in sweep.spec.parameters),
-                *(metric_text(row.metrics.get(name)) for name in metric_names),
-                row.error,
-                row.run_dir,
-                metric_text(row.reused),
-            ]
+def iter_rows(table: Path, parameters: list[str], metrics: list[str]) -> Iterator[SweepRow]:
+    """The rows of a sweep table, in index order, values typed (:func:`~uvms_mission.sweep.table.typed_cell`)."""
+    _, rows = read_table_rows(table)
+    for row in rows:
+        success = row.get(SUCCESS_COLUMN)
+        yield SweepRow(
+            int(row["index"]),
+            {path: typed_cell(row[path]) for path in parameters},
+            row["status"],
+            {name: typed_cell(row[name]) for name in metrics} if row["status"] == "ok" else {},
+            row["error"],
+            row["run_dir"],
+            row["reused"] == "true",
+            None if success is None else success == "true",
         )
-    return buffer.getvalue()
 
 
-def _reusable(run_dir: Path, digest: str) -> tuple[Columns, list[str], dict[str, Any]] | None:
-    try:
-        recorded = json.loads((run_dir / POINT_FILE).read_text(encoding="utf-8"))
-        if recorded.get("hash") != digest:
-            return None
-        columns, phases, summary = read_run(run_dir)
-    except (OSError, ValueError, InputError):
-        return None
-    return columns, phases, summary
+def table_columns(sweep: LoadedSweep) -> list[str]:
+    """The header of ``sweep.csv``."""
+    success = [SUCCESS_COLUMN] if sweep.success is not None else []
+    return ["index", "status", *sweep.spec.parameters, *sweep.metric_names, *success, *TRAILING_COLUMNS]
+
+
+class _Prefix:
+    """The success count of points 0..k-1 for the longest k that has finished (the sequential stopping rule)."""
+
+    def __init__(self, halfwidth: float, level: float) -> None:
+        self.halfwidth = halfwidth
+        self.level = level
+        self.count = 0
+        self.successes = 0
+        self.waiting: dict[int, bool] = {}  # finished points beyond the prefix
+        self.stopped_at: int | None = None
+
+    def add(self, index: int, success: bool) -> bool:
+        """Count a finished point; whether the interval of the prefix is now narrow enough."""
+        self.waiting[index] = success
+        while self.stopped_at is None and self.count in self.waiting:
+            self.successes += self.waiting.pop(self.count)
+            self.count += 1
+            if wilson_halfwidth(self.successes, self.count, self.level) <= self.halfwidth:
+                self.stopped_at = self.count
+        return self.stopped_at is not None
 
 
 def run_sweep(
@@ -117,99 +144,152 @@ def run_sweep(
     resume: bool = False,
     force: bool = False,
     on_row: Callable[[SweepRow], None] | None = None,
+    level: float = DEFAULT_LEVEL,
+    until_halfwidth: float | None = None,
 ) -> SweepReport:
     """Run every point of a sweep and write its table.
 
     The folder is checked before anything runs: a new or empty folder, or (with ``resume`` or
     ``force``) a sweep folder this program wrote, and no folder of others where a point's run
-    goes. ``sweep.csv`` is valid at every instant: header only at the start (unless resuming),
-    rewritten after every finished point and when the sweep stops, interrupted or not.
+    goes. ``sweep.csv`` is valid at every instant: header only at the start, one line appended
+    per finished point, sorted when the sweep stops, interrupted or not.
 
     Args:
         sweep: the validated sweep.
         output: the sweep folder.
-        executor: where the simulations run.
+        executor: where the points run.
         resume: reuse runs whose content hash matches.
         force: start over: the sweep's own runs (``runs/NNNN`` with a run marker) are removed,
             anything else in the folder stays.
         on_row: called with every finished row (progress).
+        level: confidence level of the success rate's intervals.
+        until_halfwidth: stop once the Wilson interval of the first points is within plus or
+            minus this (needs a success condition).
 
     Returns:
-        The rows and where the table is.
+        The counts, the success rate and where the table is.
 
     Raises:
+        InputError: ``until_halfwidth`` without a success condition, or a level outside (0, 1).
         OutputExistsError: the folder holds a sweep and neither ``resume`` nor ``force`` is set,
             holds something that is not a sweep of this program, or ``runs/`` holds folders of
             others where points go.
         OutputError: a refused place, another sweep writing there, or not writable.
     """
+    if until_halfwidth is not None and sweep.success is None:
+        raise InputError([Problem("--until-halfwidth", 0, 0, "", "needs a success condition (success: in the sweep)")])
+    if not 0 < level < 1:
+        raise InputError([Problem("--level", 0, 0, "", f"a confidence level is between 0 and 1, not {level:g}")])
     output = Path(output)
-    table = output / TABLE_FILE
-    width = max(4, len(str(len(sweep.points) - 1)))
-    names = [f"{index:0{width}d}" for index in range(len(sweep.points))]
-    rows: list[SweepRow] = []
+    count = len(sweep.points)
+    width = max(4, len(str(count - 1)))
+    parameters = list(sweep.spec.parameters)
+    report = SweepReport(output / TABLE_FILE, executor.description, parameters, sweep.metric_names)
+    recipe = sweep_recipe(sweep, executor.point_timeout)
+    writer = TableWriter(report.table, table_columns(sweep))
+    successes = 0
+    prefix = _Prefix(until_halfwidth, level) if until_halfwidth is not None else None
+    handed: dict[int, Point] = {}  # the values of the points handed out and not yet back
+    ahead: dict[int, SweepRow] = {}  # rows in the table beyond the stopping rule's prefix (few: those in flight)
 
-    def write_table() -> None:
-        write_text_atomic(table, table_text(sweep, rows))
+    def run_dir_of(index: int) -> Path:
+        return output / RUNS_DIR / f"{index:0{width}d}"
 
-    def finish(row: SweepRow) -> None:
-        rows.append(row)
-        write_table()
+    def jobs() -> Iterator[tuple[int, PointJob]]:
+        shared = executor.shares_files
+        for index, point in enumerate(sweep.points):
+            handed[index] = point
+            yield index, PointJob(recipe, index, point, run_dir_of(index) if shared else None, resume)
+
+    def count_row(row: SweepRow, sign: int) -> None:
+        nonlocal successes
+        report.runs += sign
+        report.failed += sign * (row.status == "failed")
+        report.reused += sign * row.reused
+        successes += sign * bool(row.success)
+
+    def finish(index: int, outcome: PointOutcome) -> bool:
+        """Append a finished point's row; whether the sweep may stop now."""
+        point = handed.pop(index)
+        if outcome.result is not None:  # came back from a worker without our files
+            outcome = write_point(PointJob(recipe, index, point, run_dir_of(index), resume), outcome.result)
+        success = None if sweep.success is None else outcome.status == "ok" and sweep.success.holds(outcome.metrics)
+        relative = f"{RUNS_DIR}/{run_dir_of(index).name}" if outcome.status == "ok" else ""
+        row = SweepRow(index, point, outcome.status, outcome.metrics, outcome.error, relative, outcome.reused, success)
+        success_cells = [] if sweep.success is None else [success]
+        writer.append(
+            [
+                index,
+                row.status,
+                *(point[path] for path in parameters),
+                *(row.metrics.get(name) for name in report.metrics),
+                *success_cells,
+                row.error,
+                row.run_dir,
+                row.reused,
+            ]
+        )
+        count_row(row, +1)
         if on_row is not None:
             on_row(row)
+        if prefix is None:
+            return False
+        ahead[index] = row
+        stop = prefix.add(index, bool(success))
+        for settled in [i for i in ahead if i < prefix.count]:
+            del ahead[settled]
+        return stop
 
-    with open_sweep_folder(output, names, resume=resume, force=force) as folder:
+    with open_sweep_folder(output, (run_dir_of(i).name for i in range(count)), resume=resume, force=force) as folder:
+        complete = False
         try:
-            if not resume:
-                write_table()  # before the old runs go: the table never lists runs that are not there
-                if force:
-                    folder.remove_runs()
+            writer.start()  # before the old runs go: the table never lists runs that are not there
+            if force and not resume:
+                folder.remove_runs()
             write_text_atomic(output / SWEEP_COPY, sweep.text)
-            jobs: list[tuple[int, Plan]] = []
-            pending: dict[int, tuple[LoadedMission, Plan, str, Path]] = {}
-            for index, point in enumerate(sweep.points):
-                run_dir = output / RUNS_DIR / names[index]
-                relative = str(run_dir.relative_to(output))
-                try:
-                    mission = load_point(sweep, point)
-                    digest = mission_hash(mission)
-                    reusable = _reusable(run_dir, digest) if resume else None
-                    if reusable is not None:
-                        columns, phases, summary = reusable
-                        metrics = _metrics(sweep, columns, phases, summary)
-                        finish(SweepRow(index, point, "ok", metrics, run_dir=relative, reused=True))
-                        continue
-                    plan = compile_mission(mission)
-                    jobs.append((index, plan))
-                    pending[index] = (mission, plan, digest, run_dir)
-                except UvmsMissionError as error:
-                    remove_run_folder(run_dir)
-                    finish(SweepRow(index, point, "failed", error=_one_line(error)))
-
-            for index, outcome in executor.map(jobs):
-                mission, plan, digest, run_dir = pending.pop(index)
-                point = sweep.points[index]
-                result = outcome.result
-                if result is None:
-                    remove_run_folder(run_dir)
-                    finish(SweepRow(index, point, "failed", error=outcome.error or "failed"))
-                    continue
-                record = json_text({"index": index, "parameters": point, "hash": digest})
-                try:
-                    write_run_directory(run_dir, plan, mission, result, force=True, extra={POINT_FILE: record})
-                    # From the files, as a resumed sweep computes them: the same digits either way.
-                    metrics = _metrics(sweep, *read_run(run_dir))
-                except UvmsMissionError as error:
-                    finish(SweepRow(index, point, "failed", error=_one_line(error)))
-                    continue
-                finish(SweepRow(index, point, "ok", metrics, run_dir=str(run_dir.relative_to(output))))
-            folder.mark(complete=True)
+            for index, value, error in executor.run(run_point, jobs()):
+                if error is not None:
+                    remove_run_folder(run_dir_of(index))
+                if finish(index, value if error is None else PointOutcome("failed", error=error)):
+                    break
+            complete = True
         finally:
-            write_table()
-    return SweepReport(sorted(rows, key=lambda r: r.index), table, executor.description)
+            stop = prefix.stopped_at if prefix is not None else None
+            for index, row in ahead.items():
+                if stop is not None and index >= stop:  # after the stopping point: not part of the result
+                    count_row(row, -1)
+                    remove_run_folder(run_dir_of(index))
+            for index in handed:
+                if stop is not None and index >= stop:  # stopped while running: a folder it wrote goes too
+                    remove_run_folder(run_dir_of(index))
+            writer.finish(None if stop is None else lambda index: index < stop)
+            report.stopped_at = stop
+            if sweep.success is not None:
+                report.success = SuccessRate(successes, report.runs, level)
+            summary = summary_document(sweep, report, complete, until_halfwidth)
+            write_text_atomic(output / SUMMARY_FILE, json_text(summary))
+            if complete:
+                folder.mark(complete=True)
+    return report
 
 
-def _one_line(error: UvmsMissionError) -> str:
-    if isinstance(error, InputError):
-        return "; ".join(str(problem) for problem in error.problems)
-    return str(error).replace("\n", " ")
+def summary_document(
+    sweep: LoadedSweep, report: SweepReport, complete: bool, until_halfwidth: float | None
+) -> dict[str, Any]:
+    """``sweep.json``: what the sweep did."""
+    document: dict[str, Any] = {
+        "sweep": sweep.spec.name,
+        "points": len(sweep.points),
+        "runs": report.runs,
+        "ok": report.runs - report.failed,
+        "failed": report.failed,
+        "reused": report.reused,
+        "executor": report.executor,
+        "complete": complete,
+    }
+    if until_halfwidth is not None:
+        document["until_halfwidth"] = until_halfwidth
+        document["stopped_at"] = report.stopped_at
+    if report.success is not None and sweep.success is not None:
+        document["success"] = {"condition": sweep.success.text, **report.success.document()}
+    return document

@@ -17,6 +17,7 @@ from uvms_mission.names import PlainName
 from uvms_mission.yamlfile import MAX_DEPTH, key_tag
 
 MAX_POINTS = 100_000  # runs in one sweep; checked before any point is built
+MAX_CONDITION_LENGTH = 500  # characters of a success condition
 
 
 class _Strict(BaseModel):
@@ -64,6 +65,44 @@ class Uniform(_Strict):
         return self
 
 
+class Normal(_Strict):
+    """Random mode only: a value drawn from a normal distribution, truncated to ``bounds`` if given."""
+
+    normal: tuple[Number, Annotated[float, Field(gt=0)]] = Field(description="[mean, standard deviation]")
+    bounds: tuple[Number, Number] | None = Field(default=None, description="[low, high]: draws outside are redrawn")
+
+    @pydantic.model_validator(mode="after")
+    def _ordered(self) -> Normal:
+        if self.bounds is not None:
+            low, high = self.bounds
+            if not low < high:
+                raise ValueError("bounds: low must be below high")
+            if not low <= self.normal[0] <= high:
+                raise ValueError("bounds: the mean must lie within the bounds")
+        return self
+
+
+class Choice(_Strict):
+    """Random mode only: one of ``choice`` drawn with probabilities proportional to ``weights`` (default equal)."""
+
+    choice: Annotated[list[Any], Field(min_length=1)] = Field(description="the values")
+    weights: list[Annotated[float, Field(ge=0)]] | None = Field(default=None, description="one per value")
+
+    @pydantic.field_validator("choice")
+    @classmethod
+    def _finite_choices(cls, values: list[Any]) -> list[Any]:
+        return _finite_values(values)
+
+    @pydantic.model_validator(mode="after")
+    def _weights_fit(self) -> Choice:
+        if self.weights is not None:
+            if len(self.weights) != len(self.choice):
+                raise ValueError(f"weights: {len(self.weights)} weights for {len(self.choice)} values")
+            if not sum(self.weights) > 0:
+                raise ValueError("weights: at least one weight must be positive")
+        return self
+
+
 def _finite_values(value: Any) -> Any:
     """Refuse ``.inf`` and ``.nan`` anywhere in a listed value (a mission never takes them)."""
     if isinstance(value, float) and not math.isfinite(value):
@@ -78,20 +117,27 @@ def _finite_values(value: Any) -> Any:
 
 
 Value = Annotated[Any, AfterValidator(_finite_values)]
-_GENERATORS = ("linspace", "logspace", "uniform")
+GENERATORS = ("linspace", "logspace", "uniform", "normal", "choice")
+Distribution = Uniform | Normal | Choice
+"""Values drawn at random (mode random only)."""
 
 
 ParameterValues = Annotated[
     Annotated[list[Value], Field(min_length=1), Tag("list")]
     | Annotated[Linspace, Tag("linspace")]
     | Annotated[Logspace, Tag("logspace")]
-    | Annotated[Uniform, Tag("uniform")],
+    | Annotated[Uniform, Tag("uniform")]
+    | Annotated[Normal, Tag("normal")]
+    | Annotated[Choice, Tag("choice")],
     Discriminator(
-        key_tag(_GENERATORS, lambda value: "list" if isinstance(value, list) else None),
+        key_tag(GENERATORS, lambda value: "list" if isinstance(value, list) else None),
         custom_error_type="parameter_values",
-        custom_error_message=f"values are a list, or a mapping with exactly one of: {', '.join(_GENERATORS)}",
+        custom_error_message=f"values are a list, or a mapping with exactly one of: {', '.join(GENERATORS)}",
     ),
-    Field(description="a list of values (numbers, vectors, names), linspace, logspace, or (random) uniform"),
+    Field(
+        description="a list of values (numbers, vectors, names), linspace, logspace; "
+        "or (mode random) uniform, normal, choice"
+    ),
 ]
 SweepMode = Literal["grid", "zip", "random"]
 
@@ -126,18 +172,24 @@ class SweepSpec(_Strict):
     metrics: list[str] | None = Field(
         default=None, description="columns of sweep.csv; default: see the README (uvms sweep metrics)"
     )
+    success: Annotated[str, Field(min_length=1, max_length=MAX_CONDITION_LENGTH)] | None = Field(
+        default=None,
+        description="a condition on a run's metrics, e.g. 'completed and final.alignment < 0.05'; "
+        "the sweep reports the success rate with confidence intervals",
+    )
 
     @pydantic.field_validator("parameters")
     @classmethod
     def _fit_mode(
-        cls, parameters: dict[str, list[Any] | Linspace | Logspace | Uniform], info: pydantic.ValidationInfo
-    ) -> dict[str, list[Any] | Linspace | Logspace | Uniform]:
+        cls, parameters: dict[str, list[Any] | Linspace | Logspace | Distribution], info: pydantic.ValidationInfo
+    ) -> dict[str, list[Any] | Linspace | Logspace | Distribution]:
         mode = info.data.get("mode", "grid")
         if mode == "random":
             return parameters
-        uniform = [path for path, values in parameters.items() if isinstance(values, Uniform)]
-        if uniform:
-            raise ValueError(f"uniform draws need mode random (parameter {uniform[0]})")
+        drawn = [path for path, values in parameters.items() if isinstance(values, Uniform | Normal | Choice)]
+        if drawn:
+            kind = next(iter(parameters[drawn[0]].model_dump()))  # type: ignore[union-attr]
+            raise ValueError(f"{kind} draws need mode random (parameter {drawn[0]})")
         counts = {path: value_count(values) for path, values in parameters.items()}
         if mode == "zip" and len(set(counts.values())) > 1:
             listed = ", ".join(f"{path}: {count}" for path, count in counts.items())
@@ -159,12 +211,12 @@ class SweepSpec(_Strict):
         return n
 
 
-def value_count(values: list[Any] | Linspace | Logspace | Uniform) -> int:
-    """How many values a (non-uniform) parameter lists."""
+def value_count(values: list[Any] | Linspace | Logspace | Distribution) -> int:
+    """How many values a (non-random) parameter lists; 0 for a random distribution."""
     if isinstance(values, Linspace):
         return values.linspace[2]
     if isinstance(values, Logspace):
         return values.logspace[2]
-    if isinstance(values, Uniform):
+    if isinstance(values, Uniform | Normal | Choice):
         return 0
     return len(values)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import signal
 import threading
 from collections.abc import Iterator
@@ -44,16 +45,21 @@ from uvms_mission.sweep import (
     run_sweep,
     validate_sweep,
 )
-from uvms_mission.sweep.runner import TABLE_FILE
+from uvms_mission.sweep.intervals import DEFAULT_LEVEL
+from uvms_mission.sweep.runner import TABLE_FILE, table_columns
 
 DEFAULT_POINT_TIMEOUT_S = 3600.0
+MAX_TABLE_ROWS = 200  # rows printed on the console; sweep.csv has them all
 
 
-def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str]) -> Table:
-    table = Table(title=f"sweep: {len(report.rows)} runs on {report.executor}")
-    for name in ["#", "status", *parameters, *metrics]:
+def _sweep_table(report: SweepReport, rows: list[SweepRow]) -> Table:
+    parameters, metrics = report.parameters, report.metrics
+    shown = f"the first {MAX_TABLE_ROWS} of " if len(rows) > MAX_TABLE_ROWS else ""
+    table = Table(title=f"sweep: {shown}{report.runs} runs on {report.executor}")
+    success = report.success is not None
+    for name in ["#", "status", *parameters, *metrics, *(["success"] if success else [])]:
         table.add_column(name, justify="left" if name in ("status",) else "right", overflow="fold")
-    for row in report.rows:
+    for row in rows[:MAX_TABLE_ROWS]:
         status = (
             Text.assemble(("ok", "green"), " (reused)" if row.reused else "")
             if row.status == "ok"
@@ -65,17 +71,32 @@ def _sweep_table(report: SweepReport, parameters: list[str], metrics: list[str])
             if row.status == "ok"
             else [literal(row.error)] + [Text("")] * (len(metrics) - 1)
         )
-        table.add_row(str(row.index), status, *cells, *values)
+        verdict = [literal(cell(row.success))] if success else []
+        table.add_row(str(row.index), status, *cells, *values, *verdict)
     return table
 
 
-def _row_document(row: SweepRow, parameters: list[str], metrics: list[str]) -> dict[str, Any]:
+def success_line(document: dict[str, Any]) -> str:
+    """The success rate and its intervals in one line (``sweep.json``'s ``success`` block)."""
+    if not document["runs"]:
+        return "success: no runs"
+    level = f"{100 * document['level']:g} %"
+    wilson, exact = document["wilson"], document["clopper_pearson"]
+    return (
+        f"success: {document['successes']} of {document['runs']} runs, rate {document['rate']:.4g}; "
+        f"{level} intervals: Wilson [{wilson[0]:.4f}, {wilson[1]:.4f}], "
+        f"Clopper-Pearson [{exact[0]:.4f}, {exact[1]:.4f}]"
+    )
+
+
+def _row_document(row: SweepRow, parameters: list[str], metrics: list[str], success: bool) -> dict[str, Any]:
     """A row with the columns of sweep.csv, values typed (numbers, booleans, lists, null)."""
     return {
         "index": row.index,
         "status": row.status,
         **{name: row.parameters[name] for name in parameters},
         **{name: row.metrics.get(name) for name in metrics},
+        **({"success": row.success} if success else {}),
         "error": row.error,
         "run_dir": row.run_dir,
         "reused": row.reused,
@@ -103,10 +124,12 @@ def _interrupt_acknowledged() -> Iterator[None]:
 
 def _dry_run_table(loaded: LoadedSweep) -> Table:
     parameters = list(loaded.spec.parameters)
-    table = Table(title=f"sweep {loaded.spec.name}: {len(loaded.points)} runs of {loaded.spec.mission}")
+    count = len(loaded.points)
+    shown = f" (the first {MAX_TABLE_ROWS})" if count > MAX_TABLE_ROWS else ""
+    table = Table(title=f"sweep {loaded.spec.name}: {count} runs of {loaded.spec.mission}{shown}")
     for name in ["#", *parameters]:
         table.add_column(name, justify="right")
-    for index, point in enumerate(loaded.points):
+    for index, point in enumerate(itertools.islice(loaded.points, MAX_TABLE_ROWS)):
         table.add_row(str(index), *(literal(cell(point[p])) for p in parameters))
     return table
 
@@ -122,20 +145,29 @@ def _input_file(file: Path, params: list[str]) -> Path:
 
 
 def _load(
-    file: Path, params: list[str], set_: list[str], mode: str | None, name: str | None, max_steps: int
+    file: Path,
+    params: list[str],
+    set_: list[str],
+    max_steps: int,
+    success: str | None,
+    fields: dict[str, Any],
 ) -> LoadedSweep:
-    """A sweep file with its command-line additions, or a multirun of a mission file."""
+    """A sweep file with its command-line additions, or a multirun of a mission file.
+
+    ``fields`` are the options only a sweep of a mission file takes (mode, name, n, seed).
+    """
     file = _input_file(file, params)
     if is_sweep_file(file):
-        given = [option for option, value in (("--mode", mode), ("--name", name)) if value is not None]
+        given = [f"--{key}" for key, value in fields.items() if value is not None]
         if given:
             message = f"is for a sweep of a mission file; {file} is a sweep file, which sets it"
             raise InputError([Problem(option, 0, 0, "", message) for option in given])
-        return load_sweep(file, set_, params, max_steps)
+        return load_sweep(file, set_, params, max_steps, success)
     if not params:
         message = f"{file} is a mission file: vary it with --param path=v1,v2,... (or run it once with uvms run)"
         raise InputError([Problem("--param", 0, 0, "", message)])
-    return multirun(file, params, mode or "grid", name, set_, max_steps)
+    mode = fields["mode"] or "grid"
+    return multirun(file, params, mode, fields["name"], set_, max_steps, fields["n"], fields["seed"], success)
 
 
 @app.command()
@@ -197,10 +229,41 @@ def sweep(
     ] = None,
     mode: Annotated[
         str | None,
-        typer.Option("--mode", metavar="grid|zip", help="with --param on a mission file: grid (default) or zip"),
+        typer.Option(
+            "--mode",
+            metavar="grid|zip|random",
+            help="with --param on a mission file: grid (default), zip, or random (--n draws)",
+        ),
     ] = None,
     name: Annotated[
         str | None, typer.Option("--name", metavar="NAME", help="with --param on a mission file: the sweep's name")
+    ] = None,
+    n: Annotated[
+        int | None, typer.Option("--n", min=1, metavar="N", help="with --mode random: the number of runs")
+    ] = None,
+    seed: Annotated[
+        int | None, typer.Option("--seed", min=0, metavar="S", help="with --mode random: the seed of the draws")
+    ] = None,
+    success: Annotated[
+        str | None,
+        typer.Option(
+            "--success",
+            metavar="CONDITION",
+            help="a run succeeds when this holds ('completed and final.alignment < 0.05'); reports the rate",
+        ),
+    ] = None,
+    level: Annotated[
+        float,
+        typer.Option("--level", min=0, max=1, metavar="LEVEL", help="confidence level of the success rate's intervals"),
+    ] = DEFAULT_LEVEL,
+    until_halfwidth: Annotated[
+        float | None,
+        typer.Option(
+            "--until-halfwidth",
+            min=0,
+            metavar="W",
+            help="stop once the Wilson interval of the first runs (in order) is within +-W",
+        ),
     ] = None,
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
@@ -214,12 +277,13 @@ def sweep(
     sweep_dir: Path | None = None
     finished = 0
     try:
-        loaded = _load(file, param or [], set_ or [], mode, name, max_steps)
+        fields = {"mode": mode, "name": name, "n": n, "seed": seed}
+        loaded = _load(file, param or [], set_ or [], max_steps, success, fields)
         parameters = list(loaded.spec.parameters)
         if dry_run:
             validate_sweep(loaded)
         if dry_run and json_:
-            points = [{"index": index, **point} for index, point in enumerate(loaded.points)]
+            points = [{"index": index, **point} for index, point in enumerate(loaded.points)]  # the whole list
             print_json({"ok": True, "sweep": loaded.spec.name, "mission": str(loaded.mission_path), "points": points})
             return
         if dry_run and quiet:
@@ -238,7 +302,7 @@ def sweep(
         prepare_kernels(lambda message: errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True))
         with _interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
             if quiet:
-                report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=count)
+                report = run_sweep(loaded, sweep_dir, executor, resume, force, count, level, until_halfwidth)
             else:
                 with Progress(
                     TextColumn("[bold]runs"),
@@ -257,7 +321,7 @@ def sweep(
                         failed += row.status == "failed"
                         bar.update(job, advance=1, failed=failed)
 
-                    report = run_sweep(loaded, sweep_dir, executor, resume=resume, force=force, on_row=advance)
+                    report = run_sweep(loaded, sweep_dir, executor, resume, force, advance, level, until_halfwidth)
     except UvmsMissionError as error:
         if json_:
             print_json(error_document(error))
@@ -277,7 +341,9 @@ def sweep(
             soft_wrap=True,
         )
         raise typer.Exit(EXIT_INTERRUPTED) from None
-    metric_names = [m.name for m in loaded.metrics]
+    parameters, metric_names = report.parameters, report.metrics
+    rows = report.rows
+    success_document = report.success.document() if report.success is not None else None
     if json_:
         print_json(
             {
@@ -288,18 +354,23 @@ def sweep(
                 "executor": report.executor,
                 "failed": report.failed,
                 "reused": report.reused,
-                "columns": ["index", "status", *parameters, *metric_names, "error", "run_dir", "reused"],
-                "rows": [_row_document(row, parameters, metric_names) for row in report.rows],
+                **({"success": success_document} if success_document is not None else {}),
+                **({"stopped_at": report.stopped_at} if until_halfwidth is not None else {}),
+                "columns": table_columns(loaded),
+                "rows": [_row_document(row, parameters, metric_names, success_document is not None) for row in rows],
             }
         )
     if not quiet:
-        console.print(_sweep_table(report, parameters, metric_names))
+        console.print(_sweep_table(report, rows))
         console.print(
-            f"{len(report.rows) - report.failed} ok ({report.reused} reused), {report.failed} failed; "
+            f"{report.runs - report.failed} ok ({report.reused} reused), {report.failed} failed; "
             f"table in {report.table}"
         )
+        if report.stopped_at is not None:
+            within = f"the Wilson interval is within +-{until_halfwidth:g}"
+            console.print(f"stopped after {report.stopped_at} runs: {within}")
+        if success_document is not None:
+            console.print(success_line(success_document), soft_wrap=True)
     if report.failed:
-        errors.print(
-            f"{report.failed} of {len(report.rows)} points failed", markup=False, highlight=False, soft_wrap=True
-        )
+        errors.print(f"{report.failed} of {report.runs} points failed", markup=False, highlight=False, soft_wrap=True)
         raise typer.Exit(EXIT_FAILURE)

@@ -298,6 +298,7 @@ def load_sweep(
     overrides: Sequence[str] = (),
     parameters: Sequence[str] = (),
     max_steps: int = DEFAULT_MAX_STEPS,
+    success: str | None = None,
 ) -> LoadedSweep:
     """Read and validate a sweep file, its base mission (with the fixed overrides) and its metrics.
 
@@ -306,6 +307,7 @@ def load_sweep(
         overrides: ``dotted.path=value`` fixed overrides on top of the file's (``--set``).
         parameters: ``dotted.path=v1,v2,...`` parameters added to (or replacing) the file's (``--param``).
         max_steps: the most steps (``duration / dt``) a point's mission may need.
+        success: a success condition replacing the file's (``--success``).
 
     Raises:
         InputError: every problem, located in the sweep file (or the mission file, or the option).
@@ -313,13 +315,22 @@ def load_sweep(
     path = Path(path)
     data, positions = read_yaml(path)
     fixed, varied = _command_line(overrides, parameters)
-    source = SweepSource(str(path), positions, frozenset(varied), frozenset(fixed))
+    cli_fields = frozenset({"success"}) if success is not None else frozenset()
+    source = SweepSource(str(path), positions, frozenset(varied), frozenset(fixed), cli_fields)
     text = read_text(path)
-    if isinstance(data, dict) and (fixed or varied):
+    if isinstance(data, dict) and (fixed or varied or success is not None):
         data = dict(data)
         data["parameters"] = {**(data.get("parameters") or {}), **varied}
         data["overrides"] = {**(data.get("overrides") or {}), **fixed}
-        options = " ".join([*(f"--set {t}" for t in overrides), *(f"--param {t}" for t in parameters)])
+        if success is not None:
+            data["success"] = success
+        options = " ".join(
+            [
+                *(f"--set {t}" for t in overrides),
+                *(f"--param {t}" for t in parameters),
+                *([f"--success {json.dumps(success)}"] if success is not None else []),
+            ]
+        )
         comment = f"# {path} with {options}\n"
         text = _equivalent_file(
             {**data, "mission": str((path.parent / str(data.get("mission", ""))).resolve())}, comment
@@ -334,16 +345,22 @@ def multirun(
     name: str | None = None,
     overrides: Sequence[str] = (),
     max_steps: int = DEFAULT_MAX_STEPS,
+    n: int | None = None,
+    seed: int | None = None,
+    success: str | None = None,
 ) -> LoadedSweep:
     """A sweep of a mission file built from command-line options, as a sweep file would describe it.
 
     Args:
         mission: the mission file.
         parameters: ``dotted.path=v1,v2,...``, one per varied parameter (``--param``).
-        mode: ``grid`` (every combination) or ``zip`` (the i-th value of each).
+        mode: ``grid`` (every combination), ``zip`` (the i-th value of each) or ``random`` (``n`` draws).
         name: the sweep's name; default ``<mission name>_multirun``.
         overrides: ``dotted.path=value`` fixed overrides (``--set``).
         max_steps: the most steps a point's mission may need.
+        n: mode random: the number of runs (``--n``).
+        seed: mode random: the seed of the draws (``--seed``).
+        success: a condition on a run's metrics (``--success``).
 
     Raises:
         InputError: every problem, against ``--param``, ``--set``, ``--mode``, ``--name`` or the mission file.
@@ -355,9 +372,19 @@ def multirun(
     if name is None:
         base = load_mission(mission_path, _as_overrides(fixed), max_steps)
         name = f"{base.spec.name}_multirun"
-    data = {"name": name, "mission": str(mission_path), "mode": mode, "parameters": varied, "overrides": fixed}
-    source = SweepSource(PARAM_OPTION, {}, frozenset(varied), frozenset(fixed), frozenset({"mode", "name"}))
-    options = " ".join([*(f"--param {t}" for t in parameters), *(f"--set {t}" for t in overrides)])
+    data: dict[str, Any] = {"name": name, "mission": str(mission_path), "mode": mode, "parameters": varied}
+    data |= {key: value for key, value in (("n", n), ("seed", seed), ("success", success)) if value is not None}
+    data["overrides"] = fixed
+    cli_fields = frozenset({"mode", "name", "n", "seed", "success"})
+    source = SweepSource(PARAM_OPTION, {}, frozenset(varied), frozenset(fixed), cli_fields)
+    options = " ".join(
+        [
+            *(f"--param {t}" for t in parameters),
+            *(f"--set {t}" for t in overrides),
+            *(f"--{key} {data[key]}" for key in ("mode", "n", "seed") if key in data and data[key] != "grid"),
+            *([f"--success {json.dumps(success)}"] if success is not None else []),
+        ]
+    )
     text = _equivalent_file(data, f"# uvms sweep {mission} {options}\n")
     return _build(data, source, mission_path, Path("."), text, max_steps)
 

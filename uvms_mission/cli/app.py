@@ -23,6 +23,7 @@ COMMAND_ORDER = (
     "validate",
     "run",
     "sweep",
+    "tune",
     "runs",
     "compare",
     "plot",

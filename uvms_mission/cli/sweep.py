@@ -104,7 +104,7 @@ def _row_document(row: SweepRow, parameters: list[str], metrics: list[str], succ
 
 
 @contextmanager
-def _interrupt_acknowledged() -> Iterator[None]:
+def interrupt_acknowledged() -> Iterator[None]:
     """Ctrl-C says at once that the sweep is stopping; a second one is ignored while it stops."""
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -300,7 +300,7 @@ def sweep(
 
         # Said before the workers start, since they would compile in silence.
         prepare_kernels(lambda message: errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True))
-        with _interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
+        with interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
             if quiet:
                 report = run_sweep(loaded, sweep_dir, executor, resume, force, count, level, until_halfwidth)
             else:

@@ -164,8 +164,8 @@ def _override_key(field_text: str, keys: Iterable[str]) -> str | None:
     return None
 
 
-def _mission_problems(error: InputError, source: SweepSource, overrides: dict[str, Any]) -> list[Problem]:
-    """The base mission's problems, those of a fixed override located at it in the sweep."""
+def mission_problems(error: InputError, source: SweepSource, overrides: dict[str, Any]) -> list[Problem]:
+    """The base mission's problems, those of a fixed override located at it in the sweep (or study)."""
     problems = []
     for problem in error.problems:
         key = _override_key(problem.field, overrides) if problem.file == OVERRIDES else None
@@ -199,7 +199,7 @@ def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, ma
         mission = mission_from_data(*mission_data, mission_path, _as_overrides(spec.overrides), max_steps)
         plan = compile_mission(mission)
     except InputError as error:
-        raise InputError(_mission_problems(error, source, spec.overrides)) from None
+        raise InputError(mission_problems(error, source, spec.overrides)) from None
     names = spec.metrics if spec.metrics is not None else default_metric_names(plan)
     metrics, problems = [], []
     for index, name in enumerate(names):
@@ -427,7 +427,7 @@ def _point_problem(sweep: LoadedSweep, point: Point, origin: Origin, problem: Pr
     if key is None and not _override_key(problem.field, sweep.spec.overrides):
         key = next((k for k in point if f"(with {k}=" in problem.message), None)
     if key is None:
-        return _mission_problems(InputError([problem]), sweep.source, sweep.spec.overrides)[0]
+        return mission_problems(InputError([problem]), sweep.source, sweep.spec.overrides)[0]
     inner = problem.field[len(dotted(tuple(parse_path(key)))) :].lstrip(".")
     value_index = origin.get(key)
     listed = isinstance(sweep.spec.parameters[key], list) and value_index is not None

@@ -4,6 +4,7 @@ from uvms_mission.viz.replay import replay_html, write_replay
 from uvms_mission.viz.report import report_html, write_report
 from uvms_mission.viz.run_data import RunData, read_run_data
 from uvms_mission.viz.run_figures import RUN_FIGURES, run_figures, save_figures
+from uvms_mission.viz.study_figures import study_figures
 from uvms_mission.viz.sweep_figures import sweep_figures
 
 __all__ = [
@@ -14,6 +15,7 @@ __all__ = [
     "report_html",
     "run_figures",
     "save_figures",
+    "study_figures",
     "sweep_figures",
     "write_replay",
     "write_report",

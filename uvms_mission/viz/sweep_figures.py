@@ -1,11 +1,11 @@
 """Figures of a sweep directory: each metric against each swept parameter, or a heat map for two.
 
-Metrics equal at every point go into one table instead of flat lines.
+Metrics equal at every point go into one table instead of flat lines. A sweep with a success
+condition also gets the success rate against each parameter, binned, with Wilson intervals.
 """
 
 from __future__ import annotations
 
-import csv
 import json
 import math
 from pathlib import Path
@@ -15,14 +15,18 @@ import numpy as np
 import yaml
 
 from uvms_mission.errors import InputError, Problem
+from uvms_mission.sweep.intervals import DEFAULT_LEVEL, wilson_interval
 from uvms_mission.sweep.metrics import MACHINE_METRICS
-from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
+from uvms_mission.sweep.runner import SUCCESS_COLUMN, SUMMARY_FILE, SWEEP_COPY, TABLE_FILE
+from uvms_mission.sweep.table import read_table_rows
 from uvms_mission.viz.matplotlib_backend import pyplot
 from uvms_mission.viz.run_figures import LOG_SPAN
 from uvms_mission.viz.units import labelled, metric_unit
 
 Figure = Any
-TRAILING_COLUMNS = ("error", "run_dir", "reused")
+TRAILING_COLUMNS = (SUCCESS_COLUMN, "error", "run_dir", "reused")
+SUCCESS_FIGURE = "success_rate"
+MAX_BINS = 8  # bins of a parameter's values in the success-rate figure
 CONSTANT_FIGURE = "constant_metrics"  # the table of the metrics equal at every point
 SAME_VALUE = 1e-9  # relative spread under which a metric is the same at every point (rounding)
 
@@ -48,12 +52,64 @@ def read_sweep_table(sweep_dir: Path) -> tuple[list[str], list[str], list[dict[s
             [Problem(str(sweep_dir), 0, 0, "", f"not a sweep directory (needs {TABLE_FILE}, {SWEEP_COPY})")]
         )
     parameters = list((yaml.safe_load(copy.read_text(encoding="utf-8")) or {}).get("parameters", {}))
-    with table.open(newline="", encoding="utf-8") as handle:
-        reader = csv.DictReader(handle)
-        header = reader.fieldnames or []
-        rows = [row for row in reader if row["status"] == "ok"]
+    header, every = read_table_rows(table)
+    rows = [row for row in every if row["status"] == "ok"]
     metrics = [name for name in header if name not in ("index", "status", *parameters, *TRAILING_COLUMNS)]
     return parameters, metrics, rows
+
+
+def _bins(values: np.ndarray, labels: list[str] | None) -> tuple[list[np.ndarray], list[float], list[str]]:
+    """Rows of each bin of a parameter, the bins' positions and tick labels.
+
+    One bin per value when there are at most :data:`MAX_BINS` values (or they are names), else
+    :data:`MAX_BINS` bins of (about) equal counts, at the mean value of their rows.
+    """
+    distinct = np.unique(values)
+    if labels is not None or distinct.size <= MAX_BINS:
+        members = [np.flatnonzero(values == value) for value in distinct]
+        ticks = [_short(labels[int(value)]) if labels else f"{value:.3g}" for value in distinct]
+        return members, [float(value) for value in distinct], ticks
+    edges = np.quantile(values, np.linspace(0, 1, MAX_BINS + 1))
+    bin_of = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, MAX_BINS - 1)
+    members = [np.flatnonzero(bin_of == b) for b in range(MAX_BINS) if np.any(bin_of == b)]
+    centres = [float(np.mean(values[member])) for member in members]
+    return members, centres, [f"{centre:.3g}" for centre in centres]
+
+
+def _success_figure(sweep_dir: Path, parameters: list[str], rows: list[dict[str, str]]) -> Figure:
+    """The success rate against each parameter, binned, with the Wilson interval of each bin."""
+    plt = pyplot()
+    summary_path = sweep_dir / SUMMARY_FILE
+    summary = json.loads(summary_path.read_text(encoding="utf-8")) if summary_path.is_file() else {}
+    block = summary.get("success") or {}
+    level = block.get("level", DEFAULT_LEVEL)
+    succeeded = np.array([row[SUCCESS_COLUMN] == "true" for row in rows])
+    figure, axes = plt.subplots(
+        len(parameters), 1, figsize=(7, 1.5 + 2.8 * len(parameters)), squeeze=False, layout="constrained"
+    )
+    for axis, parameter in zip(axes[:, 0], parameters, strict=True):
+        values, labels = _axis_values(rows, parameter)
+        members, positions, ticks = _bins(values, labels)
+        counts = [(int(succeeded[member].sum()), member.size) for member in members]
+        rates = np.array([k / n for k, n in counts])
+        intervals = np.array([wilson_interval(k, n, level) for k, n in counts])
+        errors = np.vstack([rates - intervals[:, 0], intervals[:, 1] - rates])
+        axis.errorbar(positions, rates, yerr=errors, fmt="o", capsize=4, color="C0")
+        for position, rate, (k, n) in zip(positions, rates, counts, strict=True):
+            axis.annotate(f"{k}/{n}", (position, rate), textcoords="offset points", xytext=(6, 4), fontsize=7)
+        if labels is not None or len(positions) <= MAX_BINS:
+            axis.set_xticks(positions, ticks)
+        axis.set_ylim(-0.05, 1.05)
+        axis.set_xlabel(parameter + ("" if labels is not None or len(np.unique(values)) <= MAX_BINS else " (binned)"))
+        axis.set_ylabel("success rate")
+        axis.grid(True, alpha=0.3)
+    condition = block.get("condition", "")
+    overall = f"{block['successes']}/{block['runs']}" if block.get("runs") else ""
+    figure.suptitle(
+        f"sweep {sweep_dir.resolve().name}: success rate {overall} ({100 * level:g} % Wilson intervals)\n{condition}",
+        fontsize=10,
+    )
+    return figure
 
 
 def _axis_values(rows: list[dict[str, str]], parameter: str) -> tuple[np.ndarray, list[str] | None]:
@@ -204,4 +260,7 @@ def sweep_figures(sweep_dir: Path) -> dict[str, Figure]:
         figures[metric.replace("/", "_").replace("@", "_at_").replace("+", "_plus_")] = figure
     if constant:
         figures[CONSTANT_FIGURE] = _constant_table(name, constant, rows, task_types)
+    header, every = read_table_rows(sweep_dir / TABLE_FILE)
+    if SUCCESS_COLUMN in header and every:
+        figures[SUCCESS_FIGURE] = _success_figure(sweep_dir, parameters, every)
     return figures

@@ -20,6 +20,7 @@ _EXPORTS = {
     "UvmsMissionError": "uvms_mission.errors",
     "read_run": "uvms_mission.frames",
     "read_sweep": "uvms_mission.frames",
+    "read_study": "uvms_mission.frames",
     "Robot": "uvms_mission.robot",
     "load_robot": "uvms_mission.robot_file",
     "RunResult": "uvms_mission.run_result",
@@ -35,6 +36,7 @@ __all__ = [
     "load",
     "load_robot",
     "read_run",
+    "read_study",
     "read_sweep",
     "run",
 ]
@@ -42,7 +44,7 @@ __all__ = [
 if TYPE_CHECKING:
     from uvms_mission.api import compile, load, run
     from uvms_mission.errors import InputError, UvmsMissionError
-    from uvms_mission.frames import read_run, read_sweep
+    from uvms_mission.frames import read_run, read_study, read_sweep
     from uvms_mission.robot import Robot
     from uvms_mission.robot_file import load_robot
     from uvms_mission.run_result import RunResult

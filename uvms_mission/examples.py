@@ -1,6 +1,6 @@
 """The example missions and sweeps shipped in the package, found by name.
 
-They are the repository's ``missions/`` folder (missions, ``variants/``, ``sweeps/``), installed
+They are the repository's ``missions/`` folder (missions, ``variants/``, ``sweeps/``, ``studies/``), installed
 as ``uvms_mission/data/missions`` with the JSON Schemas beside them in ``data/schemas``, so the
 relative references they hold (``$schema=../schemas/...``, a sweep's ``mission: ../ex3.yaml``)
 resolve in an installed package as in a checkout.
@@ -24,7 +24,8 @@ SCHEMAS_DIR = Path(__file__).parent / "data" / "schemas"
 MISSION = "mission"
 VARIANT = "variant"
 SWEEP = "sweep"
-_KIND_DIRS = {MISSION: ".", VARIANT: "variants", SWEEP: "sweeps"}
+STUDY = "study"
+_KIND_DIRS = {MISSION: ".", VARIANT: "variants", SWEEP: "sweeps", STUDY: "studies"}
 _SCHEMA_COMMENT = re.compile(r"^#\s*yaml-language-server:\s*\$schema=(\S+)\s*$")
 _NAME_LINE = re.compile(r"^name:.*$", re.MULTILINE)
 
@@ -35,7 +36,7 @@ class Example:
 
     Attributes:
         name: its file name without ``.yaml`` (``ex3``, ``ex3_tool_only``, ``ex3_alignment_gain``).
-        kind: ``mission``, ``variant`` (a mission that changes one thing of another) or ``sweep``.
+        kind: ``mission``, ``variant`` (a mission that changes one thing of another), ``sweep`` or ``study``.
         path: the file.
         description: the first sentence of its comment header.
     """
@@ -47,8 +48,8 @@ class Example:
 
     @property
     def is_mission(self) -> bool:
-        """A mission (or variant) that ``uvms run`` takes, as opposed to a sweep."""
-        return self.kind != SWEEP
+        """A mission (or variant) that ``uvms run`` takes, as opposed to a sweep or a study."""
+        return self.kind not in (SWEEP, STUDY)
 
 
 def header_description(text: str) -> str:
@@ -66,7 +67,7 @@ def header_description(text: str) -> str:
 
 
 def examples() -> list[Example]:
-    """Every shipped example: missions, then variants, then sweeps, each by name."""
+    """Every shipped example: missions, then variants, sweeps and studies, each by name."""
     found = []
     for kind, folder in _KIND_DIRS.items():
         for path in sorted((EXAMPLES_DIR / folder).glob("*.yaml")):
@@ -79,7 +80,7 @@ def find_example(name: str, missions: bool = True) -> Example:
 
     Args:
         name: the example's name, with or without ``.yaml`` or its folder.
-        missions: look among missions and variants (true) or among sweeps (false).
+        missions: look among missions and variants (true) or among sweeps and studies (false).
 
     Raises:
         UnknownNameError: no such example; the message lists the valid names.
@@ -89,7 +90,8 @@ def find_example(name: str, missions: bool = True) -> Example:
     for example in candidates:
         if wanted in (example.name, example.path.relative_to(EXAMPLES_DIR).with_suffix("").as_posix()):
             return example
-    raise UnknownNameError("example mission" if missions else "example sweep", name, [e.name for e in candidates])
+    kind = "example mission" if missions else "example sweep or study"
+    raise UnknownNameError(kind, name, [e.name for e in candidates])
 
 
 def resolve_input(argument: Path, missions: bool = True) -> tuple[Path, Example | None]:

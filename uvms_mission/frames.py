@@ -5,11 +5,13 @@
 >>> frame["x.alignment"].groupby(frame["phase"], observed=True).last()  # doctest: +SKIP
 >>> frame.attrs["summary"]["completed"]                             # doctest: +SKIP
 >>> uvms_mission.read_sweep("runs/ex3_alignment_gain").sort_values("final.alignment")  # doctest: +SKIP
+>>> uvms_mission.read_study("runs/ex3_tune").query("status == 'ok'")  # doctest: +SKIP
 """
 
 from __future__ import annotations
 
 import csv
+import json
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -17,6 +19,7 @@ from typing import Any
 import yaml
 
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
+from uvms_mission.study.runner import STUDY_COPY, SUMMARY_FILE, TRIALS_FILE
 from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
 from uvms_mission.viz.run_data import read_run_data
 
@@ -95,9 +98,52 @@ def read_sweep(sweep_dir: str | Path) -> Any:
         dtype=dict.fromkeys(TEXT_COLUMNS, str),
         **exact,
     )
+    frame = frame.sort_index()  # a sweep that was stopped lists its rows in the order they finished
     copy = path / SWEEP_COPY
     frame.attrs = {
         "sweep": yaml.safe_load(copy.read_text(encoding="utf-8")) if copy.is_file() else {},
+        "path": str(path),
+    }
+    return frame
+
+
+def read_study(study_dir: str | Path) -> Any:
+    """A study folder's ``trials.csv`` as a DataFrame.
+
+    Args:
+        study_dir: a folder written by ``uvms tune``.
+
+    Returns:
+        A ``pandas.DataFrame`` with one row per trial, indexed by ``trial``: ``status`` (ok,
+        infeasible, failed, interrupted), the parameters, ``value`` (the objective), the metrics,
+        ``error`` and ``run_dir``; numbers as numbers, ``true``/``false`` as booleans, missing
+        values as NaN; ``attrs`` holds ``study`` (``study.json``: the best trial and its
+        command), ``file`` (the study file as data) and ``path``.
+
+    Raises:
+        InputError: not a study folder.
+        UvmsMissionError: pandas is missing.
+    """
+    pd = _pandas()
+    path = Path(study_dir)
+    table, summary = path / TRIALS_FILE, path / SUMMARY_FILE
+    if not table.is_file():
+        raise InputError([Problem(str(path), 0, 0, "", f"not a study directory (needs {TRIALS_FILE})")])
+    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
+    frame = pd.read_csv(
+        table,
+        index_col="trial",
+        true_values=["true"],
+        false_values=["false"],
+        keep_default_na=False,
+        na_values=[""],
+        dtype=dict.fromkeys(TEXT_COLUMNS, str),
+        **exact,
+    )
+    copy = path / STUDY_COPY
+    frame.attrs = {
+        "study": json.loads(summary.read_text(encoding="utf-8")) if summary.is_file() else {},
+        "file": yaml.safe_load(copy.read_text(encoding="utf-8")) if copy.is_file() else {},
         "path": str(path),
     }
     return frame

@@ -11,6 +11,7 @@ from rich.table import Table
 from uvms_mission.cli.app import EXIT_INPUT, app, console, errors
 from uvms_mission.mission.schema import mission_json_schema
 from uvms_mission.mission.task_specs import catalogue_markdown, task_spec_model
+from uvms_mission.study.schema import StudySpec
 from uvms_mission.sweep import SweepSpec
 from uvms_mission.tasks.registry import plugin_failures, registered
 
@@ -58,17 +59,19 @@ def tasks(
 
 @app.command()
 def schema(
-    kind: Annotated[str, typer.Argument(metavar="KIND", help="mission or sweep")] = "mission",
+    kind: Annotated[str, typer.Argument(metavar="KIND", help="mission, sweep or study")] = "mission",
     builtin: Annotated[
         bool, typer.Option("--builtin", help="only the built-in task types (as in the committed schemas/)")
     ] = False,
 ) -> None:
-    """Print the JSON Schema of mission files (task types of installed plug-ins included) or of sweep files."""
+    """Print the JSON Schema of mission files (task types of installed plug-ins included), sweep or study files."""
     if kind == "mission":
         typer.echo(json.dumps(mission_json_schema(include_plugins=not builtin), indent=2))
         report_plugin_failures()
     elif kind == "sweep":
         typer.echo(json.dumps(SweepSpec.model_json_schema(by_alias=True), indent=2))
+    elif kind == "study":
+        typer.echo(json.dumps(StudySpec.model_json_schema(by_alias=True), indent=2))
     else:
-        errors.print(f"unknown schema {kind!r}; valid choices: mission, sweep", markup=False)
+        errors.print(f"unknown schema {kind!r}; valid choices: mission, study, sweep", markup=False)
         raise typer.Exit(EXIT_INPUT)

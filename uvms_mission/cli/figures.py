@@ -18,12 +18,14 @@ from uvms_mission.cli.viewer import (
     stream_replay,
 )
 from uvms_mission.errors import UvmsMissionError
+from uvms_mission.study.runner import TRIALS_FILE
 from uvms_mission.sweep.runner import TABLE_FILE
 from uvms_mission.viz import (
     RunData,
     read_run_data,
     run_figures,
     save_figures,
+    study_figures,
     sweep_figures,
     write_replay,
     write_report,
@@ -35,20 +37,23 @@ from uvms_mission.viz.run_figures import FORMATS
 @app.command()
 def plot(
     directory: Annotated[
-        Path, typer.Argument(metavar="DIR", help="run directory (uvms run) or sweep directory (uvms sweep)")
+        Path,
+        typer.Argument(metavar="DIR", help="a run, sweep (uvms sweep) or study (uvms tune) directory"),
     ],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="OUT", help="where the figures go (default DIR/figures)")
     ] = None,
     fmt: Annotated[str, typer.Option("--format", "-f", metavar="FORMAT", help="png, svg or pdf")] = "png",
 ) -> None:
-    """Draw the figures of a run (activations, pose, altitude, joints, tool, current) or of a sweep."""
+    """Draw the figures of a run (activations, pose, altitude, joints, tool, current), a sweep or a study."""
     if fmt not in FORMATS:
         errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
         raise typer.Exit(EXIT_INPUT)
     try:
         if (directory / TABLE_FILE).is_file():
             figures = sweep_figures(directory)
+        elif (directory / TRIALS_FILE).is_file():
+            figures = study_figures(directory)
         else:
             figures = run_figures(read_run_data(directory))
         paths = save_figures(figures, output or directory / "figures", fmt)

@@ -12,18 +12,19 @@ from uvms_mission.cli.app import EXIT_INPUT, MaxSteps, app, print_error, print_o
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission
+from uvms_mission.study import is_study_file, load_study
 from uvms_mission.sweep import is_sweep_file, load_sweep, validate_sweep
 
 
 @app.command()
 def validate(
-    files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission or sweep files to check")],
+    files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission, sweep or study files to check")],
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (each file, ok or its problems), nothing else")
     ] = False,
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
-    """Check mission and sweep files (every point too); one line per problem: FILE:LINE:COLUMN: field: message."""
+    """Check mission, sweep and study files (every point too); one line per problem: FILE:LINE:COLUMN: field: msg."""
     failed = 0
     documents = []
     for file in files:
@@ -31,6 +32,9 @@ def validate(
             if is_sweep_file(file):
                 sweep = validate_sweep(load_sweep(file, max_steps=max_steps))
                 detail = f": sweep of {len(sweep.points)} runs of {sweep.mission_path}"
+            elif is_study_file(file):
+                study = load_study(file, max_steps=max_steps)
+                detail = f": study of {study.spec.trials} trials of {study.mission_path}"
             else:
                 api.compile(load_mission(file, max_steps=max_steps))
                 detail = ""

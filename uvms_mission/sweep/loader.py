@@ -9,7 +9,8 @@ value at its place in the sweep file, or against ``--param`` / ``--set`` for the
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Sequence
+import math
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,8 +32,8 @@ from uvms_mission.mission.loader import (
 from uvms_mission.plan import Plan
 from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
 from uvms_mission.sweep.point_run import PointRecipe, overrides_of, point_mission
-from uvms_mission.sweep.points import Origin, Point, Points
-from uvms_mission.sweep.schema import GENERATORS, SweepSpec
+from uvms_mission.sweep.points import Origin, Point, Points, parameter_values
+from uvms_mission.sweep.schema import GENERATORS, Choice, Linspace, Logspace, SweepSpec, Uniform
 from uvms_mission.sweep.success import Condition, parse_condition
 from uvms_mission.yamlfile import (
     FieldPath,
@@ -47,6 +48,7 @@ from uvms_mission.yamlfile import (
 )
 
 PARAM_OPTION = "--param"  # where problems of command-line parameters are reported
+FULL_CHECK_POINTS = 2_000  # sweeps up to this size have every point checked; larger ones every value
 
 
 @dataclass(frozen=True)
@@ -146,13 +148,14 @@ def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
 
 
 def is_sweep_file(path: str | Path) -> bool:
-    """Whether a YAML file is a sweep file (a mapping with ``mission`` and ``parameters``), by content.
+    """Whether a YAML file is a sweep file (a mapping with ``mission`` and ``parameters``, no objective), by content.
 
     Raises:
         InputError: the file cannot be read or parsed.
     """
     data, _ = read_yaml(Path(path))
-    return isinstance(data, dict) and "mission" in data and "parameters" in data
+    study = isinstance(data, dict) and ("minimize" in data or "maximize" in data)  # uvms tune's
+    return isinstance(data, dict) and "mission" in data and "parameters" in data and not study
 
 
 def _override_key(field_text: str, keys: Iterable[str]) -> str | None:
@@ -393,13 +396,44 @@ def _value_text(value: Any) -> str:
     return shorten(json.dumps(value))
 
 
-def point_problems(sweep: LoadedSweep) -> list[Problem]:
-    """Every problem of every point's mission (load and compile), located at the parameter value that causes it.
+def _probes(sweep: LoadedSweep) -> Iterator[tuple[Point, Origin]]:
+    """The points that check every value of a large sweep: the first point with one parameter changed at a time.
 
-    Identical problems of several points are reported once, naming the points.
+    Each listed value (and choice) is tried; a linspace or logspace at both ends, a uniform draw
+    at its low end and just under its high end, a normal draw at its bounds (its mean without).
+    """
+    first, first_origin = next(sweep.points.with_origins())
+    for path, values in sweep.spec.parameters.items():
+        candidates: list[tuple[Any, int | None]]
+        if isinstance(values, list | Linspace | Logspace):
+            listed = parameter_values(values)
+            indices = range(len(listed)) if isinstance(values, list) else sorted({0, len(listed) - 1})
+            candidates = [(listed[i], i) for i in indices]
+        elif isinstance(values, Choice):
+            candidates = list(zip(values.choice, range(len(values.choice)), strict=True))
+        elif isinstance(values, Uniform):
+            low, high = values.uniform
+            candidates = [(float(low), None), (math.nextafter(float(high), float(low)), None)]
+        else:
+            bounds = values.bounds or (values.normal[0],)
+            candidates = [(float(bound), None) for bound in bounds]
+        for value, index in candidates:
+            yield {**first, path: value}, {**first_origin, path: index}
+
+
+def point_problems(sweep: LoadedSweep) -> list[Problem]:
+    """The problems of the points' missions (load and compile), located at the parameter value that causes each.
+
+    A sweep of at most :data:`FULL_CHECK_POINTS` points has every point checked, and identical
+    problems of several points are reported once, naming the points. A larger one has every
+    value of every parameter checked, one parameter at a time (see :func:`_probes`), so that
+    checking 100,000 points takes as long as checking their values; a point whose combination
+    of values alone is invalid then fails when it runs, with its reason in the table.
     """
     found: dict[tuple[str, int, int, str, str], list[int]] = {}
-    for index, (point, origin) in enumerate(sweep.points.with_origins()):
+    full = len(sweep.points) <= FULL_CHECK_POINTS
+    checked = enumerate(sweep.points.with_origins()) if full else ((-1, probe) for probe in _probes(sweep))
+    for index, (point, origin) in checked:
         try:
             compile_mission(load_point(sweep, point))
         except InputError as error:
@@ -409,6 +443,9 @@ def point_problems(sweep: LoadedSweep) -> list[Problem]:
                 found.setdefault(key, []).append(index)
     problems = []
     for (file, line, column, field_text, message), indices in sorted(found.items(), key=lambda item: item[0][:3]):
+        if not full:
+            problems.append(Problem(file, line, column, field_text, message))
+            continue
         shown = ", ".join(str(i) for i in indices[:10]) + (
             f" and {len(indices) - 10} more" if len(indices) > 10 else ""
         )

@@ -106,7 +106,8 @@ def _success_figure(sweep_dir: Path, parameters: list[str], rows: list[dict[str,
     condition = block.get("condition", "")
     overall = f"{block['successes']}/{block['runs']}" if block.get("runs") else ""
     figure.suptitle(
-        f"sweep {sweep_dir.resolve().name}: success rate {overall} ({100 * level:g} % Wilson intervals)\n{condition}",
+        f"sweep {summary.get('sweep', sweep_dir.resolve().name)}: success rate {overall} "
+        f"({100 * level:g} % Wilson intervals)\n{condition}",
         fontsize=10,
     )
     return figure

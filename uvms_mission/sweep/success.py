@@ -48,7 +48,8 @@ class _Parser:
                 break
             match = _TOKEN.match(text, position)
             if match is None or match.end() == position:
-                raise ValueError(f"unexpected {text[position:].lstrip()[:10]!r} at character {position + 1}")
+                rest = text[position:].lstrip()
+                raise ValueError(f"unexpected {rest[:10]!r} at character {len(text) - len(rest) + 1}")
             kind = match.lastgroup or ""
             self.tokens.append((kind, match.group(kind), match.start(kind) + 1))
             position = match.end()

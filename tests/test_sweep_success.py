@@ -177,9 +177,8 @@ def test_a_grid_point_is_built_from_its_index_without_expanding():
     ],
 )
 def test_bad_distributions_are_located(tmp_path, parameters, message):
-    path = write_sweep(
-        tmp_path, f"name: bad\nmission: small.yaml\nmode: random\nn: 2\nparameters:\n  tasks.position.gain: {parameters}\n"
-    )
+    head = "name: bad\nmission: small.yaml\nmode: random\nn: 2\nparameters:\n"
+    path = write_sweep(tmp_path, f"{head}  tasks.position.gain: {parameters}\n")
     with pytest.raises(InputError) as caught:
         load_sweep(path)
     assert any(message in str(p) and str(p).startswith(f"{path}:6:") for p in caught.value.problems), caught.value

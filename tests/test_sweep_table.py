@@ -66,7 +66,7 @@ def test_a_pool_takes_jobs_only_as_workers_free_up():
     pool = WorkerPool(2, sleep_then_pid)
     try:
         first = None
-        for key, _, error in pool.map(jobs()):
+        for _key, _, error in pool.map(jobs()):
             assert error is None
             if first is None:
                 first = len(taken)

@@ -166,7 +166,7 @@ def trial_rows(optuna: Any, study: Any, loaded: LoadedStudy) -> list[TrialRow]:
     for trial in study.get_trials(deepcopy=False):
         running = trial.state == optuna.trial.TrialState.RUNNING
         status = "interrupted" if running else trial.user_attrs.get(STATUS, trial.state.name.lower())
-        parameters = point_of(loaded.spec.parameters, trial.params) if trial.params else {}
+        parameters = point_of(loaded.spec.parameters, trial.params)
         value = trial.value if trial.state == optuna.trial.TrialState.COMPLETE else None
         metrics = trial.user_attrs.get(METRICS, {})
         rows.append(
@@ -316,8 +316,12 @@ def run_study(
             return output / RUNS_DIR / f"{number:04d}"
 
         def counted() -> int:
+            """Trials that count towards ``trials``: told, and not cut short by a kill."""
             running = optuna.trial.TrialState.RUNNING
-            return sum(trial.state != running for trial in study.get_trials(deepcopy=False))
+            return sum(
+                trial.state != running and trial.user_attrs.get(STATUS) != "interrupted"
+                for trial in study.get_trials(deepcopy=False)
+            )
 
         def write_outputs() -> StudyReport:
             rows = trial_rows(optuna, study, loaded)
@@ -327,11 +331,17 @@ def run_study(
             return StudyReport(output, storage, rows, best, command, {}, executor.description)
 
         running = optuna.trial.TrialState.RUNNING
-        # Left running by a killed run: asked for, never told. They are run again first.
-        pending = [
-            optuna.trial.Trial(study, frozen._trial_id)
-            for frozen in study.get_trials(deepcopy=False, states=(running,))
-        ]
+        # Left running by a killed run: asked for, never told. They are run again first; one
+        # killed before all its values were chosen is told as interrupted (and not counted).
+        pending = []
+        for frozen in study.get_trials(deepcopy=False, states=(running,)):
+            trial = optuna.trial.Trial(study, frozen._trial_id)
+            if set(frozen.params) == set(space):
+                pending.append(trial)
+                continue
+            trial.set_user_attr(STATUS, "interrupted")
+            trial.set_user_attr(ERROR, "interrupted before its values were chosen")
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
         complete = False
         try:
             while True:

@@ -37,9 +37,11 @@ def distributions(parameters: dict[str, Range | Choices]) -> dict[str, Any]:
 
 
 def point_of(parameters: dict[str, Range | Choices], params: dict[str, Any]) -> dict[str, Any]:
-    """The mission values of a trial's parameters (Optuna's ``trial.params``), path -> value."""
+    """The mission values of a trial's parameters (Optuna's ``trial.params``; those it has), path -> value."""
     point: dict[str, Any] = {}
     for path, space in parameters.items():
+        if path not in params:
+            continue
         value = params[path]
         if isinstance(space, Choices) and not all(isinstance(v, _PLAIN) for v in space.choice):
             value = json.loads(value)

@@ -31,7 +31,7 @@ def test_every_example_has_a_unique_name_and_a_one_sentence_description():
         assert example.description.startswith("Exercise ") and example.description.endswith("."), example
         assert "\n" not in example.description and "$schema" not in example.description
     assert find_example("ex3").description == "Exercise 3.1 - navigation, then landing aligned to the rock (ROBUST)."
-    assert {e.kind for e in examples()} == {"mission", "variant", "sweep"}
+    assert {e.kind for e in examples()} == {"mission", "variant", "sweep", "study"}
 
 
 def test_header_description_joins_a_sentence_over_lines():

@@ -7,6 +7,7 @@ import jsonschema
 import pytest
 
 from uvms_mission.mission.schema import MissionSpec
+from uvms_mission.study import StudySpec
 from uvms_mission.sweep import SweepSpec
 from uvms_mission.yamlfile import load_yaml
 
@@ -14,6 +15,7 @@ REPO = Path(__file__).parent.parent
 BROKEN = Path(__file__).parent / "assets" / "broken"
 MISSION_SCHEMA = json.loads((REPO / "schemas" / "mission.schema.json").read_text())
 SWEEP_SCHEMA = json.loads((REPO / "schemas" / "sweep.schema.json").read_text())
+STUDY_SCHEMA = json.loads((REPO / "schemas" / "study.schema.json").read_text())
 # The broken files whose mistake JSON Schema can express (the others need the YAML text, another
 # file, a cross-reference or arithmetic: duplicate keys, unknown ids and points, expressions...).
 SCHEMA_EXPRESSIBLE = {
@@ -42,8 +44,12 @@ def test_committed_schemas_are_current():
     assert json.loads(json.dumps(SweepSpec.model_json_schema(by_alias=True))) == SWEEP_SCHEMA, (
         "regenerate with: uvms schema sweep > schemas/sweep.schema.json"
     )
+    assert json.loads(json.dumps(StudySpec.model_json_schema(by_alias=True))) == STUDY_SCHEMA, (
+        "regenerate with: uvms schema study > schemas/study.schema.json"
+    )
     jsonschema.Draft202012Validator.check_schema(MISSION_SCHEMA)
     jsonschema.Draft202012Validator.check_schema(SWEEP_SCHEMA)
+    jsonschema.Draft202012Validator.check_schema(STUDY_SCHEMA)
 
 
 @pytest.mark.parametrize(
@@ -58,6 +64,14 @@ def test_shipped_missions_pass_the_schema(path):
 @pytest.mark.parametrize("path", sorted((REPO / "missions" / "sweeps").glob("*.yaml")), ids=lambda path: path.stem)
 def test_shipped_sweeps_pass_the_schema(path):
     assert _errors(SWEEP_SCHEMA, _data(path)) == []
+
+
+@pytest.mark.parametrize("path", sorted((REPO / "missions" / "studies").glob("*.yaml")), ids=lambda path: path.stem)
+def test_shipped_studies_pass_the_schema(path):
+    assert path.read_text().startswith("# yaml-language-server: $schema=../../schemas/study.schema.json")
+    assert _errors(STUDY_SCHEMA, _data(path)) == []
+    broken = {**_data(path), "sampler": "annealing", "trials": 0}
+    assert len(_errors(STUDY_SCHEMA, broken)) == 2
 
 
 @pytest.mark.parametrize("stem", sorted(SCHEMA_EXPRESSIBLE))

@@ -28,7 +28,8 @@ from uvms_mission.run_folders import (
     stage_run,
 )
 from uvms_mission.run_result import RunResult
-from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
+from uvms_mission.study import runner as study_runner
+from uvms_mission.sweep import InProcessExecutor, load_sweep, point_run, run_sweep
 from uvms_mission.sweep import runner as sweep_runner
 
 from .processes import unprivileged, uvms
@@ -66,8 +67,11 @@ def debris(parent: Path) -> list[str]:
 
 def test_every_file_a_run_or_sweep_writes_is_known_to_the_replacement_rules():
     assert {results.RESULTS_FILE, results.SUMMARY_FILE, results.MISSION_FILE, results.SCENE_FILE} <= RUN_ENTRIES
-    assert {sweep_runner.POINT_FILE, "figures", "replay.html", "report.html"} <= RUN_ENTRIES
-    assert {sweep_runner.TABLE_FILE, sweep_runner.SWEEP_COPY, sweep_runner.RUNS_DIR, "figures"} <= SWEEP_ENTRIES
+    assert {point_run.POINT_FILE, "figures", "replay.html", "report.html"} <= RUN_ENTRIES
+    sweep_files = {sweep_runner.TABLE_FILE, sweep_runner.SWEEP_COPY, sweep_runner.SUMMARY_FILE, sweep_runner.RUNS_DIR}
+    study = study_runner
+    study_files = {study.STORAGE_FILE, study.STUDY_COPY, study.SUMMARY_FILE, study.TRIALS_FILE}
+    assert {*sweep_files, *study_files, "figures"} <= SWEEP_ENTRIES
 
 
 def test_a_run_folder_carries_a_marker_and_replaces_only_runs(tmp_path):

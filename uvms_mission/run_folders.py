@@ -68,7 +68,10 @@ RUN_ENTRIES = frozenset(
         "report.html",
     }
 )
-SWEEP_ENTRIES = frozenset({SWEEP_MARKER, "sweep.csv", "sweep.yaml", "runs", "figures"})
+SWEEP_ENTRIES = frozenset(
+    {SWEEP_MARKER, "sweep.csv", "sweep.yaml", "sweep.json", "runs", "figures"}
+    | {"study.db", "study.yaml", "study.json", "trials.csv"}  # a study folder (uvms tune) is a sweep folder of trials
+)
 
 _HOST = hashlib.sha1(socket.gethostname().encode(), usedforsecurity=False).hexdigest()[:6]
 _SIDE_FOLDER = re.compile(r"^\.(?P<name>.+)\.uvms-(?P<role>new|old)-(?P<host>[0-9a-f]{6})-(?P<pid>\d+)-\w+$")

@@ -51,6 +51,18 @@ from uvms_mission.sweep.runner import TABLE_FILE, table_columns
 DEFAULT_POINT_TIMEOUT_S = 3600.0
 MAX_TABLE_ROWS = 200  # rows printed on the console; sweep.csv has them all
 
+WorkersOption = Annotated[
+    int | None, typer.Option("--workers", "-w", min=1, metavar="N", help="worker processes (default: one per core)")
+]
+"""``--workers`` of the commands that run on the sweep executors (``sweep``, ``tune``)."""
+DaskOption = Annotated[
+    str | None,
+    typer.Option(
+        "--dask", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster"
+    ),
+]
+"""``--dask`` of the commands that run on the sweep executors."""
+
 
 def _sweep_table(report: SweepReport, rows: list[SweepRow]) -> Table:
     parameters, metrics = report.parameters, report.metrics
@@ -134,8 +146,8 @@ def _dry_run_table(loaded: LoadedSweep) -> Table:
     return table
 
 
-def _input_file(file: Path, params: list[str]) -> Path:
-    """The file named: here, else a shipped sweep, else (with ``--param``) a shipped mission too."""
+def input_file(file: Path, params: list[str]) -> Path:
+    """The file named: here, else a shipped sweep (or study), else (with ``--param``) a shipped mission too."""
     if not params:
         return resolve_or_note(file, missions=False)
     try:
@@ -156,7 +168,7 @@ def _load(
 
     ``fields`` are the options only a sweep of a mission file takes (mode, name, n, seed).
     """
-    file = _input_file(file, params)
+    file = input_file(file, params)
     if is_sweep_file(file):
         given = [f"--{key}" for key, value in fields.items() if value is not None]
         if given:
@@ -182,15 +194,8 @@ def sweep(
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="DIR", help="sweep directory (default runs/<sweep name>)")
     ] = None,
-    workers: Annotated[
-        int | None, typer.Option("--workers", "-w", min=1, metavar="N", help="worker processes (default: one per core)")
-    ] = None,
-    dask: Annotated[
-        str | None,
-        typer.Option(
-            "--dask", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster"
-        ),
-    ] = None,
+    workers: WorkersOption = None,
+    dask: DaskOption = None,
     resume: Annotated[
         bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")
     ] = False,

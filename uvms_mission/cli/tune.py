@@ -10,9 +10,14 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, app, cell, console, errors, fail, literal
-from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.output import error_document, print_json
-from uvms_mission.cli.sweep import DEFAULT_POINT_TIMEOUT_S, interrupt_acknowledged
+from uvms_mission.cli.sweep import (
+    DEFAULT_POINT_TIMEOUT_S,
+    DaskOption,
+    WorkersOption,
+    input_file,
+    interrupt_acknowledged,
+)
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.loader import DEFAULT_MAX_STEPS
 from uvms_mission.run_folders import default_folder
@@ -29,13 +34,7 @@ def _load(file: Path, params: list[str], set_: list[str], fields: dict[str, Any]
     """A study file with its command-line additions, or a study of a mission file built from the options."""
     from uvms_mission.study import study_from_options
 
-    if params:
-        try:
-            file = resolve_or_note(file, missions=True)
-        except InputError:
-            file = resolve_or_note(file, missions=False)
-    else:
-        file = resolve_or_note(file, missions=False)
+    file = input_file(file, params)
     if is_study_file(file):
         if fields.get("name") is not None:
             raise InputError([Problem("--name", 0, 0, "", f"is for a study of a mission file; {file} is a study file")])
@@ -113,13 +112,8 @@ def tune(
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="DIR", help="study directory (default runs/<study name>)")
     ] = None,
-    workers: Annotated[
-        int | None, typer.Option("--workers", "-w", min=1, metavar="N", help="worker processes (default: one per core)")
-    ] = None,
-    dask: Annotated[
-        str | None,
-        typer.Option("--dask", metavar="ADDRESS", help="Dask scheduler address, or 'local' for a LocalCluster"),
-    ] = None,
+    workers: WorkersOption = None,
+    dask: DaskOption = None,
     resume: Annotated[bool, typer.Option("--resume", help="continue the study in DIR (its study.db)")] = False,
     force: Annotated[bool, typer.Option("--force", help="redo an existing study from scratch")] = False,
     point_timeout: Annotated[

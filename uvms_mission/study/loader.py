@@ -15,18 +15,21 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import pydantic
-import yaml
-
 from uvms_mission.errors import InputError, Problem, shorten
 from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission, mission_from_data, parse_override
+from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission, mission_from_data
 from uvms_mission.study.schema import Choices, Range, StudySpec
-from uvms_mission.sweep.loader import SweepSource, condition_metrics, mission_problems
+from uvms_mission.sweep.loader import (
+    SweepSource,
+    command_line,
+    condition_metrics,
+    equivalent_file,
+    validated_with_mission,
+)
 from uvms_mission.sweep.metrics import default_metric_names, resolve_metric
 from uvms_mission.sweep.point_run import PointRecipe, overrides_of
 from uvms_mission.sweep.success import Condition
-from uvms_mission.yamlfile import Positions, is_regular_file, load_yaml, read_text, read_yaml, validation_messages
+from uvms_mission.yamlfile import Positions, load_yaml, read_text, read_yaml
 
 PARAM_OPTION = "--param"
 _RANGE = re.compile(r"\s*([^:,\[\]{}]+):([^:,\[\]{}]+)((?::(?:log|int))*)\s*")
@@ -109,31 +112,6 @@ def parse_search_parameter(text: str) -> tuple[str, dict[str, Any]]:
     return path, {"choice": values}
 
 
-def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
-    fixed: dict[str, Any] = {}
-    searched: dict[str, Any] = {}
-    problems: list[Problem] = []
-    for text in overrides:
-        try:
-            override = parse_override(text)
-        except InputError as error:
-            problems += error.problems
-            continue
-        fixed[".".join(override.keys)] = override.value
-    for text in parameters:
-        try:
-            path, space = parse_search_parameter(text)
-        except InputError as error:
-            problems += error.problems
-            continue
-        if path in searched:
-            problems.append(Problem(PARAM_OPTION, 0, 0, path, "this parameter is given twice"))
-        searched[path] = space
-    if problems:
-        raise InputError(problems)
-    return fixed, searched
-
-
 def _probe_values(space: Range | Choices) -> list[Any]:
     """The values of a parameter that validation tries: its bounds, or each choice."""
     if isinstance(space, Choices):
@@ -142,22 +120,7 @@ def _probe_values(space: Range | Choices) -> list[Any]:
 
 
 def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, max_steps: int) -> LoadedStudy:
-    if not isinstance(data, dict):
-        raise InputError([source.problem((), "a study file is a mapping of fields")])
-    try:
-        spec = StudySpec.model_validate(data)
-    except pydantic.ValidationError as error:
-        raise InputError(
-            [source.problem(where, message) for where, message in validation_messages(error, data)]
-        ) from None
-    mission_path = base / spec.mission
-    if not is_regular_file(mission_path):
-        raise InputError([source.problem(("mission",), f"no mission file {mission_path}")])
-    mission_data = read_yaml(mission_path)
-    try:
-        plan = compile_mission(mission_from_data(*mission_data, mission_path, overrides_of(spec.overrides), max_steps))
-    except InputError as error:
-        raise InputError(mission_problems(error, source, spec.overrides)) from None
+    spec, mission_path, mission_data, plan = validated_with_mission(data, source, base, StudySpec, "study", max_steps)
     names = list(spec.metrics) if spec.metrics is not None else default_metric_names(plan)
     problems = []
     for index, name in enumerate(names):
@@ -193,11 +156,6 @@ def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, ma
     return LoadedStudy(spec, path, mission_path, names, constraint, text, source, max_steps, mission_data)
 
 
-def _equivalent_file(data: dict[str, Any], comment: str) -> str:
-    text = comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
-    return text.encode("utf-8", "backslashreplace").decode("utf-8")
-
-
 def load_study(
     path: str | Path,
     overrides: Sequence[str] = (),
@@ -219,7 +177,7 @@ def load_study(
     """
     path = Path(path)
     data, positions = read_yaml(path)
-    fixed, searched = _command_line(overrides, parameters)
+    fixed, searched = command_line(overrides, parameters, parse_search_parameter)
     given = {key: value for key, value in (fields or {}).items() if value is not None}
     if {"minimize", "maximize"} & set(given) and isinstance(data, dict):
         data = {key: value for key, value in data.items() if key not in ("minimize", "maximize")}
@@ -237,7 +195,7 @@ def load_study(
             ]
         )
         resolved = {**data, "mission": str((path.parent / str(data.get("mission", ""))).resolve())}
-        text = _equivalent_file(resolved, f"# {path} with {options}\n")
+        text = equivalent_file(resolved, f"# {path} with {options}\n")
     return _build(data, source, path, path.parent, text, max_steps)
 
 
@@ -261,7 +219,7 @@ def study_from_options(
         InputError: every problem, against the options or the mission file.
     """
     mission_path = Path(mission).resolve()
-    fixed, searched = _command_line(overrides, parameters)
+    fixed, searched = command_line(overrides, parameters, parse_search_parameter)
     if not searched:
         raise InputError([Problem(PARAM_OPTION, 0, 0, "", "a study of a mission file needs at least one --param")])
     given = {key: value for key, value in fields.items() if value is not None}
@@ -271,5 +229,5 @@ def study_from_options(
     data = {"name": name, "mission": str(mission_path), "parameters": searched, **given, "overrides": fixed}
     source = SweepSource(PARAM_OPTION, {}, frozenset(searched), frozenset(fixed), frozenset({*given, "name"}))
     options = " ".join([*(f"--param {t}" for t in parameters), *(f"--set {t}" for t in overrides)])
-    text = _equivalent_file(data, f"# uvms tune {mission} {options}\n")
+    text = equivalent_file(data, f"# uvms tune {mission} {options}\n")
     return _build(data, source, mission_path, Path("."), text, max_steps)

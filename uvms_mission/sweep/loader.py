@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import pydantic
 import yaml
@@ -46,6 +46,9 @@ from uvms_mission.yamlfile import (
     read_yaml,
     validation_messages,
 )
+
+if TYPE_CHECKING:
+    from uvms_mission.study.schema import StudySpec
 
 PARAM_OPTION = "--param"  # where problems of command-line parameters are reported
 FULL_CHECK_POINTS = 2_000  # sweeps up to this size have every point checked; larger ones every value
@@ -184,12 +187,24 @@ def mission_problems(error: InputError, source: SweepSource, overrides: dict[str
     return problems
 
 
-def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, max_steps: int) -> LoadedSweep:
-    """Validate sweep data, its base mission with the fixed overrides, its metrics, and expand its points."""
+SpecT = TypeVar("SpecT", SweepSpec, "StudySpec")
+
+
+def validated_with_mission(
+    data: Any, source: SweepSource, base: Path, model: type[SpecT], kind: str, max_steps: int
+) -> tuple[SpecT, Path, tuple[Any, Positions], Plan]:
+    """A sweep's (or study's) data validated as ``model``, and its base mission with the fixed overrides compiled.
+
+    Returns:
+        ``(spec, mission path, the mission file's data and positions, the base plan)``.
+
+    Raises:
+        InputError: every problem, located by ``source``.
+    """
     if not isinstance(data, dict):
-        raise InputError([source.problem((), "a sweep file is a mapping of fields")])
+        raise InputError([source.problem((), f"a {kind} file is a mapping of fields")])
     try:
-        spec = SweepSpec.model_validate(data)
+        spec = model.model_validate(data)
     except pydantic.ValidationError as error:
         raise InputError(
             [source.problem(where, message) for where, message in validation_messages(error, data)]
@@ -199,10 +214,16 @@ def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, ma
         raise InputError([source.problem(("mission",), f"no mission file {mission_path}")])
     mission_data = read_yaml(mission_path)
     try:
-        mission = mission_from_data(*mission_data, mission_path, _as_overrides(spec.overrides), max_steps)
+        mission = mission_from_data(*mission_data, mission_path, overrides_of(spec.overrides), max_steps)
         plan = compile_mission(mission)
     except InputError as error:
         raise InputError(mission_problems(error, source, spec.overrides)) from None
+    return spec, mission_path, mission_data, plan
+
+
+def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, max_steps: int) -> LoadedSweep:
+    """Validate sweep data, its base mission with the fixed overrides, its metrics, and expand its points."""
+    spec, mission_path, mission_data, plan = validated_with_mission(data, source, base, SweepSpec, "sweep", max_steps)
     names = spec.metrics if spec.metrics is not None else default_metric_names(plan)
     metrics, problems = [], []
     for index, name in enumerate(names):
@@ -264,8 +285,22 @@ def _parse_parameter(text: str) -> tuple[str, Any]:
     return path, values
 
 
-def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``--set`` and ``--param`` options as sweep overrides and parameters (dotted path as written -> value)."""
+def command_line(
+    overrides: Sequence[str],
+    parameters: Sequence[str],
+    parse: Callable[[str], tuple[str, Any]] | None = None,
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``--set`` and ``--param`` options as overrides and parameters (dotted path as written -> value).
+
+    Args:
+        overrides: ``--set`` texts.
+        parameters: ``--param`` texts.
+        parse: reads one ``--param`` text; default a sweep's (``path=v1,v2,...``).
+
+    Raises:
+        InputError: every problem, against the option.
+    """
+    parse = parse or _parse_parameter
     fixed: dict[str, Any] = {}
     varied: dict[str, Any] = {}
     problems: list[Problem] = []
@@ -278,7 +313,7 @@ def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[
         fixed[".".join(override.keys)] = override.value
     for text in parameters:
         try:
-            path, values = _parse_parameter(text)
+            path, values = parse(text)
         except InputError as error:
             problems += error.problems
             continue
@@ -290,8 +325,8 @@ def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[
     return fixed, varied
 
 
-def _equivalent_file(data: dict[str, Any], comment: str) -> str:
-    """The YAML of a sweep as a sweep file, for ``DIR/sweep.yaml`` (a file name that is not UTF-8 escaped)."""
+def equivalent_file(data: dict[str, Any], comment: str) -> str:
+    """The YAML of a sweep (or study) as its file, for ``DIR/sweep.yaml`` (a file name that is not UTF-8 escaped)."""
     text = comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
     return text.encode("utf-8", "backslashreplace").decode("utf-8")
 
@@ -317,7 +352,7 @@ def load_sweep(
     """
     path = Path(path)
     data, positions = read_yaml(path)
-    fixed, varied = _command_line(overrides, parameters)
+    fixed, varied = command_line(overrides, parameters)
     cli_fields = frozenset({"success"}) if success is not None else frozenset()
     source = SweepSource(str(path), positions, frozenset(varied), frozenset(fixed), cli_fields)
     text = read_text(path)
@@ -335,7 +370,7 @@ def load_sweep(
             ]
         )
         comment = f"# {path} with {options}\n"
-        text = _equivalent_file(
+        text = equivalent_file(
             {**data, "mission": str((path.parent / str(data.get("mission", ""))).resolve())}, comment
         )
     return _build(data, source, path, path.parent, text, max_steps)
@@ -369,7 +404,7 @@ def multirun(
         InputError: every problem, against ``--param``, ``--set``, ``--mode``, ``--name`` or the mission file.
     """
     mission_path = Path(mission).resolve()
-    fixed, varied = _command_line(overrides, parameters)
+    fixed, varied = command_line(overrides, parameters)
     if not varied:
         raise InputError([Problem(PARAM_OPTION, 0, 0, "", "a sweep of a mission file needs at least one --param")])
     if name is None:
@@ -388,7 +423,7 @@ def multirun(
             *([f"--success {json.dumps(success)}"] if success is not None else []),
         ]
     )
-    text = _equivalent_file(data, f"# uvms sweep {mission} {options}\n")
+    text = equivalent_file(data, f"# uvms sweep {mission} {options}\n")
     return _build(data, source, mission_path, Path("."), text, max_steps)
 
 

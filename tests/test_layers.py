@@ -50,3 +50,9 @@ def test_commands_that_do_not_simulate_import_no_numba(statement):
 def test_validating_a_mission_compiles_nothing():
     modules = _imports_after("from uvms_mission.api import compile, load; compile(load('missions/ex6.yaml'))")
     assert "numba" not in modules
+
+
+def test_the_command_line_imports_optuna_and_scipy_only_when_a_command_needs_them():
+    # uvms validate's start-up does not grow with uvms tune or the success intervals.
+    modules = _imports_after("from uvms_mission.cli import app")
+    assert not {name for name in modules if name.split(".")[0] in ("optuna", "scipy", "sqlalchemy")}

@@ -34,24 +34,27 @@ MISSION_FILE = "mission.yaml"
 SCENE_FILE = "scene.json"
 
 
-def _format(value: float) -> str:
-    if math.isnan(value):
-        return ""
-    # 10 significant digits: exact enough for plots and metrics, stable byte for byte.
-    return f"{value:.10g}"
+def _csv_line(cells: list[str]) -> str:
+    buffer = io.StringIO()
+    csv.writer(buffer, lineterminator="\n").writerow(cells)
+    return buffer.getvalue()
 
 
 def results_csv_text(result: RunResult) -> str:
-    """The ``results.csv`` text of a run (empty cells for missing values, e.g. no altitude)."""
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(result.columns)
+    """The ``results.csv`` text of a run (empty cells for missing values, e.g. no altitude).
+
+    Numbers never need CSV quoting, so rows are joined directly (a sweep writes thousands of
+    runs); the phase names are quoted as the csv module would, once each.
+    """
     phase_column = result.columns.index("phase")
-    for row in result.data:
-        cells = [_format(float(value)) for value in row]
-        cells[phase_column] = result.phase_names[int(row[phase_column])]
-        writer.writerow(cells)
-    return buffer.getvalue()
+    phases = [_csv_line([name]).rstrip("\n") for name in result.phase_names]
+    lines = [_csv_line(list(result.columns))]
+    for row in result.data.tolist():
+        # 10 significant digits: exact enough for plots and metrics, stable byte for byte; NaN: empty.
+        cells = ["" if value != value else f"{value:.10g}" for value in row]
+        cells[phase_column] = phases[int(row[phase_column])]
+        lines.append(",".join(cells) + "\n")
+    return "".join(lines)
 
 
 def write_text_atomic(path: Path, text: str) -> Path:

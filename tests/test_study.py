@@ -94,6 +94,13 @@ def test_the_best_trials_command_reproduces_its_metric_exactly(tmp_path):
     assert value == report.best.value
     summary = json.loads((tmp_path / "out" / "study.json").read_text())
     assert summary["best"]["command"] == report.command and summary["best"]["trial"] == report.best.number
+    pytest.importorskip("pandas")
+    import uvms_mission
+
+    frame = uvms_mission.read_study(tmp_path / "out")
+    assert list(frame.index) == list(range(8)) and frame.attrs["study"]["best"]["trial"] == report.best.number
+    assert frame.loc[report.best.number, "value"] == report.best.value
+    assert set(frame["status"]) <= {"ok", "failed"} and frame["error"].map(type).eq(str).all()
 
 
 def test_a_one_parameter_study_is_at_least_as_good_as_a_five_point_grid(tmp_path):

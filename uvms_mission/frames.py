@@ -35,6 +35,24 @@ def _pandas() -> ModuleType:
     return pandas
 
 
+def _read_table(pd: ModuleType, table: Path, index: str) -> Any:
+    """A sweep or study table: numbers as numbers, ``true``/``false`` as booleans, text columns as text."""
+    with table.open(newline="", encoding="utf-8") as handle:
+        header = next(csv.reader(handle))
+    # pandas 3 reads floats back exactly by default; pandas 2 needs to be asked.
+    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
+    return pd.read_csv(
+        table,
+        index_col=index,
+        true_values=["true"],
+        false_values=["false"],
+        keep_default_na=False,
+        na_values={name: [""] for name in header if name not in TEXT_COLUMNS},
+        dtype=dict.fromkeys(TEXT_COLUMNS, str),
+        **exact,
+    )
+
+
 def read_run(run_dir: str | Path) -> Any:
     """A run folder's ``results.csv`` as a DataFrame.
 
@@ -84,20 +102,7 @@ def read_sweep(sweep_dir: str | Path) -> Any:
     table = path / TABLE_FILE
     if not table.is_file():
         raise InputError([Problem(str(path), 0, 0, "", f"not a sweep directory (needs {TABLE_FILE})")])
-    with table.open(newline="", encoding="utf-8") as handle:
-        header = next(csv.reader(handle))
-    # pandas 3 reads floats back exactly by default; pandas 2 needs to be asked.
-    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
-    frame = pd.read_csv(
-        table,
-        index_col="index",
-        true_values=["true"],
-        false_values=["false"],
-        keep_default_na=False,
-        na_values={name: [""] for name in header if name not in TEXT_COLUMNS},
-        dtype=dict.fromkeys(TEXT_COLUMNS, str),
-        **exact,
-    )
+    frame = _read_table(pd, table, "index")
     frame = frame.sort_index()  # a sweep that was stopped lists its rows in the order they finished
     copy = path / SWEEP_COPY
     frame.attrs = {
@@ -129,17 +134,7 @@ def read_study(study_dir: str | Path) -> Any:
     table, summary = path / TRIALS_FILE, path / SUMMARY_FILE
     if not table.is_file():
         raise InputError([Problem(str(path), 0, 0, "", f"not a study directory (needs {TRIALS_FILE})")])
-    exact = {"float_precision": "round_trip"} if int(pd.__version__.split(".")[0]) < 3 else {}
-    frame = pd.read_csv(
-        table,
-        index_col="trial",
-        true_values=["true"],
-        false_values=["false"],
-        keep_default_na=False,
-        na_values=[""],
-        dtype=dict.fromkeys(TEXT_COLUMNS, str),
-        **exact,
-    )
+    frame = _read_table(pd, table, "trial")
     copy = path / STUDY_COPY
     frame.attrs = {
         "study": json.loads(summary.read_text(encoding="utf-8")) if summary.is_file() else {},

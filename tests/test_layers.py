@@ -115,3 +115,9 @@ def test_the_export_package_offers_every_name_it_lists():
         assert name.isupper() or getattr(export, name).__module__.startswith("uvms_mission.export.")
     with pytest.raises(AttributeError):
         export.no_such_name  # noqa: B018
+
+
+def test_the_command_line_imports_optuna_and_scipy_only_when_a_command_needs_them():
+    # uvms validate's start-up does not grow with uvms tune or the success intervals.
+    modules = _imports_after("from uvms_mission.cli import app")
+    assert not {name for name in modules if name.split(".")[0] in ("optuna", "scipy", "sqlalchemy")}

@@ -31,6 +31,7 @@ COMMAND_MODULES = {
     "validate": "validate",
     "run": "run",
     "sweep": "sweep",
+    "tune": "tune",
     "runs": "runs",
     "compare": "runs",
     "plot": "figures",

@@ -114,12 +114,12 @@ def tasks(
 
 @commands.command()
 def schema(
-    kind: Annotated[str, typer.Argument(metavar="KIND", help="mission or sweep")] = "mission",
+    kind: Annotated[str, typer.Argument(metavar="KIND", help="mission, sweep or study")] = "mission",
     builtin: Annotated[
         bool, typer.Option("--builtin", help="only the built-in task types (as in the committed schemas/)")
     ] = False,
 ) -> None:
-    """Print the JSON Schema of mission files (task types of installed plug-ins included) or of sweep files."""
+    """Print the JSON Schema of mission files (task types of installed plug-ins included), sweep or study files."""
     if kind == "mission":
         from uvms_mission.mission.schema import mission_json_schema
 
@@ -129,6 +129,10 @@ def schema(
         from uvms_mission.sweep.schema import SweepSpec
 
         typer.echo(json.dumps(SweepSpec.model_json_schema(by_alias=True), indent=2))
+    elif kind == "study":
+        from uvms_mission.study.schema import StudySpec
+
+        typer.echo(json.dumps(StudySpec.model_json_schema(by_alias=True), indent=2))
     else:
-        print_error(f"unknown schema {kind!r}; valid choices: mission, sweep")
+        print_error(f"unknown schema {kind!r}; valid choices: mission, study, sweep")
         raise typer.Exit(EXIT_INPUT)

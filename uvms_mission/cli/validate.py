@@ -24,16 +24,17 @@ commands = command_set()
 
 @commands.command()
 def validate(
-    files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission or sweep files to check")],
+    files: Annotated[list[Path], typer.Argument(metavar="FILE", help="mission, sweep or study files to check")],
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (each file, ok or its problems), nothing else")
     ] = False,
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
-    """Check mission and sweep files (every point too); one line per problem: FILE:LINE:COLUMN: field: message."""
+    """Check mission, sweep and study files (every point too); one line per problem: FILE:LINE:COLUMN: field: msg."""
     # Imported here, not when `uvms` starts (see uvms_mission.cli.app).
     from uvms_mission import api
     from uvms_mission.mission.loader import mission_from_data
+    from uvms_mission.study import is_study_file, load_study
     from uvms_mission.sweep.files import is_sweep_data
     from uvms_mission.yamlfile import read_yaml
 
@@ -47,6 +48,9 @@ def validate(
 
                 sweep = validate_sweep(load_sweep(file, max_steps=max_steps))
                 detail = f": sweep of {len(sweep.points)} runs of {sweep.mission_path}"
+            elif is_study_file(file):
+                study = load_study(file, max_steps=max_steps)
+                detail = f": study of {study.spec.trials} trials of {study.mission_path}"
             else:
                 api.compile(mission_from_data(data, positions, file, max_steps=max_steps))
                 detail = ""

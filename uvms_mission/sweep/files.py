@@ -23,5 +23,9 @@ def is_sweep_file(path: str | Path) -> bool:
 
 
 def is_sweep_data(data: Any) -> bool:
-    """Whether the data of a YAML file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) is a sweep's."""
-    return isinstance(data, dict) and "mission" in data and "parameters" in data
+    """Whether the data of a YAML file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) is a sweep's.
+
+    A study file (``uvms tune``) has ``mission`` and ``parameters`` too, and an objective.
+    """
+    study = isinstance(data, dict) and ("minimize" in data or "maximize" in data)
+    return isinstance(data, dict) and "mission" in data and "parameters" in data and not study

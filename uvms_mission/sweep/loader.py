@@ -9,10 +9,11 @@ value at its place in the sweep file, or against ``--param`` / ``--set`` for the
 from __future__ import annotations
 
 import json
-from collections.abc import Iterable, Sequence
+import math
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import pydantic
 import yaml
@@ -28,9 +29,12 @@ from uvms_mission.mission.loader import (
     parse_override,
     parse_path,
 )
+from uvms_mission.plan import Plan
 from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
-from uvms_mission.sweep.points import Origin, Point, expand_with_origins
-from uvms_mission.sweep.schema import SweepSpec
+from uvms_mission.sweep.point_run import PointRecipe, overrides_of, point_mission
+from uvms_mission.sweep.points import Origin, Point, Points, parameter_values
+from uvms_mission.sweep.schema import GENERATORS, Choice, Linspace, Logspace, SweepSpec, Uniform
+from uvms_mission.sweep.success import Condition, parse_condition
 from uvms_mission.yamlfile import (
     FieldPath,
     Positions,
@@ -43,7 +47,11 @@ from uvms_mission.yamlfile import (
     validation_messages,
 )
 
+if TYPE_CHECKING:
+    from uvms_mission.study.schema import StudySpec
+
 PARAM_OPTION = "--param"  # where problems of command-line parameters are reported
+FULL_CHECK_POINTS = 2_000  # sweeps up to this size have every point checked; larger ones every value
 
 
 @dataclass(frozen=True)
@@ -86,35 +94,53 @@ class LoadedSweep:
         spec: the validated sweep (command-line parameters and overrides included).
         path: the sweep file (the mission file for a sweep built on the command line).
         mission_path: the base mission file.
-        points: the run points, in run order.
-        metrics: the columns of the table.
+        points: the run points, in run order, built when asked for (never all held at once).
+        metrics: the columns of the table (the success condition's metrics included).
         text: what ``DIR/sweep.yaml`` holds: the sweep file, or the equivalent sweep file.
-        origins: for each point, the index of the value each parameter took.
         source: where each field came from, to locate problems.
         max_steps: the most steps a point's mission may need.
         mission_data: the base mission file's data and positions, read once.
+        success: the success condition, if the sweep declares one.
     """
 
     spec: SweepSpec
     path: Path
     mission_path: Path
-    points: list[Point]
+    points: Points
     metrics: list[Metric]
     text: str
-    origins: list[Origin] = field(default_factory=list)
     source: SweepSource = field(default_factory=lambda: SweepSource(""))
     max_steps: int = DEFAULT_MAX_STEPS
     mission_data: tuple[Any, Positions] | None = None
+    success: Condition | None = None
+
+    @property
+    def metric_names(self) -> list[str]:
+        """The names of the table's metrics."""
+        return [metric.name for metric in self.metrics]
 
 
 def _as_overrides(values: dict[str, Any]) -> list[str]:
-    """``path=value`` overrides; JSON is YAML, so every value reads back as written."""
-    return [f"{path}={json.dumps(value)}" for path, value in values.items()]
+    return overrides_of(values)
 
 
-def point_overrides(sweep: LoadedSweep, point: Point) -> list[str]:
-    """The ``--set`` overrides of one point: the fixed ones, then the point's parameters."""
-    return _as_overrides({**sweep.spec.overrides, **point})
+def sweep_recipe(sweep: LoadedSweep, timeout: float | None = None, more_files: Any = None) -> PointRecipe:
+    """What a sweep's points share, for the workers that run them.
+
+    Args:
+        sweep: the sweep.
+        timeout: time limit of one simulation [s]; None for none.
+        more_files: more files of every point's run folder (``--mcap``).
+    """
+    return PointRecipe(
+        sweep.mission_path,
+        sweep.mission_data,
+        dict(sweep.spec.overrides),
+        sweep.max_steps,
+        tuple(sweep.metric_names),
+        timeout,
+        more_files,
+    )
 
 
 def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
@@ -123,10 +149,7 @@ def load_point(sweep: LoadedSweep, point: Point) -> LoadedMission:
     Raises:
         InputError: the point's mission is invalid (problems against ``--set`` or the mission file).
     """
-    if sweep.mission_data is None:
-        return load_mission(sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
-    data, positions = sweep.mission_data
-    return mission_from_data(data, positions, sweep.mission_path, point_overrides(sweep, point), sweep.max_steps)
+    return point_mission(sweep_recipe(sweep), point)
 
 
 def _override_key(field_text: str, keys: Iterable[str]) -> str | None:
@@ -138,8 +161,8 @@ def _override_key(field_text: str, keys: Iterable[str]) -> str | None:
     return None
 
 
-def _mission_problems(error: InputError, source: SweepSource, overrides: dict[str, Any]) -> list[Problem]:
-    """The base mission's problems, those of a fixed override located at it in the sweep."""
+def mission_problems(error: InputError, source: SweepSource, overrides: dict[str, Any]) -> list[Problem]:
+    """The base mission's problems, those of a fixed override located at it in the sweep (or study)."""
     problems = []
     for problem in error.problems:
         key = _override_key(problem.field, overrides) if problem.file == OVERRIDES else None
@@ -155,12 +178,24 @@ def _mission_problems(error: InputError, source: SweepSource, overrides: dict[st
     return problems
 
 
-def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, max_steps: int) -> LoadedSweep:
-    """Validate sweep data, its base mission with the fixed overrides, its metrics, and expand its points."""
+SpecT = TypeVar("SpecT", SweepSpec, "StudySpec")
+
+
+def validated_with_mission(
+    data: Any, source: SweepSource, base: Path, model: type[SpecT], kind: str, max_steps: int
+) -> tuple[SpecT, Path, tuple[Any, Positions], Plan]:
+    """A sweep's (or study's) data validated as ``model``, and its base mission with the fixed overrides compiled.
+
+    Returns:
+        ``(spec, mission path, the mission file's data and positions, the base plan)``.
+
+    Raises:
+        InputError: every problem, located by ``source``.
+    """
     if not isinstance(data, dict):
-        raise InputError([source.problem((), "a sweep file is a mapping of fields")])
+        raise InputError([source.problem((), f"a {kind} file is a mapping of fields")])
     try:
-        spec = SweepSpec.model_validate(data)
+        spec = model.model_validate(data)
     except pydantic.ValidationError as error:
         raise InputError(
             [source.problem(where, message) for where, message in validation_messages(error, data)]
@@ -170,10 +205,16 @@ def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, ma
         raise InputError([source.problem(("mission",), f"no mission file {mission_path}")])
     mission_data = read_yaml(mission_path)
     try:
-        mission = mission_from_data(*mission_data, mission_path, _as_overrides(spec.overrides), max_steps)
+        mission = mission_from_data(*mission_data, mission_path, overrides_of(spec.overrides), max_steps)
         plan = compile_mission(mission)
     except InputError as error:
-        raise InputError(_mission_problems(error, source, spec.overrides)) from None
+        raise InputError(mission_problems(error, source, spec.overrides)) from None
+    return spec, mission_path, mission_data, plan
+
+
+def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, max_steps: int) -> LoadedSweep:
+    """Validate sweep data, its base mission with the fixed overrides, its metrics, and expand its points."""
+    spec, mission_path, mission_data, plan = validated_with_mission(data, source, base, SweepSpec, "sweep", max_steps)
     names = spec.metrics if spec.metrics is not None else default_metric_names(plan)
     metrics, problems = [], []
     for index, name in enumerate(names):
@@ -183,21 +224,34 @@ def _build(data: Any, source: SweepSource, path: Path, base: Path, text: str, ma
             problems.append(source.problem(("metrics", index), str(error)))
     if len(set(names)) != len(names):
         problems.append(source.problem(("metrics",), "a metric is listed twice"))
+    success = None
+    if spec.success is not None:
+        try:
+            success, read = condition_metrics(spec.success, plan, names)
+            metrics += read
+        except ValueError as error:
+            problems.append(source.problem(("success",), str(error)))
     if problems:
         raise InputError(problems)
-    expanded = expand_with_origins(spec)
-    return LoadedSweep(
-        spec,
-        path,
-        mission_path,
-        [point for point, _ in expanded],
-        metrics,
-        text,
-        [origin for _, origin in expanded],
-        source,
-        max_steps,
-        mission_data,
-    )
+    return LoadedSweep(spec, path, mission_path, Points(spec), metrics, text, source, max_steps, mission_data, success)
+
+
+def condition_metrics(text: str, plan: Plan, known: Sequence[str] = ()) -> tuple[Condition, list[Metric]]:
+    """A parsed condition and the metrics it reads that are not among ``known`` (resolved for ``plan``).
+
+    Raises:
+        ValueError: the condition is not well formed, or names an unknown metric.
+    """
+    condition = parse_condition(text)
+    metrics = []
+    for name in condition.metric_names:
+        try:
+            metric = resolve_metric(name, plan)
+        except ValueError as error:
+            raise ValueError(f"in {text!r}: {error}") from None
+        if name not in known:
+            metrics.append(metric)
+    return condition, metrics
 
 
 def _parse_parameter(text: str) -> tuple[str, Any]:
@@ -217,13 +271,27 @@ def _parse_parameter(text: str) -> tuple[str, Any]:
         raise InputError(
             [Problem(PARAM_OPTION, 0, 0, path, f"values {shorten(values_text)!r}: {p.message}") for p in error.problems]
         ) from None
-    if len(values) == 1 and isinstance(values[0], dict) and {"linspace", "logspace", "uniform"} & set(values[0]):
+    if len(values) == 1 and isinstance(values[0], dict) and set(GENERATORS) & set(values[0]):
         return path, values[0]
     return path, values
 
 
-def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``--set`` and ``--param`` options as sweep overrides and parameters (dotted path as written -> value)."""
+def command_line(
+    overrides: Sequence[str],
+    parameters: Sequence[str],
+    parse: Callable[[str], tuple[str, Any]] | None = None,
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``--set`` and ``--param`` options as overrides and parameters (dotted path as written -> value).
+
+    Args:
+        overrides: ``--set`` texts.
+        parameters: ``--param`` texts.
+        parse: reads one ``--param`` text; default a sweep's (``path=v1,v2,...``).
+
+    Raises:
+        InputError: every problem, against the option.
+    """
+    parse = parse or _parse_parameter
     fixed: dict[str, Any] = {}
     varied: dict[str, Any] = {}
     problems: list[Problem] = []
@@ -236,7 +304,7 @@ def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[
         fixed[".".join(override.keys)] = override.value
     for text in parameters:
         try:
-            path, values = _parse_parameter(text)
+            path, values = parse(text)
         except InputError as error:
             problems += error.problems
             continue
@@ -248,8 +316,8 @@ def _command_line(overrides: Sequence[str], parameters: Sequence[str]) -> tuple[
     return fixed, varied
 
 
-def _equivalent_file(data: dict[str, Any], comment: str) -> str:
-    """The YAML of a sweep as a sweep file, for ``DIR/sweep.yaml`` (a file name that is not UTF-8 escaped)."""
+def equivalent_file(data: dict[str, Any], comment: str) -> str:
+    """The YAML of a sweep (or study) as its file, for ``DIR/sweep.yaml`` (a file name that is not UTF-8 escaped)."""
     text = comment + yaml.safe_dump(data, sort_keys=False, default_flow_style=None, allow_unicode=True)
     return text.encode("utf-8", "backslashreplace").decode("utf-8")
 
@@ -259,6 +327,7 @@ def load_sweep(
     overrides: Sequence[str] = (),
     parameters: Sequence[str] = (),
     max_steps: int = DEFAULT_MAX_STEPS,
+    success: str | None = None,
 ) -> LoadedSweep:
     """Read and validate a sweep file, its base mission (with the fixed overrides) and its metrics.
 
@@ -267,22 +336,32 @@ def load_sweep(
         overrides: ``dotted.path=value`` fixed overrides on top of the file's (``--set``).
         parameters: ``dotted.path=v1,v2,...`` parameters added to (or replacing) the file's (``--param``).
         max_steps: the most steps (``duration / dt``) a point's mission may need.
+        success: a success condition replacing the file's (``--success``).
 
     Raises:
         InputError: every problem, located in the sweep file (or the mission file, or the option).
     """
     path = Path(path)
     data, positions = read_yaml(path)
-    fixed, varied = _command_line(overrides, parameters)
-    source = SweepSource(str(path), positions, frozenset(varied), frozenset(fixed))
+    fixed, varied = command_line(overrides, parameters)
+    cli_fields = frozenset({"success"}) if success is not None else frozenset()
+    source = SweepSource(str(path), positions, frozenset(varied), frozenset(fixed), cli_fields)
     text = read_text(path)
-    if isinstance(data, dict) and (fixed or varied):
+    if isinstance(data, dict) and (fixed or varied or success is not None):
         data = dict(data)
         data["parameters"] = {**(data.get("parameters") or {}), **varied}
         data["overrides"] = {**(data.get("overrides") or {}), **fixed}
-        options = " ".join([*(f"--set {t}" for t in overrides), *(f"--param {t}" for t in parameters)])
+        if success is not None:
+            data["success"] = success
+        options = " ".join(
+            [
+                *(f"--set {t}" for t in overrides),
+                *(f"--param {t}" for t in parameters),
+                *([f"--success {json.dumps(success)}"] if success is not None else []),
+            ]
+        )
         comment = f"# {path} with {options}\n"
-        text = _equivalent_file(
+        text = equivalent_file(
             {**data, "mission": str((path.parent / str(data.get("mission", ""))).resolve())}, comment
         )
     return _build(data, source, path, path.parent, text, max_steps)
@@ -295,31 +374,47 @@ def multirun(
     name: str | None = None,
     overrides: Sequence[str] = (),
     max_steps: int = DEFAULT_MAX_STEPS,
+    n: int | None = None,
+    seed: int | None = None,
+    success: str | None = None,
 ) -> LoadedSweep:
     """A sweep of a mission file built from command-line options, as a sweep file would describe it.
 
     Args:
         mission: the mission file.
         parameters: ``dotted.path=v1,v2,...``, one per varied parameter (``--param``).
-        mode: ``grid`` (every combination) or ``zip`` (the i-th value of each).
+        mode: ``grid`` (every combination), ``zip`` (the i-th value of each) or ``random`` (``n`` draws).
         name: the sweep's name; default ``<mission name>_multirun``.
         overrides: ``dotted.path=value`` fixed overrides (``--set``).
         max_steps: the most steps a point's mission may need.
+        n: mode random: the number of runs (``--n``).
+        seed: mode random: the seed of the draws (``--seed``).
+        success: a condition on a run's metrics (``--success``).
 
     Raises:
         InputError: every problem, against ``--param``, ``--set``, ``--mode``, ``--name`` or the mission file.
     """
     mission_path = Path(mission).resolve()
-    fixed, varied = _command_line(overrides, parameters)
+    fixed, varied = command_line(overrides, parameters)
     if not varied:
         raise InputError([Problem(PARAM_OPTION, 0, 0, "", "a sweep of a mission file needs at least one --param")])
     if name is None:
         base = load_mission(mission_path, _as_overrides(fixed), max_steps)
         name = f"{base.spec.name}_multirun"
-    data = {"name": name, "mission": str(mission_path), "mode": mode, "parameters": varied, "overrides": fixed}
-    source = SweepSource(PARAM_OPTION, {}, frozenset(varied), frozenset(fixed), frozenset({"mode", "name"}))
-    options = " ".join([*(f"--param {t}" for t in parameters), *(f"--set {t}" for t in overrides)])
-    text = _equivalent_file(data, f"# uvms sweep {mission} {options}\n")
+    data: dict[str, Any] = {"name": name, "mission": str(mission_path), "mode": mode, "parameters": varied}
+    data |= {key: value for key, value in (("n", n), ("seed", seed), ("success", success)) if value is not None}
+    data["overrides"] = fixed
+    cli_fields = frozenset({"mode", "name", "n", "seed", "success"})
+    source = SweepSource(PARAM_OPTION, {}, frozenset(varied), frozenset(fixed), cli_fields)
+    options = " ".join(
+        [
+            *(f"--param {t}" for t in parameters),
+            *(f"--set {t}" for t in overrides),
+            *(f"--{key} {data[key]}" for key in ("mode", "n", "seed") if key in data and data[key] != "grid"),
+            *([f"--success {json.dumps(success)}"] if success is not None else []),
+        ]
+    )
+    text = equivalent_file(data, f"# uvms sweep {mission} {options}\n")
     return _build(data, source, mission_path, Path("."), text, max_steps)
 
 
@@ -327,13 +422,44 @@ def _value_text(value: Any) -> str:
     return shorten(json.dumps(value))
 
 
-def point_problems(sweep: LoadedSweep) -> list[Problem]:
-    """Every problem of every point's mission (load and compile), located at the parameter value that causes it.
+def _probes(sweep: LoadedSweep) -> Iterator[tuple[Point, Origin]]:
+    """The points that check every value of a large sweep: the first point with one parameter changed at a time.
 
-    Identical problems of several points are reported once, naming the points.
+    Each listed value (and choice) is tried; a linspace or logspace at both ends, a uniform draw
+    at its low end and just under its high end, a normal draw at its bounds (its mean without).
+    """
+    first, first_origin = next(sweep.points.with_origins())
+    for path, values in sweep.spec.parameters.items():
+        candidates: list[tuple[Any, int | None]]
+        if isinstance(values, list | Linspace | Logspace):
+            listed = parameter_values(values)
+            indices = range(len(listed)) if isinstance(values, list) else sorted({0, len(listed) - 1})
+            candidates = [(listed[i], i) for i in indices]
+        elif isinstance(values, Choice):
+            candidates = list(zip(values.choice, range(len(values.choice)), strict=True))
+        elif isinstance(values, Uniform):
+            low, high = values.uniform
+            candidates = [(float(low), None), (math.nextafter(float(high), float(low)), None)]
+        else:
+            bounds = values.bounds or (values.normal[0],)
+            candidates = [(float(bound), None) for bound in bounds]
+        for value, index in candidates:
+            yield {**first, path: value}, {**first_origin, path: index}
+
+
+def point_problems(sweep: LoadedSweep) -> list[Problem]:
+    """The problems of the points' missions (load and compile), located at the parameter value that causes each.
+
+    A sweep of at most :data:`FULL_CHECK_POINTS` points has every point checked, and identical
+    problems of several points are reported once, naming the points. A larger one has every
+    value of every parameter checked, one parameter at a time (see :func:`_probes`), so that
+    checking 100,000 points takes as long as checking their values; a point whose combination
+    of values alone is invalid then fails when it runs, with its reason in the table.
     """
     found: dict[tuple[str, int, int, str, str], list[int]] = {}
-    for index, (point, origin) in enumerate(zip(sweep.points, sweep.origins or [{}] * len(sweep.points), strict=True)):
+    full = len(sweep.points) <= FULL_CHECK_POINTS
+    checked = enumerate(sweep.points.with_origins()) if full else ((-1, probe) for probe in _probes(sweep))
+    for index, (point, origin) in checked:
         try:
             compile_mission(load_point(sweep, point))
         except InputError as error:
@@ -343,6 +469,9 @@ def point_problems(sweep: LoadedSweep) -> list[Problem]:
                 found.setdefault(key, []).append(index)
     problems = []
     for (file, line, column, field_text, message), indices in sorted(found.items(), key=lambda item: item[0][:3]):
+        if not full:
+            problems.append(Problem(file, line, column, field_text, message))
+            continue
         shown = ", ".join(str(i) for i in indices[:10]) + (
             f" and {len(indices) - 10} more" if len(indices) > 10 else ""
         )
@@ -361,7 +490,7 @@ def _point_problem(sweep: LoadedSweep, point: Point, origin: Origin, problem: Pr
     if key is None and not _override_key(problem.field, sweep.spec.overrides):
         key = next((k for k in point if f"(with {k}=" in problem.message), None)
     if key is None:
-        return _mission_problems(InputError([problem]), sweep.source, sweep.spec.overrides)[0]
+        return mission_problems(InputError([problem]), sweep.source, sweep.spec.overrides)[0]
     inner = problem.field[len(dotted(tuple(parse_path(key)))) :].lstrip(".")
     value_index = origin.get(key)
     listed = isinstance(sweep.spec.parameters[key], list) and value_index is not None

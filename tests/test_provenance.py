@@ -11,7 +11,7 @@ from uvms_mission import __version__, api
 from uvms_mission.mission.loader import load_mission
 from uvms_mission.provenance import PROVENANCE_KEY, iso_utc, mission_hash, parse_iso_utc
 from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
-from uvms_mission.sweep.loader import point_overrides
+from uvms_mission.sweep.point_run import overrides_of
 
 ASSETS = Path(__file__).parent / "assets"
 SMALL = ASSETS / "small.yaml"
@@ -85,6 +85,6 @@ def test_sweep_points_carry_provenance_with_the_resume_hash(tmp_path):
         provenance = json.loads((run_dir / "summary.json").read_text())[PROVENANCE_KEY]
         point = json.loads((run_dir / "point.json").read_text())
         assert provenance["mission_hash"] == point["hash"]
-        assert provenance["overrides"] == point_overrides(sweep, row.parameters)
+        assert provenance["overrides"] == overrides_of({**sweep.spec.overrides, **row.parameters})
         assert provenance["overrides"][0] == "simulation.duration=15"
         assert before - timedelta(seconds=1) <= parse_iso_utc(provenance["started_at"]) <= after

@@ -34,8 +34,7 @@ def validate(
     # Imported here, not when `uvms` starts (see uvms_mission.cli.app).
     from uvms_mission import api
     from uvms_mission.mission.loader import mission_from_data
-    from uvms_mission.study import is_study_file, load_study
-    from uvms_mission.sweep.files import is_sweep_data
+    from uvms_mission.sweep.files import is_study_data, is_sweep_data
     from uvms_mission.yamlfile import read_yaml
 
     failed = 0
@@ -48,7 +47,9 @@ def validate(
 
                 sweep = validate_sweep(load_sweep(file, max_steps=max_steps))
                 detail = f": sweep of {len(sweep.points)} runs of {sweep.mission_path}"
-            elif is_study_file(file):
+            elif is_study_data(data):
+                from uvms_mission.study import load_study
+
                 study = load_study(file, max_steps=max_steps)
                 detail = f": study of {study.spec.trials} trials of {study.mission_path}"
             else:

@@ -22,10 +22,14 @@ def is_sweep_file(path: str | Path) -> bool:
     return is_sweep_data(data)
 
 
+def is_study_data(data: Any) -> bool:
+    """Whether the data of a YAML file is a study's (``uvms tune``): a mission and an objective."""
+    return isinstance(data, dict) and "mission" in data and ("minimize" in data or "maximize" in data)
+
+
 def is_sweep_data(data: Any) -> bool:
     """Whether the data of a YAML file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) is a sweep's.
 
     A study file (``uvms tune``) has ``mission`` and ``parameters`` too, and an objective.
     """
-    study = isinstance(data, dict) and ("minimize" in data or "maximize" in data)
-    return isinstance(data, dict) and "mission" in data and "parameters" in data and not study
+    return isinstance(data, dict) and "mission" in data and "parameters" in data and not is_study_data(data)

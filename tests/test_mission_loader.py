@@ -71,7 +71,7 @@ def test_unknown_robot_and_site_list_choices(tmp_path):
 
 def test_shipped_missions_are_valid():
     for path in sorted((REPO / "missions").rglob("*.yaml")):
-        if "sweeps" in path.parts:
+        if "sweeps" in path.parts or "studies" in path.parts:  # their own schemas (test_schemas)
             continue
         text = path.read_text()
         header = text.splitlines()[0]

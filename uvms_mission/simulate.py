@@ -14,8 +14,11 @@ loading (or, on the first run after installing, compiling) of the kernels.
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -79,10 +82,33 @@ def _bind_parts(
             notice("compiling the numeric kernels this mission needs (once; then cached)")
 
     cached = all(entry.is_compiled or jit.is_cached(entry, signatures[entry]) for entry in entries)
-    parts.compile_units(parts.unit_list(units), parts.default_workers(), announce, None if cached else compile_step)
+    with _interrupt_after_compiling():
+        parts.compile_units(parts.unit_list(units), parts.default_workers(), announce, None if cached else compile_step)
     loaded = parts.parts_for(units)
     _warm_up(layout, new_run_state(plan, layout), snapshot, loaded, stepwise)
     return loaded, time.perf_counter() - started
+
+
+@contextmanager
+def _interrupt_after_compiling() -> Iterator[None]:
+    """Hold Ctrl-C until the compiling is done, then act on it as the program's handler would.
+
+    An interrupt raised inside LLVM's callbacks is printed as an ignored exception and lost.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    received: list[tuple[int, Any]] = []
+    previous = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, lambda number, frame: received.append((number, frame)))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if received and callable(previous):
+        previous(*received[0])
+    elif received and previous == signal.SIG_DFL:
+        raise KeyboardInterrupt
 
 
 def _warm_up(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, stepwise: bool) -> None:

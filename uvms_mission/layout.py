@@ -80,6 +80,8 @@ class Layout(NamedTuple):
     dynamic: bool  # the dynamic plant moves the vehicle (else the command is the motion)
     plant_parameters: FloatArray  # uvms_mission.dynamics.plant.pack_plant (empty: kinematic)
     plant_integers: IntArray
+    plant_initial_state: FloatArray  # a run's plant state at t = 0 (copied into RunState.plant_state)
+    plant_entries: int  # entries of the plant's log
 
 
 class RunState(NamedTuple):
@@ -193,7 +195,7 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _packed_plant(plan: Plan) -> tuple[FloatArray, IntArray, FloatArray, int]:
+def _packed_plant(plan: Plan) -> tuple[FloatArray, IntArray, FloatArray, int]:  # packed once, by lay_out
     """The dynamic plant's ``(parameters, integers, initial state, log entries)`` (empty: kinematic)."""
     if plan.plant is None:
         return np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0), 0
@@ -254,6 +256,8 @@ def lay_out(plan: Plan) -> Layout:
         dynamic=plan.plant is not None,
         plant_parameters=plant[0],
         plant_integers=plant[1],
+        plant_initial_state=plant[2],
+        plant_entries=plant[3],
     )
     return _plain(layout)
 
@@ -268,7 +272,6 @@ def new_run_state(plan: Plan, layout: Layout) -> RunState:
     entered = np.full(len(plan.phases), math.nan)
     entered[0] = 0.0
     max_rows = layout.steps // layout.log_every + len(plan.phases) + 2
-    _, _, plant_state, plant_entries = _packed_plant(plan)
     return RunState(
         q=np.array(plan.initial_joints, dtype=np.float64),
         pose=np.array(plan.initial_pose, dtype=np.float64),
@@ -306,8 +309,8 @@ def new_run_state(plan: Plan, layout: Layout) -> RunState:
         top_Q=np.eye(n + 6),
         top_QP2=np.zeros((n + 6, 6)),
         top_W=np.zeros((6, 6)),
-        plant_state=plant_state,
-        plant_log=np.zeros(plant_entries),
+        plant_state=layout.plant_initial_state.copy(),
+        plant_log=np.zeros(layout.plant_entries),
         plant_error_squares=np.zeros(6),
         plant_counts=np.zeros(2, dtype=np.int64),
         plant_peak=np.zeros(2),

@@ -36,20 +36,14 @@ ProgressCallback = Callable[[float, str], None]
 NoticeCallback = Callable[[str], None]
 
 
-def prepare_kernels(notice: NoticeCallback | None = None, plan: Plan | None = None) -> float:
-    """Load numba, and compile (or load) what ``plan``'s runs need, before runs start.
-
-    A sweep does this with its first point's plan, so that its note comes before its workers
-    start and they do not all compile the same kernels at once.
+def prepare_kernels(notice: NoticeCallback | None = None) -> float:
+    """Load numba before runs (a sweep does this first, so that its notes come before its workers start).
 
     Returns:
         The seconds it took.
     """
     started = time.perf_counter()
     jit.activate()
-    if plan is not None:
-        layout = lay_out(plan)
-        _bind_parts(plan, layout, new_run_state(plan, layout), new_snapshot(plan.robot.joint_count), False, notice)
     return time.perf_counter() - started
 
 
@@ -58,8 +52,8 @@ def _bind_parts(
 ) -> tuple[Any, float]:
     """The run's compiled parts and step (compiling what is not cached yet); the seconds it took.
 
-    What must be compiled is compiled in two processes at once: a worker takes every other unit,
-    this process the step loop and the other units.
+    What must be compiled is compiled in two processes at once: a worker takes the units, this
+    process the step loop (when the step loop is cached, they share the units).
     """
     started = time.perf_counter()
     jit.activate()

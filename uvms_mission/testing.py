@@ -35,14 +35,7 @@ import numpy as np
 
 from uvms_mission.environment import Environment, PlaneSeafloor
 from uvms_mission.integrators import integrate_exp
-from uvms_mission.kinematics import (
-    ALL_NEEDS,
-    NEEDS_ALTITUDE,
-    NEEDS_MANIPULABILITY,
-    NEEDS_TOOL_JACOBIAN,
-    Kinematics,
-    State,
-)
+from uvms_mission.kinematics import NEEDS_OF_ATTRIBUTE, Kinematics, State
 from uvms_mission.robot import Robot
 from uvms_mission.tasks.registry import check_declaration
 from uvms_mission.tasks.task import Task, TaskArgumentError
@@ -172,13 +165,6 @@ def _arguments(task: Task) -> dict[str, Any]:
     return {name: getattr(task, name) for name in names if hasattr(task, name)}
 
 
-_PARTS = {
-    NEEDS_TOOL_JACOBIAN: ("tool_jacobian",),
-    NEEDS_MANIPULABILITY: ("manipulability", "manipulability_gradient", "dJdq"),
-    NEEDS_ALTITUDE: ("altitude",),
-}
-
-
 def _rows(task: Task, here: Kinematics, robot: Robot) -> tuple[Any, ...]:
     J, out, bounded = np.zeros((task.rows, robot.control_size)), np.zeros(task.rows), np.zeros(task.rows)
     value, active = task.measure(here, J, out, bounded)
@@ -191,10 +177,8 @@ def check_needs(cls: type[Task], robot: Robot) -> None:
     for q, pose, _ in random_states(robot, count=3, seed=2):
         here = kinematics(q, pose, robot)
         expected = _rows(task, here, robot)
-        for bit, names in _PARTS.items():
-            if cls.needs & bit or not ALL_NEEDS & bit:
-                continue
-            for name in names:
+        for name, bit in NEEDS_OF_ATTRIBUTE.items():
+            if not cls.needs & bit:
                 getattr(here.snapshot, name)[...] = np.nan
         got = _rows(task, here, robot)
         for reference, value in zip(expected, got, strict=True):

@@ -375,6 +375,10 @@ def activate() -> None:
     if note is not None:
         print(note, file=sys.stderr)
 
+    from uvms_mission.interrupts import hold_while_compiling
+
+    hold_while_compiling()
+
     @typeof_impl.register(Kernel)
     def _typeof_kernel(value: Kernel, context: Any) -> Any:
         return numba.types.Dispatcher(value.dispatcher())

@@ -14,11 +14,8 @@ loading (or, on the first run after installing, compiling) of the kernels.
 from __future__ import annotations
 
 import math
-import signal
-import threading
 import time
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -26,6 +23,7 @@ import numpy as np
 from uvms_mission import jit, step
 from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.errors import SimulationError
+from uvms_mission.interrupts import HOLD
 from uvms_mission.kinematics import Kinematics, Snapshot, State, manipulability_part, new_snapshot, snapshot_complete
 from uvms_mission.layout import Layout, RunState, lay_out, new_run_state
 from uvms_mission.live import LiveLink
@@ -76,33 +74,12 @@ def _bind_parts(
             notice("compiling the numeric kernels this mission needs (once; then cached)")
 
     cached = all(entry.is_compiled or jit.is_cached(entry, signatures[entry]) for entry in entries)
-    with _interrupt_after_compiling():
+    # The worker compiles while this process waits: an interrupt then is held as during a compile.
+    with HOLD.held():
         parts.compile_units(parts.unit_list(units), parts.default_workers(), announce, None if cached else compile_step)
     loaded = parts.parts_for(units)
     _warm_up(layout, new_run_state(plan, layout), snapshot, loaded, stepwise)
     return loaded, time.perf_counter() - started
-
-
-@contextmanager
-def _interrupt_after_compiling() -> Iterator[None]:
-    """Hold Ctrl-C until the compiling is done, then act on it as the program's handler would.
-
-    An interrupt raised inside LLVM's callbacks is printed as an ignored exception and lost.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    received: list[tuple[int, Any]] = []
-    previous = signal.getsignal(signal.SIGINT)
-    signal.signal(signal.SIGINT, lambda number, frame: received.append((number, frame)))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-    if received and callable(previous):
-        previous(*received[0])
-    elif received and previous == signal.SIG_DFL:
-        raise KeyboardInterrupt
 
 
 def _warm_up(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, stepwise: bool) -> None:

@@ -70,6 +70,21 @@ def test_a_key_follows_the_code_the_constants_and_the_callees(tmp_path, monkeypa
     assert changed["unrelated"] == keys["unrelated"]
 
 
+def test_a_key_follows_the_field_names_of_a_named_tuple_constant(monkeypatch):
+    from collections import namedtuple
+
+    from uvms_mission.tasks import alignment
+
+    before = jit.content_key(alignment.measure)
+    swapped = namedtuple("Swapped", ["dofs", "target", "end"])(*alignment.SLOTS)  # same values, names moved
+    with monkeypatch.context() as patch:
+        jit._keys.clear()
+        patch.setattr(alignment, "SLOTS", swapped)
+        after = jit.content_key(alignment.measure)
+    jit._keys.clear()
+    assert after != before
+
+
 def test_keys_are_the_same_in_every_process():
     code = "from uvms_mission import jit, step; print(jit.content_key(step.run_steps))"
     keys = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout for _ in range(2)}

@@ -182,3 +182,29 @@ def test_plain_names_are_accepted(name):
 def test_names_that_are_not_plain_are_refused(name, message):
     problems = _problems(ASSETS / "small.yaml", [f"name={name}"])
     assert len(problems) == 1 and problems[0].startswith("--set: name: ") and message in problems[0], problems
+
+
+def test_a_task_that_cannot_be_built_is_a_problem_not_an_example(tmp_path, monkeypatch):
+    from uvms_mission.tasks import task_class
+
+    def no_fixture_here(cls, robot):
+        raise AssertionError("example() is a test fixture; the compiler must not call it")
+
+    for name in ("preferred_shape", "joint_limits", "tool_position"):
+        monkeypatch.setattr(task_class(name), "example", classmethod(no_fixture_here))
+    mission = tmp_path / "unbuildable.yaml"
+    mission.write_text(
+        "name: unbuildable\nrobot: robust\nenvironment: robust_site\nsimulation: {duration: 1}\n"
+        "initial_state: {pose: [0, 0, -35, 0, 0, 0]}\ntasks:\n"
+        "  shape: {type: preferred_shape, joints: [2, 9], shape: [0.1, 0.2]}\n"
+        "  limits: {type: joint_limits, joint_min: [0, 0]}\n"
+        "  tool: {type: tool_position, goal: no_such_frame}\n"
+        "  twice: {type: preferred_shape, joints: [1, 2], shape: [0.1]}\n"
+        "hierarchy: [shape, limits, tool, twice]\n"
+    )
+    assert _problems(mission) == [
+        f"{mission}:7:34: tasks.shape.joints: joint 9 does not exist; the robot has joints 1..7",
+        f"{mission}:8:32: tasks.limits.joint_min: has 2 entries, the robot has 7 joints",
+        f"{mission}:9:31: tasks.tool.goal: unknown frame 'no_such_frame' in site robust_site; valid choices: rock_goal",
+        f"{mission}:10:50: tasks.twice.shape: joints has 2 entries but shape has 1",
+    ]

@@ -7,15 +7,13 @@ constructor also rejects vectors of the wrong size.
 A plug-in type registered in a test gets the same checks (see tests/test_registry.py).
 """
 
-import inspect
-
 import numpy as np
 import pytest
 
 from uvms_mission.geometry import rotation_from_rpy
 from uvms_mission.robot_file import load_robot
 from uvms_mission.tasks import Activation, TaskArgumentError, task_class, task_types
-from uvms_mission.testing import CHECKS
+from uvms_mission.testing import CHECKS, arguments_of
 from uvms_mission.testing import kinematics as kinematics_of
 from uvms_mission.testing import random_states as states_of
 
@@ -43,27 +41,27 @@ def test_every_type_passes_the_public_checks(name, check):
     check(task_class(name), ROBOT)
 
 
-def _arguments(task):
-    names = [p for p in inspect.signature(type(task).__init__).parameters if p != "self"]
-    return {name: getattr(task, name) for name in names}
-
-
 @pytest.mark.parametrize("name", TYPES)
-def test_constructor_checks_its_arguments_and_repr_shows_them(name):
+def test_constructor_checks_each_parameter_and_repr_shows_it(name):
     task = example(name)
-    arguments = _arguments(task)
+    arguments = arguments_of(task)
     text = repr(task)
-    for argument in arguments:
-        assert f"{argument}=" in text
-    rebuilt = type(task)(**arguments)
-    np.testing.assert_array_equal(rebuilt.pack()[0], task.pack()[0])
-    if "gain" in arguments:
+    if "gain" in task.common_fields:
         with pytest.raises(TaskArgumentError, match="gain"):
             type(task)(**{**arguments, "gain": -1.0})
+        assert repr(type(task)(**{**arguments, "gain": task.gain + 0.25})) != text
     for argument, value in arguments.items():
         if isinstance(value, np.ndarray) and value.ndim == 1 and value.size > 1 and value.dtype == np.float64:
             with pytest.raises(TaskArgumentError):
                 type(task)(**{**arguments, argument: value[:-1]})
+            with pytest.raises(TaskArgumentError, match=argument):
+                type(task)(**{**arguments, argument: np.full(value.size, np.nan)})
+        if isinstance(value, np.ndarray) and value.dtype == np.float64 and value.ndim == 1:
+            # A changed parameter shows in the repr (it is the task's state, not a copy).
+            changed = type(task)(**{**arguments, argument: value + 0.0625 * (value >= value.max())})
+            assert repr(changed) != text and argument in text
+    with pytest.raises(TaskArgumentError, match="unknown parameter 'no_such_parameter'"):
+        type(task)(**arguments, no_such_parameter=1.0)
 
 
 # ------------------------------------------------------------------------------- type-specific
@@ -124,10 +122,10 @@ def test_minimum_altitude_pushes_up_to_the_top_of_its_buffer():
 def test_vehicle_velocity_tracks_the_measured_velocity():
     measured = np.arange(6.0) / 10
     here = kinematics(ROBOT.q0, np.array([0, 0, -35, 0, 0, 0.0]), measured=measured)
-    state = task_class("vehicle_velocity")(measured=True).evaluate(here)
+    state = task_class("vehicle_velocity")(velocity="measured").evaluate(here)
     np.testing.assert_array_equal(state.reference, measured)
     assert state.value == 0.0
-    saturated = task_class("vehicle_velocity")(measured=True, max_speed=0.25).evaluate(here)
+    saturated = task_class("vehicle_velocity")(velocity="measured", max_speed=0.25).evaluate(here)
     np.testing.assert_allclose(saturated.reference, measured * 0.25 / 0.5)
 
 
@@ -135,14 +133,16 @@ def test_tool_error_vanishes_at_the_goal():
     q, pose, _ = next(random_states())
     here = kinematics(q, pose)
     for name in ("tool_position", "tool_orientation"):
-        state = task_class(name)(wTg=here.wTt, gain=1.0).evaluate(here)
+        state = task_class(name)(goal=here.wTt, gain=1.0).evaluate(here)
         assert state.value == pytest.approx(0.0, abs=1e-9)
         np.testing.assert_allclose(state.reference, 0.0, atol=1e-9)
 
 
-def test_vehicle_orientation_needs_a_rotation():
-    with pytest.raises(TaskArgumentError, match="rotation"):
-        task_class("vehicle_orientation")(wRg=2 * rotation_from_rpy(0.1, 0.2, 0.3))
+def test_tool_goal_must_be_a_rigid_transform():
+    goal = np.eye(4)
+    goal[:3, :3] = 2 * rotation_from_rpy(0.1, 0.2, 0.3)
+    with pytest.raises(TaskArgumentError, match="not a rigid transform"):
+        task_class("tool_position")(goal=goal)
 
 
 def test_the_committed_task_catalogue_is_current():

@@ -174,6 +174,8 @@ def _value_digest(value: Any, digest: Any, visiting: set[int]) -> None:
     elif isinstance(value, int | float | str | bool | bytes | complex) or value is None:
         digest.update(repr(value).encode())
     elif isinstance(value, tuple):
+        if hasattr(value, "_fields"):  # a named tuple's fields are read by name: part of what is frozen
+            digest.update(repr(value._fields).encode())
         for item in value:
             _value_digest(item, digest, visiting)
     elif isinstance(value, type):

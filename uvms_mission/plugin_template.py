@@ -47,23 +47,26 @@ from dataclasses import dataclass
 import numpy as np
 
 from uvms_mission.jit import kernel
-from uvms_mission.tasks import Task, parameter
+from uvms_mission.tasks import Task, parameter, slots, value_of
 
 
 @dataclass(frozen=True)
 class {cls}Parameters:
-    """Parameters of ``{name}``."""
+    """Parameters of ``{name}`` (each written once: construction, checks and packing derive from it)."""
 
     depth: float = parameter("world z to hold [m] (z up: negative below the surface)")
 
 
+SLOTS = slots({cls}Parameters)  # where the measurement finds each parameter
+
+
 @kernel
 def measure(snapshot, parameters, integers, J, out, bounded):
-    """Fill the row (see the module docstring); ``parameters`` = [depth]."""
+    """Fill the row (see the module docstring)."""
     n = snapshot.q.size
     for j in range(3):
         J[0, n + j] = snapshot.vRw[j, 2]
-    error = parameters[0] - snapshot.position_vehicle_in_world[2]
+    error = value_of(parameters, SLOTS.depth) - snapshot.position_vehicle_in_world[2]
     out[0] = error
     bounded[0] = abs(error)
     return abs(error), True
@@ -79,20 +82,9 @@ class {cls}(Task):
     compiled = measure
     rows = 1
 
-    def __init__(self, *, depth, gain=0.5, max_speed=None, activation=None):
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        self.depth = float(depth)
-
-    @classmethod
-    def build(cls, parameters, common, context):
-        return cls(depth=parameters.depth, **cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot):
         return cls(depth=-30.0)
-
-    def pack(self):
-        return np.array([self.depth]), np.zeros(0, dtype=np.int64)
 
     def control_variable(self, kinematics):
         return np.array([kinematics.position_vehicle_in_world[2]])

@@ -13,6 +13,8 @@ random states of the course's ``robust`` robot over a flat floor, and raises ``A
 naming the first that fails:
 
 - the declaration is complete and the mission schema has a model for it;
+- each parameter is written once: the packed numbers, the slots a kernel reads them by and the
+  construction all derive from the ``Parameters`` fields;
 - ``J ydot`` is the rate of the control variable (central finite differences along random
   motions, in the frame the declaration names), or, for velocity tasks, a fixed map of full row
   rank;
@@ -27,6 +29,7 @@ naming the first that fails:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Iterator
 from typing import Any
@@ -37,6 +40,7 @@ from uvms_mission.environment import Environment, PlaneSeafloor
 from uvms_mission.integrators import integrate_exp
 from uvms_mission.kinematics import NEEDS_OF_ATTRIBUTE, Kinematics, State
 from uvms_mission.robot import Robot
+from uvms_mission.tasks.forms import NOTHING, packed_size, parameter_fields, slots
 from uvms_mission.tasks.registry import check_declaration
 from uvms_mission.tasks.task import Task, TaskArgumentError
 
@@ -152,17 +156,50 @@ def check_gain_refused(cls: type[Task], robot: Robot) -> None:
     if not task.uses_gain or "gain" not in cls.common_fields:
         return
     try:
-        type(task)(**{**_arguments(task), "gain": -1.0})
+        type(task)(**{**arguments_of(task), "gain": -1.0})
     except TaskArgumentError:
         return
     raise AssertionError(f"{cls.name} accepts a negative gain")
 
 
-def _arguments(task: Task) -> dict[str, Any]:
-    import inspect
+def arguments_of(task: Task) -> dict[str, Any]:
+    """The constructor arguments that make ``task`` again: its parameters and the common ones."""
+    own = {field.name: getattr(task.parameters, field.name) for field in dataclasses.fields(task.parameters)}
+    common = {"gain": task.gain, "max_speed": task.max_speed}
+    return {**own, **common, **({} if type(task).bounds_from_task else {"activation": task.activation})}
 
-    names = [name for name in inspect.signature(type(task).__init__).parameters if name != "self"]
-    return {name: getattr(task, name) for name in names if hasattr(task, name)}
+
+def check_packing(cls: type[Task], robot: Robot) -> None:
+    """Each parameter is written once: packing, the kernel's slots and construction derive from it.
+
+    The packed numbers are the fields' packed forms in declaration order (derived values may
+    follow the floats); each field's slot (what a kernel reads by name) addresses its own; a
+    task constructed from the example's parameters packs the same numbers.
+    """
+    task = cls.example(robot)
+    floats, integers = task.pack()
+    assert floats.dtype == np.float64 and integers.dtype == np.int64, f"{cls.name}.pack() dtypes"
+    layout = slots(cls.Parameters)
+    joints, rows = robot.joint_count, task.rows
+    for field in parameter_fields(cls.Parameters):
+        if field.name not in layout._fields:
+            continue
+        start, per_joint, per_row, size, size_joint, size_row = getattr(layout, field.name)
+        first = start + per_joint * joints + per_row * rows
+        packed = integers if field.form.floats == NOTHING else floats
+        expected = field.form.pack(getattr(task.parameters, field.name))
+        stop = first + size + size_joint * joints + size_row * rows
+        np.testing.assert_array_equal(
+            packed[first:stop], expected, err_msg=f"{cls.name}: the slot of {field.name} does not address its values"
+        )
+    expected_floats, expected_integers = packed_size(cls.Parameters)
+    assert integers.size == expected_integers.fixed + expected_integers.per_joint * joints + (
+        expected_integers.per_row * rows
+    ), f"{cls.name}.pack() gives {integers.size} integers, its fields {expected_integers}"
+    assert floats.size >= expected_floats.fixed + expected_floats.per_joint * joints + expected_floats.per_row * rows
+    again_floats, again_integers = type(task)(**arguments_of(task)).pack()
+    np.testing.assert_array_equal(again_floats, floats, err_msg=f"{cls.name}: rebuilt from its parameters")
+    np.testing.assert_array_equal(again_integers, integers, err_msg=f"{cls.name}: rebuilt from its parameters")
 
 
 def _rows(task: Task, here: Kinematics, robot: Robot) -> tuple[Any, ...]:
@@ -208,6 +245,7 @@ def check_compiled_matches_python(cls: type[Task], robot: Robot) -> None:
 
 CHECKS: tuple[Callable[[type[Task], Robot], None], ...] = (
     check_declaration_and_schema,
+    check_packing,
     check_jacobian,
     check_reference,
     check_gain_refused,

@@ -28,7 +28,7 @@ from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef
-from uvms_mission.tasks.task import Task, TaskArgumentError
+from uvms_mission.tasks.task import Task
 from uvms_mission.tasks.vehicle_velocity import VehicleVelocity
 from uvms_mission.yamlfile import FieldPath, is_regular_file
 
@@ -87,23 +87,18 @@ class _TaskContext:
         return self._context.frame(goal, (*self._path, field))
 
     def problem(self, field: str, message: str) -> None:
-        self._context.problem((*self._path, field), message)
+        self._context.problem((*self._path, field) if field else self._path, message)
 
 
-def _build_task(spec: TaskSpec, ctx: _Context, task_id: str) -> Task:
-    """The task object of one validated definition (problems are recorded in ``ctx``)."""
-    declaration = spec.declaration
-    try:
-        return declaration.build(spec.parameters(), spec.common(), _TaskContext(ctx, task_id))
-    except TaskArgumentError as error:
-        ctx.problem(("tasks", task_id), str(error))
-        return declaration.example(ctx.robot)
+def _build_task(spec: TaskSpec, ctx: _Context, task_id: str) -> Task | None:
+    """The task object of one validated definition; None after a problem (recorded in ``ctx``)."""
+    return spec.declaration.build(spec.parameters(), spec.common(), _TaskContext(ctx, task_id))
 
 
-def _level(entry: schema.LevelEntry, tasks: list[Task], indices: list[int]) -> LevelPlan:
+def _level(entry: schema.LevelEntry, tasks: list[Task | None], indices: list[int]) -> LevelPlan:
     """A level's iCAT parameters: as given, else the defaults of its task type, else the defaults."""
     given = entry if isinstance(entry, schema.LevelSpec) else schema.LevelSpec(tasks=[])
-    kinds = {type(tasks[index]) for index in indices}
+    kinds = {type(task) for task in (tasks[index] for index in indices) if task is not None}
     type_defaults = next(iter(kinds)).level_parameters if len(kinds) == 1 else {}
     return LevelPlan(
         tuple(indices),
@@ -298,7 +293,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     ctx = _Context(loaded, robot, environment)
 
     task_ids: list[str] = []
-    tasks: list[Task] = []
+    tasks: list[Task | None] = []
     levels: list[LevelPlan] = []
     for entry in spec.hierarchy:
         indices = []
@@ -326,7 +321,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     if joints.size != robot.joint_count:
         ctx.problem(("initial_state", "joints"), f"has {joints.size} entries, the robot has {robot.joint_count} joints")
     plant = _plant(loaded, robot, ctx)
-    used_types = {type(task).name for task in tasks}
+    used_types = {type(task).name for task in tasks if task is not None}
     if len(used_types) > MAX_TASK_TYPES:
         ctx.problem(("tasks",), f"uses {len(used_types)} task types; a mission may use at most {MAX_TASK_TYPES}")
     if ctx.problems:
@@ -343,7 +338,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         robot=robot,
         environment=environment,
         task_ids=tuple(task_ids),
-        tasks=tuple(tasks),
+        tasks=tuple(task for task in tasks if task is not None),  # all built: no problems
         levels=tuple(levels),
         phases=phases,
         transition_time=spec.transition_time,
@@ -355,6 +350,6 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         initial_joints=joints,
         coordination=spec.coordination,
         disturbances=disturbances,
-        tpik2_top=VehicleVelocity(measured=True) if spec.coordination == "parallel" else None,
+        tpik2_top=VehicleVelocity(velocity="measured") if spec.coordination == "parallel" else None,
         plant=plant,
     )

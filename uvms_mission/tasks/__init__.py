@@ -4,6 +4,7 @@ The built-in types live one per module (``uvms_mission.tasks.alignment``...); lo
 name with :func:`task_class`.
 """
 
+from uvms_mission.tasks.forms import Form, Size, choice_of, floats_of, integers_of, slots, value_of
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, NoParameters, PointRef, parameter
 from uvms_mission.tasks.registry import (
     ENTRY_POINT_GROUP,
@@ -29,19 +30,26 @@ __all__ = [
     "Activation",
     "BuildContext",
     "CommonParameters",
+    "Form",
     "GoalFrame",
     "GoalRef",
     "NoParameters",
     "PointRef",
     "RegisteredType",
+    "Size",
     "Task",
     "TaskArgumentError",
     "TaskDeclarationError",
     "TaskState",
+    "choice_of",
+    "floats_of",
+    "integers_of",
     "parameter",
     "plugin_failures",
     "register",
     "registered",
+    "slots",
     "task_class",
     "task_types",
+    "value_of",
 ]

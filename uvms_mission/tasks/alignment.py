@@ -12,31 +12,21 @@ direction to align to: the task is inactive for that step (value 0).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from uvms_mission.geometry import norm3, reduced_versor_lemma, skew
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import choice_of, floats_of, slots
 from uvms_mission.tasks.parameters import PointRef, parameter
-from uvms_mission.tasks.task import (
-    Activation,
-    BuildContext,
-    CommonParameters,
-    FloatArray,
-    IntArray,
-    Task,
-    TaskArgumentError,
-    vector,
-)
+from uvms_mission.tasks.task import FloatArray, IntArray, Task
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
     from uvms_mission.robot import Robot
 
-Dofs = Literal["both", "rotation", "translation"]
-DOFS: tuple[Dofs, ...] = ("both", "rotation", "translation")
+Dofs = Literal["both", "rotation", "translation"]  # packed as 0, 1, 2
 _X_AXIS = np.array([1.0, 0.0, 0.0])
 _HORIZONTAL = np.diag(np.array([1.0, 1.0, 0.0]))
 
@@ -49,6 +39,9 @@ class AlignmentParameters:
     dofs: Dofs = parameter("which vehicle velocities may align: both, rotation or translation", "both")
 
 
+SLOTS = slots(AlignmentParameters)
+
+
 @kernel
 def direction_to(vRw: FloatArray, position_vehicle_in_world: FloatArray, target: FloatArray) -> FloatArray:
     """``b = vRw P (target - o_v)``: the horizontal direction to the target in ``<v>``."""
@@ -59,16 +52,16 @@ def direction_to(vRw: FloatArray, position_vehicle_in_world: FloatArray, target:
 def measure(
     snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
 ) -> tuple[float, bool]:
-    """See the module docstring; ``parameters`` = target (3), ``integers`` = [dofs index]."""
+    """See the module docstring."""
     n = snapshot.q.size
-    b = direction_to(snapshot.vRw, snapshot.position_vehicle_in_world, parameters[:3])
+    b = direction_to(snapshot.vRw, snapshot.position_vehicle_in_world, floats_of(parameters, SLOTS.target, n, 1))
     b_norm_sq = b[0] * b[0] + b[1] * b[1] + b[2] * b[2]
     if b_norm_sq < 1e-12:
         return 0.0, False
     rho = reduced_versor_lemma(_X_AXIS, b / np.sqrt(b_norm_sq))
     angle = norm3(rho)
     axis = rho / angle if angle > 0.0 else np.zeros(3)
-    dofs = integers[0]
+    dofs = choice_of(integers, SLOTS.dofs)
     if dofs != 1:
         linear = axis @ (-skew(b) @ snapshot.vRw @ _HORIZONTAL @ snapshot.wRv) / b_norm_sq
         for j in range(3):
@@ -91,41 +84,12 @@ class Alignment(Task):
     compiled = measure
     rows = 1
 
-    def __init__(
-        self,
-        *,
-        target: ArrayLike,
-        dofs: Dofs = "both",
-        gain: float = 0.5,
-        max_speed: float | None = None,
-        activation: Activation | None = None,
-    ) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        if dofs not in DOFS:
-            raise TaskArgumentError(f"unknown dofs {dofs!r}; valid choices: {', '.join(DOFS)}")
-        self.target = vector(target, 3, "target")  # [m] in <w>
-        self.dofs = dofs
-
-    @classmethod
-    def build(cls, parameters: AlignmentParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        target = context.point(parameters.target, "target")
-        return cls(target=target, dofs=parameters.dofs, **cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
         return cls(target=[10.0, 5.0, -39.0], gain=0.5)
 
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return self.target, np.array([DOFS.index(self.dofs)], dtype=np.int64)
-
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """The angle ``theta`` [rad] between ``x_v`` and the horizontal direction to the target."""
         b = direction_to(kinematics.vRw, kinematics.position_vehicle_in_world, self.target)
         return np.array([norm3(reduced_versor_lemma(_X_AXIS, b / np.linalg.norm(b)))])
-
-    def scene(self) -> dict[str, Any]:
-        """See :meth:`Task.scene`."""
-        return {"target": self.target.tolist(), "dofs": self.dofs}

@@ -10,28 +10,19 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import NEEDS_ALTITUDE
+from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.minimum_altitude import vertical_rows
 from uvms_mission.tasks.parameters import NonNegative, parameter
-from uvms_mission.tasks.task import (
-    NO_INTEGERS,
-    Activation,
-    BuildContext,
-    CommonParameters,
-    FloatArray,
-    IntArray,
-    Task,
-    TaskArgumentError,
-)
+from uvms_mission.tasks.task import FloatArray, IntArray, Task
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -39,6 +30,9 @@ class AltitudeParameters:
     """Parameters of ``altitude``."""
 
     target: NonNegative = parameter("altitude to reach [m]", 0.1)
+
+
+SLOTS = slots(AltitudeParameters)
 
 
 @kernel
@@ -50,7 +44,7 @@ def measure(
     h = snapshot.altitude[0]
     if math.isnan(h):
         return math.nan, False
-    out[0] = -(h - parameters[0])
+    out[0] = -(h - value_of(parameters, SLOTS.target))
     bounded[0] = h
     return h, True
 
@@ -66,33 +60,7 @@ class Altitude(Task):
     compiled = measure
     rows = 1
 
-    def __init__(
-        self, *, target: float, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None
-    ) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        if not (math.isfinite(target) and target >= 0):
-            raise TaskArgumentError(f"target must be a finite, non-negative altitude, got {target}")
-        self.target = float(target)  # [m]
-
-    @classmethod
-    def build(cls, parameters: AltitudeParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(target=parameters.target, **cls.common_arguments(common))
-
-    @classmethod
-    def example(cls, robot: Robot) -> Task:
-        """See :meth:`Task.example`."""
-        return cls(target=0.1, gain=0.5)
-
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return np.array([self.target]), NO_INTEGERS
-
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """The altitude ``h`` [m] (NaN without a reading)."""
         h = kinematics.altitude
         return np.array([math.nan if h is None else h])
-
-    def scene(self) -> dict[str, Any]:
-        """See :meth:`Task.scene`."""
-        return {"target": self.target}

@@ -18,9 +18,6 @@ from uvms_mission.geometry import norm3, reduced_versor_lemma
 from uvms_mission.jit import kernel
 from uvms_mission.tasks.parameters import NoParameters
 from uvms_mission.tasks.task import (
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
@@ -28,7 +25,6 @@ from uvms_mission.tasks.task import (
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
 
 _UP = np.array([0.0, 0.0, 1.0])
 
@@ -65,19 +61,6 @@ class HorizontalAttitude(Task):
     defaults: ClassVar[Mapping[str, Any]] = {"kind": "upper", "maximum": 0.1, "buffer": 0.075, "gain": 0.2}
     compiled = measure
     rows = 1
-
-    def __init__(self, *, gain: float = 0.2, max_speed: float | None = None, activation: Activation | None = None):
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-
-    @classmethod
-    def build(cls, parameters: NoParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(**cls.common_arguments(common))
-
-    @classmethod
-    def example(cls, robot: Robot) -> Task:
-        """See :meth:`Task.example`."""
-        return cls(gain=0.2)
 
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """The tilt ``theta`` [rad]."""

@@ -14,15 +14,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import FloatList, Unpacked, floats_of, slots
 from uvms_mission.tasks.parameters import NonNegative, parameter
 from uvms_mission.tasks.task import (
-    NO_INTEGERS,
     Activation,
     BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
@@ -38,9 +36,18 @@ if TYPE_CHECKING:
 class JointLimitsParameters:
     """Parameters of ``joint_limits``."""
 
-    buffer: NonNegative | list[NonNegative] = parameter("[rad], one for every joint or one per joint", 0.1)
-    joint_min: list[float] | None = parameter("lower limits [rad], one per joint; default: the robot's", None)
-    joint_max: list[float] | None = parameter("upper limits [rad], one per joint; default: the robot's", None)
+    buffer: NonNegative | list[NonNegative] = parameter(
+        "[rad], one for every joint or one per joint", 0.1, form=Unpacked()
+    )
+    joint_min: list[float] | None = parameter(
+        "lower limits [rad], one per joint; default: the robot's", None, form=FloatList("joint")
+    )
+    joint_max: list[float] | None = parameter(
+        "upper limits [rad], one per joint; default: the robot's", None, form=FloatList("joint")
+    )
+
+
+SLOTS = slots(JointLimitsParameters)
 
 
 @kernel
@@ -56,14 +63,16 @@ def joint_margin(q: FloatArray, joint_min: FloatArray, joint_max: FloatArray) ->
 def measure(
     snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
 ) -> tuple[float, bool]:
-    """See the module docstring; ``parameters`` = q_mid, joint_min, joint_max (n each)."""
+    """See the module docstring."""
     q = snapshot.q
     n = q.size
+    joint_min = floats_of(parameters, SLOTS.joint_min, n, n)
+    joint_max = floats_of(parameters, SLOTS.joint_max, n, n)
     for i in range(n):
         J[i, i] = 1.0
-        out[i] = parameters[i] - q[i]
+        out[i] = 0.5 * (joint_min[i] + joint_max[i]) - q[i]
         bounded[i] = q[i]
-    return joint_margin(q, parameters[n : 2 * n], parameters[2 * n : 3 * n]), True
+    return joint_margin(q, joint_min, joint_max), True
 
 
 class JointLimits(Task):
@@ -79,63 +88,50 @@ class JointLimits(Task):
     bounds_from_task = True
     compiled = measure
 
-    def __init__(
-        self,
-        *,
-        joint_min: ArrayLike,
-        joint_max: ArrayLike,
-        buffer: ArrayLike = 0.1,
-        gain: float = 0.5,
-        max_speed: float | None = None,
-    ) -> None:
-        low, high = np.array(joint_min, dtype=np.float64), np.array(joint_max, dtype=np.float64)
-        if low.ndim != 1 or low.shape != high.shape or low.size == 0:
+    @property
+    def rows(self) -> int:  # type: ignore[override]
+        """One per joint."""
+        return int(self.joint_min.size)
+
+    def check(self) -> None:
+        """Limits of one size, lower below upper, a buffer per joint or one; the two-sided activation."""
+        low, high = self.joint_min, self.joint_max
+        if low is None or high is None:
+            raise TaskArgumentError("joint_min and joint_max are needed (a mission gives the robot's)", "joint_min")
+        if low.shape != high.shape:
             raise TaskArgumentError(
-                f"joint_min and joint_max must be vectors of one size, got {low.shape}, {high.shape}"
+                f"joint_min and joint_max must be vectors of one size, got {low.shape}, {high.shape}", "joint_max"
             )
-        spread = np.broadcast_to(np.asarray(buffer, dtype=np.float64), low.shape) if np.ndim(buffer) == 0 else None
-        if spread is None and np.shape(buffer) != low.shape:
-            raise TaskArgumentError(f"buffer must be one value or one per joint ({low.size}), got {np.shape(buffer)}")
-        super().__init__(
-            gain=gain,
-            max_speed=max_speed,
-            activation=Activation("two_sided", low, high, np.asarray(buffer, dtype=np.float64)),
-        )
-        self.joint_min, self.joint_max = low, high  # [rad]
-        self.buffer = np.asarray(buffer, dtype=np.float64)  # [rad]
-        self.midpoint = 0.5 * (low + high)
-        self.rows = int(low.size)
+        if not np.all(low < high):
+            raise TaskArgumentError("every joint_min must be below its joint_max", "joint_min")
+        buffer = np.asarray(self.buffer, dtype=np.float64)
+        if buffer.ndim != 0 and buffer.shape != low.shape:
+            raise TaskArgumentError(
+                f"buffer must be one value or one per joint ({low.size}), got {buffer.shape}", "buffer"
+            )
+        self.activation = Activation("two_sided", low, high, buffer)
 
     @classmethod
-    def build(cls, parameters: JointLimitsParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
+    def resolve(cls, values: dict[str, Any], context: BuildContext) -> dict[str, Any] | None:
+        """Limits not given are the robot's; every list has one entry per joint."""
         robot = context.robot
         joints = robot.joint_count
-        limits = {}
+        wrong = False
         for name, default in (("joint_min", robot.joint_min), ("joint_max", robot.joint_max)):
-            given = getattr(parameters, name)
+            given = values[name]
             if given is not None and len(given) != joints:
                 context.problem(name, f"has {len(given)} entries, the robot has {joints} joints")
-            limits[name] = default if given is None or len(given) != joints else np.array(given)
-        buffer = parameters.buffer
-        if isinstance(buffer, list) and len(buffer) != joints:
-            context.problem("buffer", f"has {len(buffer)} entries, the robot has {joints} joints")
-            buffer = buffer[0] if buffer else 0.0
-        if not np.all(limits["joint_min"] < limits["joint_max"]):
-            context.problem("joint_min", "every joint_min must be below its joint_max")
-            limits = {"joint_min": robot.joint_min, "joint_max": robot.joint_max}
-        return cls(
-            joint_min=limits["joint_min"], joint_max=limits["joint_max"], buffer=buffer, **cls.common_arguments(common)
-        )
+                wrong = True
+            values[name] = default if given is None else given
+        if isinstance(values["buffer"], list) and len(values["buffer"]) != joints:
+            context.problem("buffer", f"has {len(values['buffer'])} entries, the robot has {joints} joints")
+            wrong = True
+        return None if wrong else values
 
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
-        return cls(joint_min=robot.joint_min, joint_max=robot.joint_max, buffer=0.2, gain=0.5)
-
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return np.concatenate([self.midpoint, self.joint_min, self.joint_max]), NO_INTEGERS
+        return cls(joint_min=robot.joint_min, joint_max=robot.joint_max, buffer=0.2)
 
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """``q`` [rad]."""

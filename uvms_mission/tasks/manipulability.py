@@ -9,7 +9,6 @@ is small, so a level holding only this task defaults to finer regularization
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -18,21 +17,16 @@ import numpy as np
 
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import NEEDS_MANIPULABILITY
+from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.parameters import parameter
 from uvms_mission.tasks.task import (
-    NO_INTEGERS,
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
-    TaskArgumentError,
 )
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
 
 
 @dataclass(frozen=True)
@@ -40,6 +34,9 @@ class ManipulabilityParameters:
     """Parameters of ``manipulability``."""
 
     target: float = parameter("manipulability the reference drives towards [-]", 0.12)
+
+
+SLOTS = slots(ManipulabilityParameters)
 
 
 @kernel
@@ -51,7 +48,7 @@ def measure(
     mu = snapshot.manipulability[0]
     for j in range(n):
         J[0, j] = snapshot.manipulability_gradient[j]
-    out[0] = parameters[0] - mu
+    out[0] = value_of(parameters, SLOTS.target) - mu
     bounded[0] = mu
     return mu, True
 
@@ -70,30 +67,6 @@ class Manipulability(Task):
     compiled = measure
     rows = 1
 
-    def __init__(self, *, target: float, activation: Activation, gain: float = 0.1, max_speed: float | None = None):
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        if not math.isfinite(target):
-            raise TaskArgumentError(f"target must be finite, got {target}")
-        self.target = float(target)
-
-    @classmethod
-    def build(cls, parameters: ManipulabilityParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(target=parameters.target, **cls.common_arguments(common))
-
-    @classmethod
-    def example(cls, robot: Robot) -> Task:
-        """See :meth:`Task.example`."""
-        return cls(target=0.12, gain=0.1, activation=Activation("lower", lower=0.02, buffer=0.03))
-
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return np.array([self.target]), NO_INTEGERS
-
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """``mu`` [-]."""
         return np.array([kinematics.manipulability[0]])
-
-    def scene(self) -> dict[str, Any]:
-        """See :meth:`Task.scene`."""
-        return {"target": self.target}

@@ -17,11 +17,10 @@ import numpy as np
 
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import NEEDS_ALTITUDE
+from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.parameters import NoParameters
 from uvms_mission.tasks.task import (
     Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
@@ -31,6 +30,9 @@ from uvms_mission.tasks.task import (
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
     from uvms_mission.robot import Robot
+
+
+SLOTS = slots(NoParameters)
 
 
 @kernel
@@ -45,12 +47,12 @@ def vertical_rows(vRw: FloatArray, J: FloatArray) -> None:
 def measure(
     snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
 ) -> tuple[float, bool]:
-    """See the module docstring; ``parameters`` = top of the buffer [m]."""
+    """See the module docstring; after the (no) fields, the top of the buffer [m]."""
     vertical_rows(snapshot.vRw, J)
     h = snapshot.altitude[0]
     if math.isnan(h):
         return math.nan, False
-    out[0] = parameters[0] - h
+    out[0] = value_of(parameters, SLOTS.end) - h
     bounded[0] = h
     return h, True
 
@@ -68,25 +70,21 @@ class MinimumAltitude(Task):
     compiled = measure
     rows = 1
 
-    def __init__(self, *, activation: Activation, gain: float = 0.5, max_speed: float | None = None) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        if np.ndim(np.asarray(activation.lower)) != 0 or np.ndim(np.asarray(activation.buffer)) != 0:
-            raise TaskArgumentError("minimum_altitude takes a scalar minimum and buffer")
-        self.top_of_buffer = float(activation.lower) + float(activation.buffer)  # type: ignore[arg-type]
-
-    @classmethod
-    def build(cls, parameters: NoParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(**cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
         return cls(activation=Activation("lower", lower=2.0, buffer=1.0), gain=0.5)
 
+    def check(self) -> None:
+        """The minimum and the buffer are one number each (the reference aims at their sum)."""
+        if np.ndim(np.asarray(self.activation.lower)) != 0 or np.ndim(np.asarray(self.activation.buffer)) != 0:
+            raise TaskArgumentError("minimum_altitude takes a scalar minimum and buffer")
+
     def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return np.array([self.top_of_buffer]), np.zeros(0, dtype=np.int64)
+        """No parameters of its own; the top of the buffer, ``minimum + buffer`` [m], derived."""
+        floats, integers = super().pack()
+        top_of_buffer = float(self.activation.lower) + float(self.activation.buffer)  # type: ignore[arg-type]
+        return np.append(floats, top_of_buffer), integers
 
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """The altitude ``h`` [m] (NaN without a reading)."""

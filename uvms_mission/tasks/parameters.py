@@ -35,15 +35,22 @@ class GoalFrame:
 GoalRef = str | GoalFrame  # the name of a site frame, or a frame
 
 
-def parameter(description: str, default: Any = dataclasses.MISSING, *, factory: Any = dataclasses.MISSING) -> Any:
+def parameter(
+    description: str, default: Any = dataclasses.MISSING, *, factory: Any = dataclasses.MISSING, form: Any = None
+) -> Any:
     """A dataclass field with a description (shown by ``uvms tasks`` and in the JSON Schema).
 
     Args:
         description: what the parameter is, with its unit in brackets (``"[m]"``).
         default: its default; none given: the parameter is required.
         factory: a default factory, for mutable defaults.
+        form: how the task checks, packs and shows it (:mod:`uvms_mission.tasks.forms`), when
+            its annotation does not say (a point, a frame, a fixed-size vector, a number, a
+            choice, a flag, joint numbers and a list of numbers per row say it themselves).
     """
-    metadata = {"description": description}
+    metadata: dict[str, Any] = {"description": description}
+    if form is not None:
+        metadata["form"] = form
     if factory is not dataclasses.MISSING:
         return dataclasses.field(default_factory=factory, metadata=metadata)
     return dataclasses.field(default=default, metadata=metadata)

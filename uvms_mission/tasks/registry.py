@@ -22,6 +22,7 @@ from typing import Any
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
 from uvms_mission.jit import as_kernel
 from uvms_mission.kinematics import needs_read_by
+from uvms_mission.tasks.forms import TaskArgumentError, parameter_fields
 from uvms_mission.tasks.task import ALL_COMMON_FIELDS, Task, measure_signature
 
 ENTRY_POINT_GROUP = "uvms_mission.tasks"
@@ -94,6 +95,14 @@ def check_declaration(cls: Any) -> None:
     clash = {field.name for field in fields(cls.Parameters)} & ({"type"} | set(cls.common_fields))
     if clash:
         raise TaskDeclarationError(f"{cls.__name__}.Parameters redefines common fields: {', '.join(sorted(clash))}")
+    # A field reads as an attribute of the task: it may not hide one of the base's.
+    hidden = {field.name for field in fields(cls.Parameters)} & (set(dir(Task)) | {"parameters", "gain"})
+    if hidden:
+        raise TaskDeclarationError(f"{cls.__name__}.Parameters uses names of Task: {', '.join(sorted(hidden))}")
+    try:
+        parameter_fields(cls.Parameters)
+    except TaskArgumentError as error:
+        raise TaskDeclarationError(str(error)) from None
     unknown = set(cls.defaults) - set(ALL_COMMON_FIELDS)
     if unknown:
         raise TaskDeclarationError(f"{cls.__name__}.defaults names unknown fields: {', '.join(sorted(unknown))}")

@@ -51,7 +51,7 @@ instance for the checks every type must pass (:meth:`Task.example`).
 from __future__ import annotations
 
 import abc
-import inspect
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -59,19 +59,21 @@ from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, NamedTuple,
 
 import numpy as np
 from annotated_types import Ge, Gt
-from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.errors import UvmsMissionError
 from uvms_mission.icat import _bell_decreasing, _bell_increasing
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import NOTHING, check_values, parameter_fields
+from uvms_mission.tasks.forms import FloatArray as FloatArray
+from uvms_mission.tasks.forms import IntArray as IntArray
+from uvms_mission.tasks.forms import TaskArgumentError as TaskArgumentError
+from uvms_mission.tasks.forms import transform_matrix as transform_matrix
+from uvms_mission.tasks.forms import vector as vector
 from uvms_mission.tasks.parameters import ActivationKind, GoalRef, NoParameters, PointRef, parameter
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics
     from uvms_mission.robot import Robot
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 NO_INTEGERS = np.zeros(0, dtype=np.int64)
 KIND_CODES: dict[str, int] = {"equality": 0, "upper": 1, "lower": 2, "two_sided": 3}
 EQUALITY, UPPER, LOWER, TWO_SIDED = 0, 1, 2, 3
@@ -92,10 +94,6 @@ def measure_signature() -> Any:
     return result(snapshot_type(), vector, types.int64[::1], types.float64[:, ::1], vector, vector)
 
 
-class TaskArgumentError(UvmsMissionError, ValueError):
-    """A task was constructed with an argument it cannot take (a negative gain, a 2-vector for a 3-vector...)."""
-
-
 class TaskState(NamedTuple):
     """What a task contributes to one step."""
 
@@ -103,35 +101,6 @@ class TaskState(NamedTuple):
     reference: FloatArray  # xdot_ref, (m,)
     activation: FloatArray  # internal activation diagonal, (m,)
     value: float  # the control variable as one scalar, for logs and conditions
-
-
-def vector(value: ArrayLike, size: int, name: str) -> FloatArray:
-    """``value`` as a finite float64 vector of ``size`` entries.
-
-    Raises:
-        TaskArgumentError: another shape, or a non-finite entry.
-    """
-    array = np.array(value, dtype=np.float64)
-    if array.shape != (size,):
-        raise TaskArgumentError(f"{name} must have {size} entries, got shape {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise TaskArgumentError(f"{name} must be finite, got {array.tolist()}")
-    return array
-
-
-def transform_matrix(value: ArrayLike, name: str) -> FloatArray:
-    """``value`` as a finite 4x4 rigid transform.
-
-    Raises:
-        TaskArgumentError: another shape, a non-finite entry or a rotation block that is not one.
-    """
-    array = np.array(value, dtype=np.float64)
-    if array.shape != (4, 4) or not np.all(np.isfinite(array)):
-        raise TaskArgumentError(f"{name} must be a finite 4x4 transform, got shape {array.shape}")
-    rotation = array[:3, :3]
-    if not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9) or not np.allclose(array[3], [0, 0, 0, 1]):
-        raise TaskArgumentError(f"{name} is not a rigid transform")
-    return array
 
 
 @dataclass(frozen=True)
@@ -308,7 +277,13 @@ class BuildContext(Protocol):
 class Task(abc.ABC):
     """Base of every task type; see the module docstring for the declaration and the math.
 
+    A task is constructed with its own parameters (the fields of its ``Parameters``) and the
+    common ones: ``TaskType(target=[1.0, 2.0, -30.0], gain=0.5, activation=Activation(...))``.
+    An omitted ``gain`` or ``activation`` takes the type's defaults.
+
     Attributes:
+        parameters: the task's own parameters, checked (an instance of its ``Parameters``; each
+            field also reads as an attribute: ``task.target``).
         gain: reference gain [1/s].
         max_speed: saturation of the reference (largest component), ``None`` for none.
         activation: the internal activation rule.
@@ -332,35 +307,104 @@ class Task(abc.ABC):
 
     rows: int
 
-    def __init__(self, *, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None):
+    def __init__(
+        self,
+        *,
+        gain: float | None = None,
+        max_speed: float | None = None,
+        activation: Activation | None = None,
+        **values: Any,
+    ) -> None:
+        declared = self.default_common()
+        gain = (declared.gain if "gain" in self.common_fields else 0.0) if gain is None else gain
         if not (math.isfinite(gain) and gain >= 0):
             raise TaskArgumentError(f"gain must be finite and non-negative, got {gain}")
         if max_speed is not None and not (math.isfinite(max_speed) and max_speed > 0):
             raise TaskArgumentError(f"max_speed must be positive and finite, got {max_speed}")
         self.gain = float(gain)
         self.max_speed = None if max_speed is None else float(max_speed)
+        self.parameters = check_values(self.Parameters, values)
+        if activation is None and not self.bounds_from_task:
+            activation = activation_from(declared)
         self.activation = activation or Activation()
+        self.check()  # which may build the activation (bounds_from_task)
         if self.activation.kind not in self.kinds:
             choices = ", ".join(self.kinds)
             raise TaskArgumentError(
-                f"kind {self.activation.kind!r} is not available for {self.name}; valid choices: {choices}"
+                f"kind {self.activation.kind!r} is not available for {self.name}; valid choices: {choices}", "kind"
             )
+
+    def __getattr__(self, name: str) -> Any:
+        # Only called for names not found otherwise: the parameters' fields read as attributes.
+        parameters = self.__dict__.get("parameters")
+        if parameters is not None and name in {field.name for field in dataclasses.fields(parameters)}:
+            return getattr(parameters, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     # ------------------------------------------------------------------------- declaration hooks
 
-    @classmethod
-    @abc.abstractmethod
-    def build(cls, parameters: Any, common: CommonParameters, context: BuildContext) -> Task:
-        """The task from its validated parameters (its own, and the common ones)."""
+    def check(self) -> None:  # noqa: B027 (a hook: most types have nothing to check)
+        """Check what no single parameter shows (parameters against each other, the activation).
+
+        Called at the end of construction; raises :class:`TaskArgumentError`. A type whose
+        ``bounds_from_task`` builds its activation here (``self.activation = ...``).
+        """
 
     @classmethod
-    @abc.abstractmethod
+    def resolve(cls, values: dict[str, Any], context: BuildContext) -> dict[str, Any] | None:
+        """The parameters of a task built from a mission, completed against its robot.
+
+        ``values`` holds the fields with site names already resolved. A type whose parameters
+        depend on the robot (a default per joint, a joint number that must exist) records each
+        problem with ``context.problem`` and returns None, or returns the completed values.
+        """
+        return values
+
+    @classmethod
     def example(cls, robot: Robot) -> Task:
-        """A typical instance (no saturation) for the checks every registered type must pass."""
+        """A typical instance (no saturation), the fixture of the checks every registered type must pass.
+
+        The default: the type's defaults (a type with required parameters gives its own).
+        """
+        return cls()
+
+    @classmethod
+    def build(cls, parameters: Any, common: CommonParameters, context: BuildContext) -> Task | None:
+        """The task from its validated parameters (its own, and the common ones); None after a problem.
+
+        Site names are resolved (each field's form), then :meth:`resolve` completes the values
+        against the robot; a value the constructor refuses is recorded as a problem of the task.
+        """
+        values = {
+            field.name: field.form.resolve(getattr(parameters, field.name), context, field.name)
+            if getattr(parameters, field.name) is not None
+            else None
+            for field in parameter_fields(cls.Parameters)
+        }
+        completed = cls.resolve(values, context)
+        if completed is None:
+            return None
+        try:
+            return cls(**completed, **cls.common_arguments(common))
+        except TaskArgumentError as error:
+            context.problem(error.field, str(error))
+            return None
 
     def pack(self) -> tuple[FloatArray, IntArray]:
-        """The numbers and integers the compiled measurement reads (``parameters``, ``integers``)."""
-        return np.zeros(0), NO_INTEGERS
+        """The numbers and integers the compiled measurement reads (``parameters``, ``integers``).
+
+        The fields' packed forms in declaration order (see :func:`~uvms_mission.tasks.forms.slots`);
+        a type that also reads a derived value appends it to the floats.
+        """
+        floats: list[FloatArray] = [np.zeros(0)]
+        integers: list[IntArray] = [NO_INTEGERS]
+        for field in parameter_fields(self.Parameters):
+            value = getattr(self.parameters, field.name)
+            if field.form.floats != NOTHING:
+                floats.append(np.asarray(field.form.pack(value), dtype=np.float64))
+            elif field.form.integers != NOTHING:
+                integers.append(np.asarray(field.form.pack(value), dtype=np.int64))
+        return np.ascontiguousarray(np.concatenate(floats)), np.ascontiguousarray(np.concatenate(integers))
 
     def measure(
         self, kinematics: Kinematics, J: FloatArray, out: FloatArray, bounded: FloatArray
@@ -380,8 +424,16 @@ class Task(abc.ABC):
         """The quantity whose rate ``J ydot`` is (a vector, or a 3x3 rotation; see ``rate_frame``)."""
 
     def scene(self) -> dict[str, Any]:
-        """What drawings need besides the bounds (targets, goals), JSON-ready."""
-        return {}
+        """What drawings need besides the bounds (targets, goals), JSON-ready: each parameter."""
+        return {
+            field.name: field.form.show(getattr(self.parameters, field.name))
+            for field in parameter_fields(self.Parameters)
+        }
+
+    @classmethod
+    def default_common(cls) -> CommonParameters:
+        """The common parameters with this type's defaults."""
+        return CommonParameters(**cls.defaults)
 
     @classmethod
     def common_arguments(cls, common: CommonParameters) -> dict[str, Any]:
@@ -422,8 +474,9 @@ class Task(abc.ABC):
         return TaskState(J, reference, activation, value)
 
     def __repr__(self) -> str:
-        names = [name for name in inspect.signature(type(self).__init__).parameters if name != "self"]
-        shown = ", ".join(f"{name}={_short(getattr(self, name, None))}" for name in names)
+        own = [(field.name, getattr(self.parameters, field.name)) for field in dataclasses.fields(self.parameters)]
+        common = [("gain", self.gain), ("max_speed", self.max_speed), ("activation", self.activation)]
+        shown = ", ".join(f"{name}={_short(value)}" for name, value in [*own, *common])
         return f"{type(self).__name__}({shown})"
 
 

@@ -13,8 +13,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import floats_of
 from uvms_mission.tasks.task import FloatArray, IntArray
-from uvms_mission.tasks.tool_position import ToolGoalTask, measure_tool
+from uvms_mission.tasks.tool_position import SLOTS, ToolGoalTask, measure_tool
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
@@ -26,7 +27,8 @@ def measure(
 ) -> tuple[float, bool]:
     """See the module docstring; ``parameters`` = wTg (16, row by row)."""
     s = snapshot
-    return measure_tool(s.wTv, s.vTt, s.tool_jacobian, parameters.reshape((4, 4)), True, J, out, bounded)
+    wTg = floats_of(parameters, SLOTS.goal, s.q.size, 3).reshape((4, 4))
+    return measure_tool(s.wTv, s.vTt, s.tool_jacobian, wTg, True, J, out, bounded)
 
 
 class ToolOrientation(ToolGoalTask):

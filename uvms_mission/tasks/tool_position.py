@@ -17,21 +17,15 @@ import numpy as np
 from uvms_mission.geometry import norm3, rpy_from_rotation, versor_lemma
 from uvms_mission.jit import kernel
 from uvms_mission.kinematics import NEEDS_TOOL_JACOBIAN
+from uvms_mission.tasks.forms import floats_of, slots
 from uvms_mission.tasks.parameters import GoalRef, parameter
 from uvms_mission.tasks.task import (
-    NO_INTEGERS,
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
-    transform_matrix,
 )
 
 if TYPE_CHECKING:
-    from numpy.typing import ArrayLike
-
     from uvms_mission.kinematics import Kinematics, Snapshot
     from uvms_mission.robot import Robot
 
@@ -40,7 +34,10 @@ if TYPE_CHECKING:
 class ToolGoalParameters:
     """Parameters of the tool tasks."""
 
-    goal: GoalRef = parameter("a site frame name, or {position, rpy} in the world")
+    goal: GoalRef = parameter("a site frame name, or {position, rpy} in the world")  # kept as wTg (4x4)
+
+
+SLOTS = slots(ToolGoalParameters)
 
 
 @kernel
@@ -98,13 +95,14 @@ def measure_tool(
 def measure(
     snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
 ) -> tuple[float, bool]:
-    """See the module docstring; ``parameters`` = wTg (16, row by row)."""
+    """See the module docstring."""
     s = snapshot
-    return measure_tool(s.wTv, s.vTt, s.tool_jacobian, parameters.reshape((4, 4)), False, J, out, bounded)
+    wTg = floats_of(parameters, SLOTS.goal, s.q.size, 3).reshape((4, 4))
+    return measure_tool(s.wTv, s.vTt, s.tool_jacobian, wTg, False, J, out, bounded)
 
 
 class ToolGoalTask(Task):
-    """What the tool tasks share: a goal frame ``wTg``, its packing, building and scene.
+    """What the tool tasks share: a goal frame ``wTg`` (the ``goal`` parameter) and its scene.
 
     A concrete type gives its name, unit, compiled measurement and control variable.
     """
@@ -114,29 +112,14 @@ class ToolGoalTask(Task):
     rate_frame = "vehicle"
     rows = 3
 
-    def __init__(
-        self, *, wTg: ArrayLike, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None
-    ) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        self.wTg = transform_matrix(wTg, "wTg")
-
-    @classmethod
-    def build(cls, parameters: ToolGoalParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(wTg=context.frame(parameters.goal, "goal"), **cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
-        return cls(wTg=example_goal(), gain=0.5)
-
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return np.ascontiguousarray(self.wTg.ravel()), NO_INTEGERS
+        return cls(goal=example_goal())
 
     def scene(self) -> dict[str, Any]:
         """See :meth:`Task.scene`."""
-        return goal_scene(self.wTg)
+        return goal_scene(self.goal)
 
 
 class ToolPosition(ToolGoalTask):

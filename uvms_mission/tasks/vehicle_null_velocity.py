@@ -16,9 +16,6 @@ from uvms_mission.geometry import norm3
 from uvms_mission.jit import kernel
 from uvms_mission.tasks.parameters import NoParameters
 from uvms_mission.tasks.task import (
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
@@ -26,7 +23,6 @@ from uvms_mission.tasks.task import (
 
 if TYPE_CHECKING:
     from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
 
 
 @kernel
@@ -61,19 +57,6 @@ class VehicleNullVelocity(Task):
     rate_frame = "velocity"
     compiled = measure
     rows = 6
-
-    def __init__(self, *, activation: Activation | None = None) -> None:
-        super().__init__(gain=0.0, activation=activation)
-
-    @classmethod
-    def build(cls, parameters: NoParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(**cls.common_arguments(common))
-
-    @classmethod
-    def example(cls, robot: Robot) -> Task:
-        """See :meth:`Task.example`."""
-        return cls()
 
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """Not a function of the pose: ``J ydot`` is the commanded velocity (``rate_frame`` velocity)."""

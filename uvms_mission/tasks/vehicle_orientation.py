@@ -12,21 +12,16 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+from typing_extensions import override
 
 from uvms_mission.geometry import norm3, rotation_from_rpy, rpy_from_rotation, versor_lemma
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import FloatVector, Size, floats_of, slots
 from uvms_mission.tasks.parameters import Vector3, parameter
 from uvms_mission.tasks.task import (
-    NO_INTEGERS,
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
-    TaskArgumentError,
-    vector,
 )
 
 if TYPE_CHECKING:
@@ -34,11 +29,27 @@ if TYPE_CHECKING:
     from uvms_mission.robot import Robot
 
 
+class RotationFromRpy(FloatVector):
+    """Roll, pitch and yaw [rad], packed as the rotation matrix ``wRg`` they give (row by row)."""
+
+    def __init__(self) -> None:
+        super().__init__(3)
+        self.floats = Size(9)
+
+    @override
+    def pack(self, value: FloatArray) -> FloatArray:
+        roll, pitch, yaw = value
+        return np.ascontiguousarray(rotation_from_rpy(roll, pitch, yaw).ravel())
+
+
 @dataclass(frozen=True)
 class VehicleOrientationParameters:
     """Parameters of ``vehicle_orientation``."""
 
-    target: Vector3 = parameter("roll, pitch, yaw of the target orientation in the world [rad]")
+    target: Vector3 = parameter("roll, pitch, yaw of the target orientation in the world [rad]", form=RotationFromRpy())
+
+
+SLOTS = slots(VehicleOrientationParameters)
 
 
 @kernel
@@ -47,7 +58,7 @@ def measure(
 ) -> tuple[float, bool]:
     """See the module docstring; ``parameters`` = wRg (9, row by row)."""
     n = snapshot.q.size
-    rho = versor_lemma(snapshot.wRv, parameters.reshape((3, 3)))
+    rho = versor_lemma(snapshot.wRv, floats_of(parameters, SLOTS.target, n, 3).reshape((3, 3)))
     for i in range(3):
         out[i] = rho[i]
         for j in range(3):
@@ -67,29 +78,10 @@ class VehicleOrientation(Task):
     compiled = measure
     rows = 3
 
-    def __init__(
-        self, *, wRg: ArrayLike, gain: float = 0.5, max_speed: float | None = None, activation: Activation | None = None
-    ) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        rotation = np.array(wRg, dtype=np.float64)
-        if rotation.shape != (3, 3) or not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9):
-            raise TaskArgumentError(f"wRg must be a 3x3 rotation matrix, got shape {rotation.shape}")
-        self.wRg = rotation
-
-    @classmethod
-    def build(cls, parameters: VehicleOrientationParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        roll, pitch, yaw = vector(parameters.target, 3, "target")
-        return cls(wRg=rotation_from_rpy(roll, pitch, yaw), **cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
-        return cls(wRg=rotation_from_rpy(0.2, -0.1, 1.0), gain=0.5)
-
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return np.ascontiguousarray(self.wRg.ravel()), NO_INTEGERS
+        return cls(target=[0.2, -0.1, 1.0])
 
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """``wRv`` (3x3)."""
@@ -97,4 +89,5 @@ class VehicleOrientation(Task):
 
     def scene(self) -> dict[str, Any]:
         """See :meth:`Task.scene`."""
-        return {"target_rpy": rpy_from_rotation(self.wRg).tolist()}
+        roll, pitch, yaw = self.target
+        return {"target_rpy": rpy_from_rotation(rotation_from_rpy(roll, pitch, yaw)).tolist()}

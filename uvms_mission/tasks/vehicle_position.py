@@ -9,23 +9,18 @@ gets the same activation): the vehicle only has to come within ``maximum`` of th
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from uvms_mission.geometry import norm3
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import floats_of, slots
 from uvms_mission.tasks.parameters import PointRef, parameter
 from uvms_mission.tasks.task import (
-    NO_INTEGERS,
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
-    vector,
 )
 
 if TYPE_CHECKING:
@@ -40,14 +35,18 @@ class VehiclePositionParameters:
     target: PointRef = parameter("world point [m]: coordinates or a site point name")
 
 
+SLOTS = slots(VehiclePositionParameters)
+
+
 @kernel
 def measure(
     snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
 ) -> tuple[float, bool]:
     """See the module docstring; ``parameters`` = target (3)."""
     n = snapshot.q.size
+    target = floats_of(parameters, SLOTS.target, n, 3)
     for i in range(3):
-        out[i] = parameters[i] - snapshot.position_vehicle_in_world[i]
+        out[i] = target[i] - snapshot.position_vehicle_in_world[i]
         for j in range(3):
             J[i, n + j] = snapshot.wRv[i, j]
     value = norm3(out)
@@ -65,35 +64,11 @@ class VehiclePosition(Task):
     compiled = measure
     rows = 3
 
-    def __init__(
-        self,
-        *,
-        target: ArrayLike,
-        gain: float = 0.5,
-        max_speed: float | None = None,
-        activation: Activation | None = None,
-    ) -> None:
-        super().__init__(gain=gain, max_speed=max_speed, activation=activation)
-        self.target = vector(target, 3, "target")  # [m] in <w>
-
-    @classmethod
-    def build(cls, parameters: VehiclePositionParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        return cls(target=context.point(parameters.target, "target"), **cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
         return cls(target=[3.0, -1.0, -36.0], gain=0.5)
 
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return self.target, NO_INTEGERS
-
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """``o_v`` in ``<w>`` [m]."""
         return np.array(kinematics.position_vehicle_in_world)
-
-    def scene(self) -> dict[str, Any]:
-        """See :meth:`Task.scene`."""
-        return {"target": self.target.tolist()}

@@ -13,16 +13,14 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike
+from typing_extensions import override
 
 from uvms_mission.geometry import norm3
 from uvms_mission.jit import kernel
+from uvms_mission.tasks.forms import Form, Size, floats_of, slots
 from uvms_mission.tasks.parameters import Vector6, parameter
 from uvms_mission.tasks.task import (
     REFERENCE_FIELDS,
-    Activation,
-    BuildContext,
-    CommonParameters,
     FloatArray,
     IntArray,
     Task,
@@ -35,24 +33,44 @@ if TYPE_CHECKING:
     from uvms_mission.robot import Robot
 
 
+class VelocityOrMeasured(Form):
+    """Six velocities, or ``"measured"``: packed as the 6 (zeros for measured) and a 0/1 flag."""
+
+    floats = Size(7)
+
+    @override
+    def check(self, value: Any, name: str) -> FloatArray | str:
+        return "measured" if isinstance(value, str) and value == "measured" else vector(value, 6, name)
+
+    @override
+    def pack(self, value: FloatArray | str) -> FloatArray:
+        return np.append(np.zeros(6), 1.0) if isinstance(value, str) else np.append(value, 0.0)
+
+
 @dataclass(frozen=True)
 class VehicleVelocityParameters:
     """Parameters of ``vehicle_velocity``."""
 
     velocity: Vector6 | Literal["measured"] = parameter(
-        "[v, omega] in <v> [m/s, rad/s], or 'measured' (the velocity applied in the previous step)", "measured"
+        "[v, omega] in <v> [m/s, rad/s], or 'measured' (the velocity applied in the previous step)",
+        "measured",
+        form=VelocityOrMeasured(),
     )
+
+
+SLOTS = slots(VehicleVelocityParameters)
 
 
 @kernel
 def measure(
     snapshot: Snapshot, parameters: FloatArray, integers: IntArray, J: FloatArray, out: FloatArray, bounded: FloatArray
 ) -> tuple[float, bool]:
-    """See the module docstring; ``parameters`` = velocity (6), ``integers`` = [measured]."""
+    """See the module docstring."""
     vehicle_rows(J)
     measured = snapshot.measured_velocity
+    velocity = floats_of(parameters, SLOTS.velocity, snapshot.q.size, 6)
     for i in range(6):
-        out[i] = measured[i] if integers[0] else parameters[i]
+        out[i] = measured[i] if velocity[6] != 0.0 else velocity[i]
     value = norm3(measured - out)
     bounded[:] = value
     return value, True
@@ -72,38 +90,11 @@ class VehicleVelocity(Task):
     compiled = measure
     rows = 6
 
-    def __init__(
-        self,
-        *,
-        velocity: ArrayLike | None = None,
-        measured: bool = False,
-        max_speed: float | None = None,
-        activation: Activation | None = None,
-    ) -> None:
-        super().__init__(gain=0.0, max_speed=max_speed, activation=activation)
-        self.velocity = np.zeros(6) if velocity is None else vector(velocity, 6, "velocity")  # [m/s, rad/s]
-        self.measured = bool(measured)
-
-    @classmethod
-    def build(cls, parameters: VehicleVelocityParameters, common: CommonParameters, context: BuildContext) -> Task:
-        """See :meth:`Task.build`."""
-        measured = parameters.velocity == "measured"
-        velocity = None if measured else parameters.velocity
-        return cls(velocity=velocity, measured=measured, **cls.common_arguments(common))
-
     @classmethod
     def example(cls, robot: Robot) -> Task:
         """See :meth:`Task.example`."""
         return cls(velocity=[0.2, -0.1, 0.05, 0.0, 0.01, -0.02])
 
-    def pack(self) -> tuple[FloatArray, IntArray]:
-        """See :meth:`Task.pack`."""
-        return self.velocity, np.array([int(self.measured)], dtype=np.int64)
-
     def control_variable(self, kinematics: Kinematics) -> FloatArray:
         """Not a function of the pose: ``J ydot`` is the commanded velocity (``rate_frame`` velocity)."""
         return np.array(kinematics.state.measured_velocity)
-
-    def scene(self) -> dict[str, Any]:
-        """See :meth:`Task.scene`."""
-        return {"velocity": "measured" if self.measured else self.velocity.tolist()}

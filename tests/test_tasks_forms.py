@@ -1,0 +1,162 @@
+"""Task parameters written once: forms inferred from annotations, checks, packing and the kernels' slots."""
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pytest
+
+from uvms_mission import jit
+from uvms_mission.tasks import forms
+from uvms_mission.tasks.forms import (
+    Choice,
+    Flag,
+    FloatList,
+    FloatVector,
+    Frame,
+    JointNumbers,
+    Point,
+    Scalar,
+    Size,
+    TaskArgumentError,
+    Unpacked,
+    check_values,
+    floats_of,
+    form_of,
+    integers_of,
+    packed_size,
+    slots,
+)
+from uvms_mission.tasks.parameters import GoalRef, NonNegative, PointRef, Positive, Vector3, Vector6, parameter
+from uvms_mission.tasks.parameters import JointNumbers as JointNumbersType
+
+
+@pytest.mark.parametrize(
+    ("annotation", "form", "floats", "integers"),
+    [
+        (float, Scalar, Size(1), Size()),
+        (NonNegative, Scalar, Size(1), Size()),
+        (Positive, Scalar, Size(1), Size()),
+        (Vector3, FloatVector, Size(3), Size()),
+        (Vector6, FloatVector, Size(6), Size()),
+        (PointRef, Point, Size(3), Size()),
+        (GoalRef, Frame, Size(16), Size()),
+        (Literal["a", "b"], Choice, Size(), Size(1)),
+        (bool, Flag, Size(), Size(1)),
+        (JointNumbersType, JointNumbers, Size(), Size(per_row=1)),
+        (list[float], FloatList, Size(per_row=1), Size()),
+    ],
+)
+def test_an_annotation_names_its_form_and_packed_size(annotation, form, floats, integers):
+    found = form_of(annotation)
+    assert isinstance(found, form) and found.floats == floats and found.integers == integers
+
+
+def test_an_annotation_without_a_form_is_none():
+    assert form_of(dict[str, float]) is None and form_of(list[float] | None) is None
+
+
+@dataclass(frozen=True)
+class Mixed:
+    gain_like: float = parameter("[1/s]", 1.0)
+    joints: JointNumbersType = parameter("1-based", factory=lambda: [2, 4])
+    limits: list[float] | None = parameter("per joint [rad]", None, form=FloatList("joint"))
+    mode: Literal["slow", "fast"] = parameter("which", "fast")
+    shape: list[float] = parameter("per row [rad]", factory=lambda: [0.5, -0.5])
+    note: str = parameter("not read", "", form=Unpacked())
+    target: PointRef = parameter("[m]", factory=lambda: [1.0, 2.0, 3.0])
+
+
+def test_slots_address_fixed_per_joint_and_per_row_fields():
+    layout = slots(Mixed)
+    # floats: gain_like (1), limits (1 per joint), shape (1 per row), target (3); integers: joints, mode.
+    assert layout.gain_like == (0, 0, 0, 1, 0, 0)
+    assert layout.limits == (1, 0, 0, 0, 1, 0)
+    assert layout.shape == (1, 1, 0, 0, 0, 1)
+    assert layout.target == (1, 1, 1, 3, 0, 0)
+    assert layout.joints == (0, 0, 0, 0, 0, 1) and layout.mode == (0, 0, 1, 1, 0, 0)
+    assert layout.end == (4, 1, 1, 1, 0, 0) and "note" not in layout._fields
+    assert packed_size(Mixed) == (Size(4, 1, 1), Size(1, 0, 1))
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_the_slot_accessors_read_what_the_fields_packed(compiled):
+    values = check_values(Mixed, {"limits": [0.1, 0.2, 0.3, 0.4, 0.5]})
+    joints, rows = 5, 2
+    packed = np.concatenate([[1.0], values.limits, values.shape, values.target])
+    integers = np.array([1, 3, 1], dtype=np.int64)  # joints 2, 4 as 0-based indices, then "fast"
+    layout = slots(Mixed)
+    if compiled:
+        jit.activate()
+    read_floats = floats_of if compiled else floats_of.py_func
+    read_integers = integers_of if compiled else integers_of.py_func
+    np.testing.assert_array_equal(read_floats(packed, layout.limits, joints, rows), values.limits)
+    np.testing.assert_array_equal(read_floats(packed, layout.shape, joints, rows), values.shape)
+    np.testing.assert_array_equal(read_floats(packed, layout.target, joints, rows), [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(read_integers(integers, layout.joints, joints, rows), [1, 3])
+    assert read_integers(integers, layout.mode, joints, rows)[0] == 1
+    assert JointNumbers().pack(values.joints).tolist() == [1, 3]
+
+
+@pytest.mark.parametrize(
+    ("values", "message"),
+    [
+        ({"gain_like": float("nan")}, "gain_like must be a finite number"),
+        ({"mode": "medium"}, "unknown mode 'medium'; valid choices: slow, fast"),
+        ({"joints": [2, 2]}, "a joint appears twice in joints"),
+        ({"joints": [0]}, "joints must be 1-based joint numbers"),
+        ({"target": [1.0, 2.0]}, "target must have 3 entries"),
+        ({"target": "dock"}, r"a site point name .* needs a mission's site"),
+        ({"shape": []}, "shape must be a non-empty list"),
+        ({"colour": 1}, "unknown parameter 'colour'; valid choices: gain_like, joints, limits, mode, note, shape"),
+    ],
+)
+def test_a_value_its_form_refuses_is_named(values, message):
+    with pytest.raises(TaskArgumentError, match=message) as refused:
+        check_values(Mixed, values)
+    assert refused.value.field in (*values, "")
+
+
+def test_the_bounds_of_an_annotation_are_checked():
+    @dataclass(frozen=True)
+    class Bounded:
+        height: NonNegative = parameter("[m]", 0.0)
+        width: Positive = parameter("[m]", 1.0)
+
+    assert check_values(Bounded, {"height": 0.0, "width": 0.5}).width == 0.5
+    with pytest.raises(TaskArgumentError, match="height must be at least 0"):
+        check_values(Bounded, {"height": -0.1})
+    with pytest.raises(TaskArgumentError, match="width must be above 0"):
+        check_values(Bounded, {"width": 0.0})
+
+
+def test_a_required_parameter_left_out_is_named():
+    @dataclass(frozen=True)
+    class Needy:
+        depth: float = parameter("[m]")
+
+    with pytest.raises(TaskArgumentError, match="depth"):
+        check_values(Needy, {})
+
+
+def test_a_field_whose_annotation_names_no_form_is_refused_at_registration():
+    from uvms_mission.tasks import Task
+    from uvms_mission.tasks.registry import TaskDeclarationError, check_declaration
+
+    @dataclass(frozen=True)
+    class Odd:
+        table: dict[str, float] = parameter("?", factory=dict)
+
+    class OddTask(Task):
+        name = "odd"
+        summary = "odd"
+        unit = "-"
+        Parameters = Odd
+        rows = 1
+
+        def control_variable(self, kinematics):
+            return np.zeros(1)
+
+    forms._FIELDS.pop(Odd, None)
+    with pytest.raises(TaskDeclarationError, match=r"Odd.table: its annotation .* implies no form"):
+        check_declaration(OddTask)

@@ -12,6 +12,7 @@ from uvms_mission.mission.loader import load_mission
 from uvms_mission.sweep import InProcessExecutor
 from uvms_mission.sweep.executors import WorkerPool
 
+from .doc_blocks import marked_block
 from .processes import exit_with, kill_myself, sleep_then_pid
 
 ASSETS = Path(__file__).parent / "assets"
@@ -95,15 +96,8 @@ def test_a_script_without_the_main_guard_gets_an_error_naming_the_fix(tmp_path):
     assert "--" not in done.stderr.splitlines()[-1]  # API words, no command-line flags
 
 
-def readme_sweep_snippet() -> str:
-    readme = (REPO / "README.md").read_text()
-    blocks = [block.split("```", 1)[0] for block in readme.split("```python\n")[1:]]
-    [snippet] = [block for block in blocks if "run_sweep(" in block]
-    return snippet
-
-
-def test_the_readme_sweep_snippet_runs_as_a_script(tmp_path):
-    snippet = readme_sweep_snippet()
+def test_the_documented_sweep_script_runs_as_written(tmp_path):
+    snippet = marked_block("python-sweep")  # docs/python.md
     assert 'if __name__ == "__main__":' in snippet
     (tmp_path / "missions").symlink_to(REPO / "missions")
     script = tmp_path / "sweep_script.py"

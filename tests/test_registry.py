@@ -1,7 +1,7 @@
 """Adding task types: a module registered in code, and a plug-in distribution with an entry point.
 
-The plug-in used here is the README's own example (its ``pyproject.toml`` entry point and its
-module are read from the README), so the documentation is exercised as written.
+The plug-ins used here are the documentation's own examples (their ``pyproject.toml`` entry point
+and modules are read from docs/plugins.md, tests/doc_blocks.py), so they are exercised as written.
 """
 
 import importlib
@@ -17,14 +17,12 @@ import numpy as np
 import pytest
 
 from tests import test_tasks
+from tests.doc_blocks import marked_block
 from uvms_mission import api
 from uvms_mission.mission.schema import mission_json_schema
 from uvms_mission.tasks import TaskDeclarationError, register, registered, task_class
 from uvms_mission.tasks.registry import unregister
 from uvms_mission.testing import check_task_type
-
-REPO = Path(__file__).parent.parent
-README = (REPO / "README.md").read_text(encoding="utf-8")
 
 MISSION = """\
 name: depth_hold
@@ -43,17 +41,10 @@ phases:
 """
 
 
-def readme_block(marker: str) -> str:
-    """The fenced code block that follows ``<!-- marker -->`` in the README."""
-    match = re.search(rf"<!-- {marker} -->\s*```\w*\n(.*?)```", README, re.S)
-    assert match, f"README has no block marked {marker}"
-    return match.group(1)
-
-
 @pytest.fixture
 def depth_module(tmp_path, monkeypatch):
-    """The README's plug-in module, importable from a temporary folder."""
-    (tmp_path / "uvms_depth.py").write_text(readme_block("plugin-module"), encoding="utf-8")
+    """The documented plug-in module, importable from a temporary folder."""
+    (tmp_path / "uvms_depth.py").write_text(marked_block("plugin-module"), encoding="utf-8")
     monkeypatch.syspath_prepend(str(tmp_path))
     module = importlib.import_module("uvms_depth")
     yield module
@@ -105,15 +96,15 @@ def _uvms(arguments: list[str], site: Path, cwd: Path) -> subprocess.CompletedPr
 
 
 def test_an_installed_plugin_is_listed_validated_and_run(tmp_path):
-    pyproject = readme_block("plugin-pyproject")
+    pyproject = marked_block("plugin-pyproject")
     entry_point = re.search(r'\[project\.entry-points\."uvms_mission\.tasks"\]\s*\n(\w+) = "([\w.:]+)"', pyproject)
-    assert entry_point, "the README's pyproject.toml declares the entry point"
+    assert entry_point, "the documented pyproject.toml declares the entry point"
     site = tmp_path / "site"
     _distribution(
         site,
         "uvms-depth",
         f"[uvms_mission.tasks]\n{entry_point.group(1)} = {entry_point.group(2)}\n",
-        {"uvms_depth": readme_block("plugin-module")},
+        {"uvms_depth": marked_block("plugin-module")},
     )
     (tmp_path / "depth.yaml").write_text(MISSION, encoding="utf-8")
     listing = _uvms(["tasks"], site, tmp_path)
@@ -175,7 +166,7 @@ phases:
 
 
 def _compiled_plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str, without_needs: bool):  # type: ignore[no-untyped-def]
-    source = readme_block("plugin-compiled")
+    source = marked_block("plugin-compiled")
     if without_needs:
         source, removed = re.subn(r"\n    needs = NEEDS_TOOL_JACOBIAN\n", "\n", source)
         assert removed == 1
@@ -187,7 +178,7 @@ def _compiled_plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, name: str,
 
 
 @pytest.mark.parametrize("without_needs", [False, True], ids=["as written", "needs removed"])
-def test_the_readmes_compiled_plugin_runs_compiled_and_reads_what_it_uses(tmp_path, monkeypatch, without_needs):
+def test_the_documented_compiled_plugin_runs_compiled_and_reads_what_it_uses(tmp_path, monkeypatch, without_needs):
     module = _compiled_plugin(tmp_path, monkeypatch, f"uvms_tool_above_{int(without_needs)}", without_needs)
     try:
         register(module.ToolAbove)
@@ -284,7 +275,7 @@ def test_a_mission_using_a_broken_plugins_type_names_the_plugin_and_its_error(tm
 def test_a_mission_of_built_in_types_is_validated_without_importing_plugins(tmp_path):
     site = tmp_path / "site"
     marker = tmp_path / "imported"
-    module = f"import pathlib\npathlib.Path({str(marker)!r}).touch()\n" + readme_block("plugin-module")
+    module = f"import pathlib\npathlib.Path({str(marker)!r}).touch()\n" + marked_block("plugin-module")
     _distribution(site, "uvms-depth", "[uvms_mission.tasks]\ndepth = uvms_depth:Depth\n", {"uvms_depth": module})
     builtin = MISSION.replace("type: depth, depth: -34.0,", "type: altitude, target: 2.0,")
     (tmp_path / "builtin.yaml").write_text(builtin, encoding="utf-8")

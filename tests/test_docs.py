@@ -191,3 +191,25 @@ def test_the_readme_python_example_runs_as_written(tmp_path):
     done = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "runs" / "ex3_small_gain" / "results.csv").is_file()
+    # What its comment says: with gain 0.05 the vehicle touches down 0.39 rad off the rock.
+    assert float(done.stdout.splitlines()[0]) == pytest.approx(0.39, abs=0.005)
+    assert "land" in done.stdout  # the last value of x.alignment in each phase
+
+
+def shipped_copies() -> list[tuple[str, str]]:
+    """The code blocks marked ``<!-- shipped: PATH -->``: a shipped file shown on a page."""
+    pattern = re.compile(r"<!-- shipped: (\S+) -->\s*```[\w-]*\n(.*?)```", re.S)
+    return [match.groups() for page in PAGES for match in pattern.finditer(page.read_text(encoding="utf-8"))]
+
+
+def test_shipped_files_shown_on_the_pages_are_the_files():
+    copies = shipped_copies()
+    assert {path for path, _ in copies} >= {"missions/ex2_1.yaml", "missions/sweeps/ex3_alignment_gain.yaml"}
+    for path, block in copies:
+        lines = (REPO / path).read_text(encoding="utf-8").splitlines()
+        shown = block.splitlines()
+        # The page may leave out comment lines, nothing else, and adds none.
+        assert [line for line in shown if not line.startswith("#")] == [
+            line for line in lines if not line.startswith("#")
+        ], path
+        assert all(line in lines for line in shown if line.startswith("#")), path

@@ -1,12 +1,13 @@
 """Cost of one dynamic-plant step (``uvms_mission.dynamics.plant.advance``) beside a kinematic mission step.
 
-Until the step loop calls the plant, the budget of issue 20 (a dynamic-plant step at most 1.3x a
-kinematic one) is estimated here: the warm cost of one ``advance`` call (compiled, called from
-Python, so an upper bound of its cost inside the compiled loop) for each shipped profile and
-sub-step count, next to the warm cost of one step of a shipped mission (``simulate``, whose step
-already includes the kinematic plant). Warm: kernels loaded and one pass done before timing; each
-repetition times a block of steps (median, min, max per step). Cold: a fresh process that loads
-(or compiles) the plant kernel and makes its first call.
+The plant alone, against a budget of a dynamic-plant step at most 1.3x a kinematic one: the warm
+cost of one ``advance`` call (compiled, called from Python, so an upper bound of its cost inside
+the compiled loop) for each shipped profile and sub-step count, next to the warm cost of one step
+of a shipped mission (``simulate``, whose step already includes the kinematic plant). The ratio
+inside the loop is ``bench_missions.py``'s: ex6 against ``variants/ex6_dynamic``, the same mission
+on the dynamic plant. Warm: kernels loaded and one pass done before timing; each repetition times
+a block of steps (median, min, max per step). Cold: a fresh process that loads (or compiles) the
+plant kernel and makes its first call.
 
     python benchmarks/bench_plant.py [--repeat 5] [--mission ex6] [--markdown]
 """

@@ -36,7 +36,7 @@ class Column:
 
 
 def column_layout(plan: Plan) -> tuple[Column, ...]:
-    """The columns of ``results.csv`` for a plan, in order (a public interface; see the README).
+    """The columns of ``results.csv`` for a plan, in order (a public interface; see docs/outputs.md).
 
     The names and the logged rows both come from this one definition.
     """

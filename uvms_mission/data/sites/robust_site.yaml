@@ -1,5 +1,5 @@
 # ROBUST exercises 1-4. No terrain file of the course scene exists; this site is fitted to the
-# altitudes the course logs and reports show (see README "Sites"):
+# altitudes the course logs and reports show (see docs/missions.md, "Robots and sites"):
 # - a plateau at z = -39.57 around the nodule (x 0..25, y 25..50);
 # - along the exercise 1.2 route (x ~ 48..50, y 11.5 .. -12.5) a long seamount ridge whose top
 #   leaves 0.8..2 m of altitude at z = -33, so that h_min = 1 is feasible and 5 or 10 m are not.

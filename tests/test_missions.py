@@ -191,7 +191,7 @@ def test_ex4_1_tool_reaches_the_rock_from_a_still_vehicle():
     result = run_mission(MISSIONS / "ex4_1.yaml")
     assert_fixed_base_manipulation(result)
     # The rock is at the edge of the arm's reach: the tool orientation, one level below the
-    # position, keeps about 0.3 rad (0.329 in 0.1.0), as the README says.
+    # position, keeps about 0.3 rad (0.329 in 0.1.0), as docs/examples.md says.
     assert 0.25 < result.summary["final"]["tool_orientation"] < 0.4
 
 

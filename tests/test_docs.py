@@ -28,7 +28,11 @@ def contract_layers() -> list[set[str]]:
     [contract] = [contract for contract in config["contracts"] if contract["type"] == "layers"]
     assert "containers" not in contract, "a layers contract with containers: teach this test to read it"
     root = config["root_package"] + "."
-    return [{name.strip().removeprefix(root) for name in re.split(r"[:|]", layer)} for layer in contract["layers"]]
+    # "a : b" siblings, "a | b" independent siblings, "(a)" an optional layer: the names either way.
+    return [
+        {name.strip().strip("()").removeprefix(root) for name in re.split(r"[:|]", layer)}
+        for layer in contract["layers"]
+    ]
 
 
 def package_modules() -> dict[str, bool]:

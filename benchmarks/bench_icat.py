@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uvms_mission import icat
+from uvms_mission import reference
 
 REPO = Path(__file__).parent.parent
 N = 13
@@ -112,13 +112,13 @@ def mission_chains() -> None:
     for mission in ("ex4", "ex5_1", "ex6"):
         chains, parameters = recorded_chains(mission)
         for J_all, a_all, x_all in chains[:3]:
-            core = icat.solve_stacked(np.ascontiguousarray(J_all), a_all, x_all, *parameters)
+            core = reference.solve_stacked(np.ascontiguousarray(J_all), a_all, x_all, *parameters)
             plain = straightforward_chain(J_all, a_all, x_all, *parameters)
             assert np.allclose(core, plain, rtol=1e-8, atol=1e-10), f"{mission}: core and straightforward disagree"
 
         def run_core(chains=chains, parameters=parameters):
             for J_all, a_all, x_all in chains:
-                icat.solve_stacked(np.ascontiguousarray(J_all), a_all, x_all, *parameters)
+                reference.solve_stacked(np.ascontiguousarray(J_all), a_all, x_all, *parameters)
 
         def run_plain(chains=chains, parameters=parameters):
             for J_all, a_all, x_all in chains:
@@ -141,19 +141,19 @@ def main() -> None:
     x_all = np.concatenate([x for _, _, x in levels])
     params = [np.full(len(LEVEL_ROWS), value) for value in (1e-4, 1e-2, 10.0)]
 
-    core = icat.solve_stacked(J_all, a_all, x_all, starts, *params)
-    reference = straightforward_step(matrix_levels)
-    assert np.allclose(core, reference, rtol=1e-8, atol=1e-10), "core and straightforward disagree"
+    core = reference.solve_stacked(J_all, a_all, x_all, starts, *params)
+    plain = straightforward_step(matrix_levels)
+    assert np.allclose(core, plain, rtol=1e-8, atol=1e-10), "core and straightforward disagree"
 
     def best(statement, number):
         return min(timeit.repeat(statement, number=number, repeat=7)) / number * 1e6
 
-    step_core = best(lambda: icat.solve_stacked(J_all, a_all, x_all, starts, *params), 2000)
+    step_core = best(lambda: reference.solve_stacked(J_all, a_all, x_all, starts, *params), 2000)
     step_plain = best(lambda: straightforward_step(matrix_levels), 200)
     A, J, xdot = levels[4]
     Q = np.eye(N) - 0.3 * np.diag(rng.random(N))
     rho = rng.normal(size=N)
-    task_core = best(lambda: icat.icat_task(A, J, Q, rho, xdot, 1e-4, 1e-2, 10.0), 5000)
+    task_core = best(lambda: reference.icat_task(A, J, Q, rho, xdot, 1e-4, 1e-2, 10.0), 5000)
     task_plain = best(lambda: straightforward_icat_task(np.diag(A), J, Q, rho, xdot, 1e-4, 1e-2, 10.0), 1000)
     print(f"{'':32s}{'core [us]':>12s}{'straightforward [us]':>24s}{'speed-up':>10s}")
     print(f"{'8-level step (all active)':32s}{step_core:12.1f}{step_plain:24.1f}{step_plain / step_core:9.1f}x")

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import relative_error
-from uvms_mission import icat
+from uvms_mission import reference
 
 TOLERANCE = 1e-9
 
@@ -10,13 +10,13 @@ TOLERANCE = 1e-9
 def test_bells_match_reference(icat_reference):
     for case in icat_reference["bell"]:
         args = (case["x"], case["xmin"], case["xmax"], case["ymin"], case["ymax"])
-        assert icat.bell_increasing(*args) == pytest.approx(case["increasing"], rel=TOLERANCE, abs=1e-15)
-        assert icat.bell_decreasing(*args) == pytest.approx(case["decreasing"], rel=TOLERANCE, abs=1e-15)
+        assert reference.bell_increasing(*args) == pytest.approx(case["increasing"], rel=TOLERANCE, abs=1e-15)
+        assert reference.bell_decreasing(*args) == pytest.approx(case["decreasing"], rel=TOLERANCE, abs=1e-15)
 
 
 def test_reg_pinv_matches_reference(icat_reference):
     for case in icat_reference["reg_pinv"]:
-        X_pinv, p = icat.reg_pinv(case["X"], case["lambda"], case["threshold"])
+        X_pinv, p = reference.reg_pinv(case["X"], case["lambda"], case["threshold"])
         assert relative_error(X_pinv, case["Xinv"]) < TOLERANCE
         assert relative_error(p, case["p"]) < TOLERANCE
 
@@ -24,7 +24,7 @@ def test_reg_pinv_matches_reference(icat_reference):
 def test_every_task_of_every_sequence_matches_reference(icat_reference):
     for sequence in icat_reference["sequences"]:
         for task in sequence["tasks"]:
-            Q, rho, W = icat.icat_task(
+            Q, rho, W = reference.icat_task(
                 task["A"],
                 task["J"],
                 task["Q_in"],
@@ -42,26 +42,26 @@ def test_every_task_of_every_sequence_matches_reference(icat_reference):
 def test_chain_final_rho_matches_reference(icat_reference):
     for sequence in icat_reference["sequences"]:
         levels = [
-            icat.Level(
+            reference.Level(
                 np.array(t["A"]), np.array(t["J"]), np.array(t["xdot"]), t["lambda"], t["threshold"], t["weight"]
             )
             for t in sequence["tasks"]
         ]
-        assert relative_error(icat.solve_chain(levels), sequence["final_rho"]) < TOLERANCE
+        assert relative_error(reference.solve_chain(levels), sequence["final_rho"]) < TOLERANCE
 
 
 def test_activation_matrix_and_diagonal_agree(icat_reference):
     task = icat_reference["sequences"][0]["tasks"][0]
     args = (task["J"], task["Q_in"], task["rho_in"], task["xdot"], task["lambda"], task["threshold"], task["weight"])
-    from_diagonal = icat.icat_task(task["A"], *args)
-    from_matrix = icat.icat_task(np.diag(task["A"]), *args)
+    from_diagonal = reference.icat_task(task["A"], *args)
+    from_matrix = reference.icat_task(np.diag(task["A"]), *args)
     for a, b in zip(from_diagonal, from_matrix, strict=True):
         np.testing.assert_array_equal(a, b)
 
 
 def test_non_diagonal_activation_is_refused():
     with pytest.raises(ValueError, match="diagonal"):
-        icat.icat_task(np.ones((2, 2)), np.ones((2, 13)), np.eye(13), np.zeros(13), np.zeros(2), 1e-4, 1e-2, 10)
+        reference.icat_task(np.ones((2, 2)), np.ones((2, 13)), np.eye(13), np.zeros(13), np.zeros(2), 1e-4, 1e-2, 10)
 
 
 def test_zero_activation_level_changes_nothing():
@@ -69,7 +69,7 @@ def test_zero_activation_level_changes_nothing():
     J = rng.normal(size=(3, 13))
     Q = np.eye(13) - 0.1 * np.diag(rng.random(13))
     rho = rng.normal(size=13)
-    Q_new, rho_new, _ = icat.icat_task(np.zeros(3), J, Q, rho, rng.normal(size=3), 1e-4, 1e-2, 10)
+    Q_new, rho_new, _ = reference.icat_task(np.zeros(3), J, Q, rho, rng.normal(size=3), 1e-4, 1e-2, 10)
     np.testing.assert_allclose(Q_new, Q, atol=1e-14)
     np.testing.assert_allclose(rho_new, rho, atol=1e-14)
 
@@ -81,8 +81,8 @@ def test_bells_are_monotone_and_bounded():
         xmax = xmin + rng.random() * 3 + 1e-3
         ymin, ymax = sorted(rng.normal(size=2))
         x = np.sort(rng.uniform(xmin - 1, xmax + 1, size=200))
-        up = icat.bell_increasing(x, xmin, xmax, ymin, ymax)
-        down = icat.bell_decreasing(x, xmin, xmax, ymin, ymax)
+        up = reference.bell_increasing(x, xmin, xmax, ymin, ymax)
+        down = reference.bell_decreasing(x, xmin, xmax, ymin, ymax)
         assert np.all(np.diff(up) >= -1e-15) and np.all(np.diff(down) <= 1e-15)
         assert np.all((up >= ymin - 1e-15) & (up <= ymax + 1e-15))
         assert np.all((down >= ymin - 1e-15) & (down <= ymax + 1e-15))
@@ -90,9 +90,9 @@ def test_bells_are_monotone_and_bounded():
 
 
 def test_bell_scalar_and_array_inputs():
-    assert isinstance(icat.bell_increasing(0.5, 0.0, 1.0), float)
-    assert icat.bell_increasing(0.5, 0.0, 1.0) == pytest.approx(0.5)
-    np.testing.assert_allclose(icat.bell_increasing([[-1.0, 2.0]], 0.0, 1.0), [[0.0, 1.0]])
+    assert isinstance(reference.bell_increasing(0.5, 0.0, 1.0), float)
+    assert reference.bell_increasing(0.5, 0.0, 1.0) == pytest.approx(0.5)
+    np.testing.assert_allclose(reference.bell_increasing([[-1.0, 2.0]], 0.0, 1.0), [[0.0, 1.0]])
 
 
 def test_reg_pinv_is_the_pseudo_inverse_above_threshold():
@@ -100,7 +100,7 @@ def test_reg_pinv_is_the_pseudo_inverse_above_threshold():
     for shape in [(3, 13), (13, 13), (6, 7), (7, 4)]:
         X = rng.normal(size=shape)
         smallest = np.linalg.svd(X, compute_uv=False).min()
-        X_pinv, p = icat.reg_pinv(X, 1e-3, 0.5 * smallest)
+        X_pinv, p = reference.reg_pinv(X, 1e-3, 0.5 * smallest)
         np.testing.assert_allclose(X_pinv, np.linalg.pinv(X), rtol=1e-10, atol=1e-12)
         assert np.all(p == 0)
 
@@ -109,5 +109,5 @@ def test_single_equality_task_is_tracked_exactly():
     rng = np.random.default_rng(5)
     J = rng.normal(size=(3, 13))
     xdot = rng.normal(size=3)
-    ydot = icat.solve_chain([icat.Level(np.ones(3), J, xdot)])
+    ydot = reference.solve_chain([reference.Level(np.ones(3), J, xdot)])
     np.testing.assert_allclose(J @ ydot, xdot, rtol=1e-6)

@@ -14,11 +14,9 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from uvms_mission.arrays import FloatArray
 from uvms_mission.jit import kernel
-
-FloatArray = NDArray[np.float64]
 
 _NO_GRID = np.zeros((1, 1))
 

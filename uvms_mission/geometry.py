@@ -17,11 +17,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import NDArray
 
+from uvms_mission.arrays import FloatArray
 from uvms_mission.jit import kernel
-
-FloatArray = NDArray[np.float64]
 
 # The course code treats sin(theta) below these as degenerate (parallel or anti-parallel).
 _REDUCED_VERSOR_SIN_EPS = 1e-11

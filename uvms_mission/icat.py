@@ -36,16 +36,12 @@ first run after install compiles).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission import jit
+from uvms_mission.arrays import FloatArray, IntArray
 from uvms_mission.jit import kernel
-
-FloatArray = NDArray[np.float64]
 
 # The closing minimum-velocity task and the default per-level parameters.
 DEFAULT_LAMBDA = 1e-4
@@ -54,7 +50,8 @@ DEFAULT_WEIGHT = 10.0
 
 
 @kernel
-def _bell_increasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
+def bell_increasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
+    """Smooth step from ``ymin`` (at and below ``xmin``) to ``ymax`` (at and above ``xmax``)."""
     if x <= xmin:
         return ymin
     if x >= xmax:
@@ -64,7 +61,8 @@ def _bell_increasing(x: float, xmin: float, xmax: float, ymin: float, ymax: floa
 
 
 @kernel
-def _bell_decreasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
+def bell_decreasing(x: float, xmin: float, xmax: float, ymin: float, ymax: float) -> float:
+    """Smooth step from ``ymax`` (at and below ``xmin``) down to ``ymin`` (at and above ``xmax``)."""
     if x <= xmin:
         return ymax
     if x >= xmax:
@@ -74,65 +72,12 @@ def _bell_decreasing(x: float, xmin: float, xmax: float, ymin: float, ymax: floa
 
 
 @kernel
-def _bell_array(
-    x: FloatArray, xmin: FloatArray, xmax: FloatArray, ymin: FloatArray, ymax: FloatArray, increasing: bool
-) -> FloatArray:
-    out = np.empty(x.size)
-    for i in range(x.size):
-        if increasing:
-            out[i] = _bell_increasing(x[i], xmin[i], xmax[i], ymin[i], ymax[i])
-        else:
-            out[i] = _bell_decreasing(x[i], xmin[i], xmax[i], ymin[i], ymax[i])
-    return out
-
-
-def _bell(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike, ymax: ArrayLike, increasing: bool):  # type: ignore[no-untyped-def]
-    jit.activate()
-    arrays = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (x, xmin, xmax, ymin, ymax)))
-    shape = arrays[0].shape
-    flat = [np.ascontiguousarray(a).ravel() for a in arrays]
-    out = _bell_array(flat[0], flat[1], flat[2], flat[3], flat[4], increasing).reshape(shape)
-    return float(out) if out.ndim == 0 else out
-
-
-def bell_increasing(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike = 0.0, ymax: ArrayLike = 1.0):  # type: ignore[no-untyped-def]
-    """Smooth step from ``ymin`` (at and below ``xmin``) to ``ymax`` (at and above ``xmax``).
-
-    Args:
-        x: where to evaluate; a scalar or an array.
-        xmin: start of the ramp (broadcasts against ``x``).
-        xmax: end of the ramp (broadcasts against ``x``).
-        ymin: value below the ramp.
-        ymax: value above the ramp.
-
-    Returns:
-        A float for scalar inputs, else an array of the broadcast shape.
-    """
-    return _bell(x, xmin, xmax, ymin, ymax, True)
-
-
-def bell_decreasing(x: ArrayLike, xmin: ArrayLike, xmax: ArrayLike, ymin: ArrayLike = 0.0, ymax: ArrayLike = 1.0):  # type: ignore[no-untyped-def]
-    """Smooth step from ``ymax`` (at and below ``xmin``) down to ``ymin`` (at and above ``xmax``).
-
-    Args:
-        x: where to evaluate; a scalar or an array.
-        xmin: start of the ramp (broadcasts against ``x``).
-        xmax: end of the ramp (broadcasts against ``x``).
-        ymin: value above the ramp.
-        ymax: value below the ramp.
-
-    Returns:
-        A float for scalar inputs, else an array of the broadcast shape.
-    """
-    return _bell(x, xmin, xmax, ymin, ymax, False)
-
-
-@kernel
-def _reg_pinv(X: FloatArray, lambda_: float, threshold: float) -> tuple[FloatArray, FloatArray]:
+def regularized_pinv(X: FloatArray, lambda_: float, threshold: float) -> tuple[FloatArray, FloatArray]:
+    """``(X#, p)``: the regularized pseudo-inverse by SVD and each singular value's damping."""
     U, s, Vt = np.linalg.svd(X, full_matrices=False)
     p = np.empty(s.size)
     for i in range(s.size):
-        p[i] = _bell_decreasing(s[i], 0.0, threshold, 0.0, lambda_)
+        p[i] = bell_decreasing(s[i], 0.0, threshold, 0.0, lambda_)
     gain = np.zeros(s.size)
     for i in range(s.size):
         if s[i] != 0.0:
@@ -140,47 +85,29 @@ def _reg_pinv(X: FloatArray, lambda_: float, threshold: float) -> tuple[FloatArr
     return (Vt.T * gain) @ U.T, p
 
 
-def reg_pinv(X: ArrayLike, lambda_: float, threshold: float) -> tuple[FloatArray, FloatArray]:
-    """Regularized pseudo-inverse by SVD: small singular values are damped by a bell.
-
-    Args:
-        X: m x n matrix.
-        lambda_: damping added to ``s_i^2`` when ``s_i`` is 0.
-        threshold: singular values at or above it are not damped.
-
-    Returns:
-        ``(X_pinv, p)``: the n x m regularized pseudo-inverse and the damping of each singular value.
-    """
-    jit.activate()
-    X = np.ascontiguousarray(np.asarray(X, dtype=np.float64))
-    if X.ndim != 2:
-        raise ValueError(f"reg_pinv expects a 2-D matrix, got shape {X.shape}")
-    return _reg_pinv(X, float(lambda_), float(threshold))
-
-
 @kernel
-def _damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray:
+def damped_gains(e: FloatArray, lambda_: float, threshold: float) -> FloatArray:
     """``e_i / (e_i^2 + p(|e_i|))``: eigenvalue form of the regularized inverse of a PSD matrix."""
     gains = np.zeros(e.size)
     for i in range(e.size):
         magnitude = abs(e[i])
         if magnitude != 0.0:
-            gains[i] = e[i] / (e[i] * e[i] + _bell_decreasing(magnitude, 0.0, threshold, 0.0, lambda_))
+            gains[i] = e[i] / (e[i] * e[i] + bell_decreasing(magnitude, 0.0, threshold, 0.0, lambda_))
     return gains
 
 
 @kernel
-def _gram_gains(M: FloatArray, lambda_: float, threshold: float) -> FloatArray:
+def gram_gains(M: FloatArray, lambda_: float, threshold: float) -> FloatArray:
     """``U diag(e / (e^2 + p(e))) U^T`` with ``M M^T = U diag(e) U^T`` (m x m; m = 1 directly)."""
     if M.shape[0] == 1:
         e = np.sum(M * M)
-        return _damped_gains(np.array([e]), lambda_, threshold).reshape((1, 1))
+        return damped_gains(np.array([e]), lambda_, threshold).reshape((1, 1))
     e_small, U_small = np.linalg.eigh(M @ M.T)
-    return (U_small * _damped_gains(e_small, lambda_, threshold)) @ U_small.T
+    return (U_small * damped_gains(e_small, lambda_, threshold)) @ U_small.T
 
 
 def level_signature() -> Any:
-    """The numba signature of :func:`_icat_level` (a unit: the step loop calls it through a pointer)."""
+    """The numba signature of :func:`icat_level` (a unit: the step loop calls it through a pointer)."""
     from numba import types
 
     vector, matrix = types.float64[::1], types.float64[:, ::1]
@@ -189,9 +116,9 @@ def level_signature() -> Any:
 
 
 def chain_signature() -> Any:
-    """The numba signature of :func:`_chain` (a unit: the step loop calls it through a pointer).
+    """The numba signature of :func:`chain` (a unit: the step loop calls it through a pointer).
 
-    Its last argument is the level (:func:`_icat_level`), itself a pointer: the chain does not
+    Its last argument is the level (:func:`icat_level`), itself a pointer: the chain does not
     carry a copy of the level's code.
     """
     from numba import types
@@ -214,7 +141,7 @@ def second_chain_signature() -> Any:
 
 
 @kernel(signature=level_signature)
-def _icat_level(
+def icat_level(
     a: FloatArray,
     J: FloatArray,
     Q: FloatArray,
@@ -237,7 +164,7 @@ def _icat_level(
     M = JQ * root_a.reshape(-1, 1)
 
     # P2: the rank-m problem through the m x m Gram matrix.
-    gram = _gram_gains(M, lambda_, threshold)
+    gram = gram_gains(M, lambda_, threshold)
     P2 = M.T @ (gram * (a * root_a))
 
     if used_rows == 0:
@@ -256,7 +183,7 @@ def _icat_level(
             P1 = X1_inverse @ (JQ.T * (a * a))
         else:
             e_full, V_full = np.linalg.eigh(X1)
-            gains_full = _damped_gains(e_full, lambda_, threshold)
+            gains_full = damped_gains(e_full, lambda_, threshold)
             P1 = (V_full * gains_full) @ (V_full.T @ (JQ.T * (a * a)))
 
     QP2 = Q @ P2
@@ -264,21 +191,6 @@ def _icat_level(
     W = JQ @ P1
     rho_new = rho + QP2 @ (W @ (xdot - J @ rho))
     return Q_new, rho_new, QP2, W
-
-
-@kernel
-def _icat_task(
-    a: FloatArray,
-    J: FloatArray,
-    Q: FloatArray,
-    rho: FloatArray,
-    xdot: FloatArray,
-    lambda_: float,
-    threshold: float,
-    weight: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    Q_new, rho_new, _, W = _icat_level(a, J, Q, rho, xdot, lambda_, threshold, weight, -1)
-    return Q_new, rho_new, W
 
 
 @kernel
@@ -318,7 +230,7 @@ def well_conditioned_inverse(X: FloatArray, bound: float) -> tuple[bool, FloatAr
 
 
 @kernel
-def _close_chain(Q: FloatArray, rho: FloatArray, level: Any) -> FloatArray:
+def close_chain(Q: FloatArray, rho: FloatArray, level: Any) -> FloatArray:
     """The closing minimum-velocity task ``A = I, J = I, xdot = 0`` at ``(1e-4, 1e-2, 10)``.
 
     Its ``X1 = Q^T Q + 10 (I - Q)^T (I - Q)`` is positive definite with every eigenvalue at least
@@ -334,17 +246,17 @@ def _close_chain(Q: FloatArray, rho: FloatArray, level: Any) -> FloatArray:
             np.ones(n), np.eye(n), Q, rho, np.zeros(n), DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT, -1
         )
         return rho_new
-    QP2 = Q @ (Q.T @ _gram_gains(Q, DEFAULT_LAMBDA, DEFAULT_THRESHOLD))
+    QP2 = Q @ (Q.T @ gram_gains(Q, DEFAULT_LAMBDA, DEFAULT_THRESHOLD))
     W = Q @ (X1_inverse @ Q.T)
     return rho + QP2 @ (W @ (-rho))
 
 
 @kernel(signature=chain_signature)
-def _chain(
+def chain(
     J_all: FloatArray,
     a_all: FloatArray,
     xdot_all: FloatArray,
-    level_starts: NDArray[np.int64],
+    level_starts: IntArray,
     lambdas: FloatArray,
     thresholds: FloatArray,
     weights: FloatArray,
@@ -356,7 +268,7 @@ def _chain(
     """Run the levels from ``(Q, rho)`` and close the chain; the commanded velocity.
 
     ``used_rows``: the active rows that produced ``Q`` (0 for the identity); ``level``: one level
-    (:func:`_icat_level`).
+    (:func:`icat_level`).
 
     A level whose activation is exactly zero is skipped, and so are the rows with zero
     activation inside a level: they change neither ``Q`` nor ``rho`` (their rows of ``sqrt(A) J Q``
@@ -386,22 +298,7 @@ def _chain(
                     kept += 1
         Q, rho, _, _ = level(a, J, Q, rho, xdot, lambdas[index], thresholds[index], weights[index], used)
         used += active
-    return _close_chain(Q, rho, level)
-
-
-def _solve_stacked(
-    J_all: FloatArray,
-    a_all: FloatArray,
-    xdot_all: FloatArray,
-    level_starts: NDArray[np.int64],
-    lambdas: FloatArray,
-    thresholds: FloatArray,
-    weights: FloatArray,
-) -> FloatArray:
-    """The whole chain from ``Q = I, rho = 0`` (from Python: the level is handed over compiled)."""
-    n = J_all.shape[1]
-    level = _icat_level.dispatcher() if jit.is_active() else _icat_level
-    return _chain(J_all, a_all, xdot_all, level_starts, lambdas, thresholds, weights, np.eye(n), np.zeros(n), 0, level)
+    return close_chain(Q, rho, level)
 
 
 @kernel(signature=second_chain_signature)
@@ -411,11 +308,11 @@ def second_chain(
     reference: FloatArray,
     top_start: int,
     top_stop: int,
-    level_starts: NDArray[np.int64],
+    level_starts: IntArray,
     lambdas: FloatArray,
     thresholds: FloatArray,
     weights: FloatArray,
-    top_ready: NDArray[np.int64],
+    top_ready: IntArray,
     top_Q: FloatArray,
     top_QP2: FloatArray,
     top_W: FloatArray,
@@ -461,128 +358,4 @@ def second_chain(
         rho,
         top_stop - top_start,
         level,
-    )
-
-
-def _activation_diagonal(A: ArrayLike, rows: int) -> FloatArray:
-    A = np.asarray(A, dtype=np.float64)
-    if A.ndim == 2:
-        if A.shape != (rows, rows):
-            raise ValueError(f"activation matrix must be {rows}x{rows}, got {A.shape}")
-        diagonal = np.diag(A).copy()
-        if not np.array_equal(A, np.diag(diagonal)):
-            raise ValueError("iCAT activation matrices are diagonal; got off-diagonal entries")
-        return diagonal
-    if A.shape != (rows,):
-        raise ValueError(f"activation diagonal must have {rows} entries, got shape {A.shape}")
-    return np.ascontiguousarray(A)
-
-
-def icat_task(
-    A: ArrayLike,
-    J: ArrayLike,
-    Q: ArrayLike,
-    rho: ArrayLike,
-    xdot: ArrayLike,
-    lambda_: float,
-    threshold: float,
-    weight: float,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """One iCAT priority level (see the module docstring for the update).
-
-    Args:
-        A: activation, the 1-D diagonal (m) or the diagonal m x m matrix.
-        J: task Jacobian, m x n.
-        Q: projector of the levels above, n x n.
-        rho: solution of the levels above, n.
-        xdot: task reference, m.
-        lambda_: regularization at zero singular value.
-        threshold: singular values above it are not regularized.
-        weight: weight of the control-direction regularization.
-
-    Returns:
-        ``(Q, rho, W)``: the updated projector (n x n), solution (n), and the m x m matrix ``W``.
-
-    Raises:
-        ValueError: when the shapes disagree or ``A`` is not diagonal.
-    """
-    jit.activate()
-    J = np.ascontiguousarray(np.asarray(J, dtype=np.float64))
-    if J.ndim != 2:
-        raise ValueError(f"J must be 2-D, got shape {J.shape}")
-    rows, cols = J.shape
-    a = _activation_diagonal(A, rows)
-    Q = np.ascontiguousarray(np.asarray(Q, dtype=np.float64))
-    rho = np.ascontiguousarray(np.asarray(rho, dtype=np.float64))
-    xdot = np.ascontiguousarray(np.asarray(xdot, dtype=np.float64))
-    if Q.shape != (cols, cols) or rho.shape != (cols,) or xdot.shape != (rows,):
-        raise ValueError(f"shapes disagree: J {J.shape}, Q {Q.shape}, rho {rho.shape}, xdot {xdot.shape}")
-    return _icat_task(a, J, Q, rho, xdot, float(lambda_), float(threshold), float(weight))
-
-
-class Level(NamedTuple):
-    """One priority level: the stacked rows of its tasks and its iCAT parameters."""
-
-    activation: FloatArray  # diagonal of A, (m,)
-    jacobian: FloatArray  # J, (m, n)
-    reference: FloatArray  # xdot, (m,)
-    lambda_: float = DEFAULT_LAMBDA
-    threshold: float = DEFAULT_THRESHOLD
-    weight: float = DEFAULT_WEIGHT
-
-
-def solve_stacked(
-    jacobian: FloatArray,
-    activation: FloatArray,
-    reference: FloatArray,
-    level_starts: NDArray[np.int64],
-    lambdas: FloatArray,
-    thresholds: FloatArray,
-    weights: FloatArray,
-) -> FloatArray:
-    """Run a whole chain from pre-stacked arrays (the per-step entry point of the simulator).
-
-    Level ``k`` owns rows ``level_starts[k]:level_starts[k+1]`` of the stacked arrays.
-
-    Args:
-        jacobian: all levels' Jacobians stacked, (rows, n), C-contiguous float64.
-        activation: all activation diagonals, (rows,).
-        reference: all references, (rows,).
-        level_starts: row offsets, (levels + 1,), int64, starting at 0 and ending at ``rows``.
-        lambdas: per-level ``lambda_``.
-        thresholds: per-level ``threshold``.
-        weights: per-level ``weight``.
-
-    Returns:
-        The velocity ``ydot`` (n) after the closing minimum-velocity task.
-    """
-    jit.activate()
-    return _solve_stacked(jacobian, activation, reference, level_starts, lambdas, thresholds, weights)
-
-
-def solve_chain(levels: Sequence[Level], n: int = 13) -> FloatArray:
-    """Run a priority chain, highest level first, closing with the minimum-velocity task.
-
-    Args:
-        levels: the priority levels, highest first.
-        n: size of the control vector.
-
-    Returns:
-        The velocity ``ydot`` (n).
-    """
-    if not levels:
-        return np.zeros(n)
-    jit.activate()
-    starts = np.zeros(len(levels) + 1, dtype=np.int64)
-    starts[1:] = np.cumsum([len(level.activation) for level in levels])
-    return _solve_stacked(
-        np.ascontiguousarray(
-            np.vstack([np.asarray(level.jacobian, dtype=np.float64).reshape(-1, n) for level in levels])
-        ),
-        np.concatenate([np.asarray(level.activation, dtype=np.float64) for level in levels]),
-        np.concatenate([np.asarray(level.reference, dtype=np.float64) for level in levels]),
-        starts,
-        np.array([level.lambda_ for level in levels], dtype=np.float64),
-        np.array([level.threshold for level in levels], dtype=np.float64),
-        np.array([level.weight for level in levels], dtype=np.float64),
     )

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission import jit
+from uvms_mission.arrays import FloatArray
 from uvms_mission.environment import Environment, packed_ray_altitude
 from uvms_mission.geometry import rotation_from_rpy_into
 from uvms_mission.jit import kernel
@@ -31,8 +32,6 @@ from uvms_mission.robot import (
     manipulability_into,
     tool_jacobian_into,
 )
-
-FloatArray = NDArray[np.float64]
 
 # Which parts of a snapshot hold this step's values (Snapshot.ready).
 FRAMES, TOOL_JACOBIAN, MANIPULABILITY, ALTITUDE = 0, 1, 2, 3

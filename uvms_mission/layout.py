@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from uvms_mission.arrays import FloatArray, IntArray
 from uvms_mission.disturbances import pack_disturbances
 from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
@@ -28,9 +29,6 @@ from uvms_mission.plan import Plan
 from uvms_mission.robot import RobotArrays
 from uvms_mission.run_result import column_layout
 from uvms_mission.tasks.task import Task
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 class Layout(NamedTuple):

@@ -10,10 +10,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-import numpy as np
-from numpy.typing import NDArray
-
-FloatArray = NDArray[np.float64]
+from uvms_mission.arrays import FloatArray
 
 
 class LiveLink(Protocol):

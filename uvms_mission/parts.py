@@ -50,9 +50,9 @@ from uvms_mission import jit
 from uvms_mission.dynamics.plant import advance, advance_signature
 from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.icat import (
-    _chain,
-    _icat_level,
+    chain,
     chain_signature,
+    icat_level,
     level_signature,
     second_chain,
     second_chain_signature,
@@ -207,8 +207,8 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "altitude": packed_ray_altitude if plan.robot.has_altitude_sensor else _no_altitude,
         "manipulability": manipulability_part if needs & NEEDS_MANIPULABILITY else _no_manipulability,
         "integrate": integrator(plan.integrator),
-        "chain": _chain,
-        "level": _icat_level,
+        "chain": chain,
+        "level": icat_level,
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
         "plant": advance if plan.plant is not None else _no_plant,
     }

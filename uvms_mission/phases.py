@@ -22,14 +22,10 @@ from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
-from uvms_mission.icat import _bell_increasing
+from uvms_mission.arrays import BoolArray, FloatArray, IntArray
+from uvms_mission.icat import bell_increasing
 from uvms_mission.jit import kernel
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
-BoolArray = NDArray[np.bool_]
 
 # Half a nanosecond of slack on time_in_phase: time is accumulated in steps of dt.
 TIME_SLACK = 5e-10
@@ -190,11 +186,6 @@ def phase_activations_into(
     out: FloatArray, start: FloatArray, target: FloatArray, switched_at: float, transition_time: float, t: float
 ) -> None:
     """Every task's phase activation at time ``t`` [s] into ``out`` (see the module docstring)."""
-    progress = 1.0 if transition_time <= 0.0 else _bell_increasing(t - switched_at, 0.0, transition_time, 0.0, 1.0)
+    progress = 1.0 if transition_time <= 0.0 else bell_increasing(t - switched_at, 0.0, transition_time, 0.0, 1.0)
     for i in range(out.size):
         out[i] = target[i] if progress >= 1.0 else start[i] + (target[i] - start[i]) * progress
-
-
-def has_condition_program(phases: Sequence[Phase]) -> bool:
-    """Whether any phase has an exit condition."""
-    return any(phase.until is not None for phase in phases)

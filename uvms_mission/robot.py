@@ -19,13 +19,12 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from uvms_mission import icat, jit
+from uvms_mission.arrays import FloatArray
 from uvms_mission.geometry import rotation_from_rpy, transform
 from uvms_mission.jit import kernel
-
-FloatArray = NDArray[np.float64]
 
 # Manipulability gradient uses the course's regularized pseudo-inverse of bJe at these values.
 _MANIPULABILITY_PINV_LAMBDA = 1e-4
@@ -141,7 +140,7 @@ def manipulability_into(bJe: FloatArray, dJdq: FloatArray, gradient: FloatArray)
         J_pinv = bJe.T @ G_inverse
     else:
         mu = math.sqrt(max(np.linalg.det(G), 0.0))
-        J_pinv, _ = icat._reg_pinv(
+        J_pinv, _ = icat.regularized_pinv(
             np.ascontiguousarray(bJe), _MANIPULABILITY_PINV_LAMBDA, _MANIPULABILITY_PINV_THRESHOLD
         )
     for k in range(n):

@@ -9,12 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-from numpy.typing import NDArray
-
+from uvms_mission.arrays import FloatArray
 from uvms_mission.plan import Plan
-
-FloatArray = NDArray[np.float64]
 
 VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 POSE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")

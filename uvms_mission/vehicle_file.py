@@ -14,9 +14,9 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from numpy.typing import NDArray
 from pydantic import BaseModel, ConfigDict, Field
 
+from uvms_mission.arrays import FloatArray
 from uvms_mission.dynamics.controller import gains_from_bandwidth
 from uvms_mission.dynamics.frames import AXIS_SIGNS, matrix_between
 from uvms_mission.dynamics.model import rigid_body_mass
@@ -27,7 +27,6 @@ from uvms_mission.yamlfile import FieldPath, read_checked, resolve_named_file
 
 BUILTIN_VEHICLES_DIR = Path(__file__).parent / "data" / "vehicles"
 
-FloatArray = NDArray[np.float64]
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Vector6 = Annotated[list[float], Field(min_length=6, max_length=6)]
 Matrix3 = Annotated[list[Vector3], Field(min_length=3, max_length=3)]

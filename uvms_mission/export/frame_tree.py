@@ -21,12 +21,11 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from uvms_mission import robot as robot_model
+from uvms_mission.arrays import FloatArray
 from uvms_mission.geometry import rotation_from_rpy, transform
-
-FloatArray = NDArray[np.float64]
 
 WORLD = "world"
 VEHICLE = "vehicle"

@@ -29,14 +29,12 @@ from typing import Any, Literal, NamedTuple, Protocol
 
 import numpy as np
 from annotated_types import Ge, Gt, Le, Len, Lt
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 from typing_extensions import override
 
+from uvms_mission.arrays import FloatArray, IntArray
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.jit import kernel
-
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
 
 
 class TaskArgumentError(UvmsMissionError, ValueError):

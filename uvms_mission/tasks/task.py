@@ -60,7 +60,7 @@ from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, NamedTuple,
 import numpy as np
 from annotated_types import Ge, Gt
 
-from uvms_mission.icat import _bell_decreasing, _bell_increasing
+from uvms_mission.icat import bell_decreasing, bell_increasing
 from uvms_mission.jit import kernel
 from uvms_mission.tasks.forms import NOTHING, check_values, parameter_fields
 from uvms_mission.tasks.forms import FloatArray as FloatArray
@@ -175,9 +175,9 @@ def activation_into(
             continue
         value = 0.0
         if kind in (UPPER, TWO_SIDED):
-            value += _bell_increasing(bounded[row], upper_start[row], upper[row], 0.0, 1.0)
+            value += bell_increasing(bounded[row], upper_start[row], upper[row], 0.0, 1.0)
         if kind in (LOWER, TWO_SIDED):
-            value += _bell_decreasing(bounded[row], lower[row], lower_end[row], 0.0, 1.0)
+            value += bell_decreasing(bounded[row], lower[row], lower_end[row], 0.0, 1.0)
         out[row] = value
 
 

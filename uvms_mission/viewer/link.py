@@ -30,16 +30,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from types import TracebackType
 
-import numpy as np
-from numpy.typing import NDArray
-
+from uvms_mission.arrays import FloatArray
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.viewer.address import DEFAULT_TIMEOUT, ViewerAddress
 from uvms_mission.viewer.altitude import AltitudeReplies
 from uvms_mission.viewer.pacing import Pacer
 from uvms_mission.viewer.packets import ARM_JOINTS, altitude_from_packet, arm_packet, vehicle_packet
-
-FloatArray = NDArray[np.float64]
 
 STATUS_EVERY = 0.1  # [s] of wall time between status reports
 UNREACHABLE_MEMORY = 1.0  # [s] a "port unreachable" answer keeps the viewer marked absent this long

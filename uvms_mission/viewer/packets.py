@@ -29,11 +29,10 @@ import math
 import struct
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
+from uvms_mission.arrays import FloatArray
 from uvms_mission.geometry import rotation_from_rpy, rpy_from_rotation
-
-FloatArray = NDArray[np.float64]
 
 ARM_JOINTS = 7
 ARM_FORMAT = "<7f"  # q1..q7 [rad]

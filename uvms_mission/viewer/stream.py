@@ -14,14 +14,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
 
+from uvms_mission.arrays import FloatArray
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation, versor_lemma
 from uvms_mission.live import LiveLink
 from uvms_mission.viz.run_data import RunData
-
-FloatArray = NDArray[np.float64]
 
 FRAME_RATE = 60.0  # [Hz] of wall time, about one frame of the viewer each
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")

@@ -13,7 +13,8 @@ from typer.testing import CliRunner
 
 from uvms_mission.cli import app
 from uvms_mission.cli.consoles import PipeConsole
-from uvms_mission.cli.output import finite
+from uvms_mission.cli.output import Reporter, error_document, finite
+from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.examples import examples
 
 ASSETS = Path(__file__).parent / "assets"
@@ -139,3 +140,57 @@ def test_piped_sweep_table_keeps_every_cell_whole(sweep_with_a_failure, tmp_path
     with (tmp_path / "out" / "sweep.csv").open() as handle:
         final_position = float(next(csv.DictReader(handle))["final.position"])
     assert f"{final_position:.4g}" in row
+
+
+def _report_everything(out: Reporter) -> None:
+    """One message of every kind, as a command would send them."""
+    out.note("compiling")
+    out.ok("m.yaml", ": 3 runs")
+    out.show(Table("column"), "a line [red]not markup[/red]")
+    with out.progress("runs", "{task.completed}/{task.total}", 2) as bar:
+        bar.update(advance=1)
+    out.document({"ok": True, "value": float("nan")})
+    out.error("a failure\nover two lines")
+
+
+@pytest.mark.parametrize(
+    ("quiet", "json_", "stdout"),
+    [
+        (False, False, ["ok m.yaml: 3 runs", "column", "a line [red]not markup[/red]"]),
+        (True, False, ["ok m.yaml: 3 runs"]),
+        (False, True, ['"ok": true', '"value": null']),
+        (True, True, ['"ok": true', '"value": null']),
+    ],
+)
+def test_reporter_modes_share_stderr_and_differ_on_stdout(capsys, monkeypatch, quiet, json_, stdout):
+    monkeypatch.setenv("NO_COLOR", "1")
+    _report_everything(Reporter(quiet, json_))
+    captured = capsys.readouterr()
+    assert captured.err.splitlines() == ["note: compiling", "a failure\\nover two lines"]  # one line each, every mode
+    for text in stdout:
+        assert text in captured.out
+    if json_:
+        assert json.loads(captured.out) == {"ok": True, "value": None}  # the document and nothing else
+    else:
+        assert "column" in captured.out or quiet
+        assert '"ok"' not in captured.out and ("column" not in captured.out) == quiet
+
+
+@pytest.mark.parametrize("json_", [False, True])
+def test_reporter_fail_gives_exit_two_for_input_and_one_for_anything_else(capsys, json_):
+    out = Reporter(json_=json_)
+    problems = InputError([Problem("m.yaml", 3, 5, "tasks.tool.gain", "must be > 0"), Problem("m.yaml", 0, 0, "", "x")])
+    assert out.fail(problems).exit_code == 2
+    first = capsys.readouterr()
+    assert first.err.splitlines() == ["m.yaml:3:5: tasks.tool.gain: must be > 0", "m.yaml: x"]
+    assert out.fail(UvmsMissionError("disk full")).exit_code == 1
+    second = capsys.readouterr()
+    assert second.err == "error: disk full\n"
+    assert out.interrupted("nothing was run").exit_code == 130
+    assert capsys.readouterr().err == "interrupted: nothing was run\n"
+    if json_:
+        assert json.loads(first.out) == error_document(problems)
+        assert json.loads(first.out)["problems"][0]["field"] == "tasks.tool.gain"
+        assert json.loads(second.out) == {"ok": False, "error": "disk full"}
+    else:
+        assert first.out == second.out == ""

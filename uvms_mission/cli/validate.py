@@ -7,15 +7,8 @@ from typing import Annotated
 
 import typer
 
-from uvms_mission.cli.app import (
-    EXIT_INPUT,
-    MaxSteps,
-    command_set,
-    print_error,
-    print_ok,
-    report_input_error,
-)
-from uvms_mission.cli.output import error_document, print_json
+from uvms_mission.cli.app import EXIT_INPUT, MaxSteps, command_set
+from uvms_mission.cli.output import Reporter, error_document
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
 
@@ -37,6 +30,7 @@ def validate(
     from uvms_mission.sweep.files import is_study_data, is_sweep_data
     from uvms_mission.yamlfile import read_yaml
 
+    out = Reporter(json_=json_)
     failed = 0
     documents = []
     for file in files:
@@ -57,19 +51,17 @@ def validate(
                 detail = ""
         except InputError as error:
             failed += 1
-            report_input_error(error)
+            out.problems(error)
             documents.append({"file": str(file), **error_document(error)})
         except UvmsMissionError as error:
             failed += 1
-            print_error(f"{file}: {error}")
+            out.error(f"{file}: {error}")
             documents.append(
                 {"file": str(file), **error_document(InputError([Problem(str(file), 0, 0, "", str(error))]))}
             )
         else:
             documents.append({"file": str(file), "ok": True, "problems": []})
-            if not json_:
-                print_ok(file, detail)
-    if json_:
-        print_json({"ok": failed == 0, "files": documents})
+            out.ok(file, detail)
+    out.document({"ok": failed == 0, "files": documents})
     if failed:
         raise typer.Exit(EXIT_INPUT)

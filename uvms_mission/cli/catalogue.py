@@ -7,24 +7,24 @@ from typing import Annotated
 
 import typer
 
-from uvms_mission.cli.app import EXIT_INPUT, command_set, literal, print_error
+from uvms_mission.cli.app import EXIT_INPUT, command_set, literal
+from uvms_mission.cli.output import Reporter
 
 # The library and rich are imported inside the commands, when one runs (uvms_mission.cli.app).
 commands = command_set()
 
 
-def report_plugin_failures() -> None:
+def report_plugin_failures(out: Reporter) -> None:
     """One line on stderr per plug-in that failed to load; everything else keeps working."""
     from uvms_mission.tasks.registry import plugin_failures
 
     for failure in plugin_failures():
-        print_error(failure)
+        out.error(failure)
 
 
-def _list_types() -> None:
+def _list_types(out: Reporter) -> None:
     from rich.table import Table
 
-    from uvms_mission.cli.consoles import console
     from uvms_mission.mission.task_specs import parameter_rows, task_spec_model
     from uvms_mission.tasks.registry import registered
 
@@ -39,10 +39,10 @@ def _list_types() -> None:
             f"{field}={default.strip('`')}" for field, default, _ in parameter_rows(task_spec_model(entry.cls))
         ]
         table.add_row(name, entry.source, entry.cls.unit, entry.cls.summary, ", ".join(parameters))
-    console.print(table)
+    out.show(table)
 
 
-def _show_type(name: str, markdown: bool) -> None:
+def _show_type(out: Reporter, name: str, markdown: bool) -> None:
     """One type: where it comes from, its unit and kinds, its math, its parameters; exit 2 if unknown."""
     from uvms_mission.mission.task_specs import (
         parameter_rows,
@@ -55,7 +55,7 @@ def _show_type(name: str, markdown: bool) -> None:
 
     types = registered()
     if name not in types:
-        print_error(f"uvms tasks: {unknown_type_message(name, list(types))}")
+        out.error(f"uvms tasks: {unknown_type_message(name, list(types))}")
         raise typer.Exit(EXIT_INPUT)
     entry = types[name]
     model = task_spec_model(entry.cls)
@@ -64,31 +64,29 @@ def _show_type(name: str, markdown: bool) -> None:
         return
     from rich.table import Table
 
-    from uvms_mission.cli.consoles import console
-
     declaration = entry.cls
     headline, body = type_math(declaration)
     measured = "a compiled kernel" if declaration.compiled is not None else "Python (the run's Python path)"
-    console.print(literal(f"{name}: {headline}"), style="bold", soft_wrap=True)
+    out.show(literal(f"{name}: {headline}"), style="bold", soft_wrap=True)
     for label, value in (
         ("from", f"{entry.source} ({declaration.__module__}.{declaration.__qualname__})"),
         ("value", f"{declaration.summary} [{declaration.unit}]"),
         ("kinds", ", ".join(declaration.kinds)),
         ("measured by", measured),
     ):
-        console.print(literal(f"{label}: {value}"), soft_wrap=True)
+        out.show(literal(f"{label}: {value}"), soft_wrap=True)
     if body:
-        console.print()
+        out.show()
         for line in body.splitlines():
-            console.print(literal(line), soft_wrap=True)
+            out.show(literal(line), soft_wrap=True)
     table = Table(title=f"parameters of {name}")
     table.add_column("parameter")
     table.add_column("default")
     table.add_column("description")
     for field, default, description in parameter_rows(model):
         table.add_row(literal(field), literal(default.strip("`")), literal(description))
-    console.print()
-    console.print(table)
+    out.show()
+    out.show(table)
 
 
 @commands.command()
@@ -101,15 +99,16 @@ def tasks(
     ] = False,
 ) -> None:
     """List the task types (built in and from plug-ins) with their parameters and defaults, or show one."""
+    out = Reporter()
     if name is not None:
-        _show_type(name, markdown)
+        _show_type(out, name, markdown)
     elif markdown:
         from uvms_mission.mission.task_specs import catalogue_markdown
 
         typer.echo(catalogue_markdown(include_plugins=True), nl=False)
     else:
-        _list_types()
-    report_plugin_failures()
+        _list_types(out)
+    report_plugin_failures(out)
 
 
 @commands.command()
@@ -120,11 +119,12 @@ def schema(
     ] = False,
 ) -> None:
     """Print the JSON Schema of mission files (task types of installed plug-ins included), sweep or study files."""
+    out = Reporter()
     if kind == "mission":
         from uvms_mission.mission.schema import mission_json_schema
 
         typer.echo(json.dumps(mission_json_schema(include_plugins=not builtin), indent=2))
-        report_plugin_failures()
+        report_plugin_failures(out)
     elif kind == "sweep":
         from uvms_mission.sweep.schema import SweepSpec
 
@@ -134,5 +134,5 @@ def schema(
 
         typer.echo(json.dumps(StudySpec.model_json_schema(by_alias=True), indent=2))
     else:
-        print_error(f"unknown schema {kind!r}; valid choices: mission, study, sweep")
+        out.error(f"unknown schema {kind!r}; valid choices: mission, study, sweep")
         raise typer.Exit(EXIT_INPUT)

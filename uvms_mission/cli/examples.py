@@ -8,8 +8,8 @@ from typing import Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, command_set, fail
-from uvms_mission.cli.consoles import console, errors
+from uvms_mission.cli.app import EXIT_INPUT, command_set
+from uvms_mission.cli.output import Reporter
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
 
 # The library is imported inside the commands, when one runs (uvms_mission.cli.app).
@@ -27,7 +27,7 @@ def list_examples() -> None:
     table.add_column("description")
     for example in examples():
         table.add_row(example.name, example.kind, example.description)
-    console.print(table)
+    Reporter().show(table)
 
 
 @commands.command()
@@ -46,33 +46,30 @@ def new(
     from uvms_mission.examples import write_new_mission
     from uvms_mission.plugin_template import write_task_package
 
+    out = Reporter()
     try:
         if task:
             folder = write_task_package(str(name))
-            console.print(
-                f"wrote {folder}/, the task type {name}: "
-                f"cd {folder} && pip install -e '.[test]' && python -m pytest -q",
-                highlight=False,
+            out.show(
+                f"wrote {folder}/, the task type {name}: cd {folder} && pip install -e '.[test]' && python -m pytest -q"
             )
             return
         path = write_new_mission(name, template)
     except UnknownNameError as error:
-        errors.print(f"--from: {error}", markup=False, highlight=False)
+        out.error(f"--from: {error}")
         raise typer.Exit(EXIT_INPUT) from None
     except UvmsMissionError as error:
-        raise fail(error) from None
-    console.print(f"wrote {path} from the example {template}: uvms validate {path}; uvms run {path}", highlight=False)
+        raise out.fail(error) from None
+    out.show(f"wrote {path} from the example {template}: uvms validate {path}; uvms run {path}")
 
 
-def resolve_or_note(argument: Path, missions: bool = True) -> Path:
-    """The file ``argument`` names; says on stderr when it is a shipped example rather than a path."""
+def resolve_or_note(argument: Path, missions: bool = True, out: Reporter | None = None) -> Path:
+    """The file ``argument`` names; says on stderr (through ``out``) when it is a shipped example rather than a path."""
     from uvms_mission.examples import resolve_input
 
     path, example = resolve_input(argument, missions)
     if example is not None:
-        errors.print(
-            f"{argument}: no such file here; using the shipped example {example.name} ({example.path})",
-            markup=False,
-            highlight=False,
+        (out or Reporter()).error(
+            f"{argument}: no such file here; using the shipped example {example.name} ({example.path})"
         )
     return path

@@ -7,8 +7,8 @@ from typing import Annotated
 
 import typer
 
-from uvms_mission.cli.app import command_set, fail
-from uvms_mission.cli.consoles import console
+from uvms_mission.cli.app import command_set
+from uvms_mission.cli.output import Reporter
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 
 # The library is imported inside the command, when it runs (uvms_mission.cli.app).
@@ -32,6 +32,7 @@ def export(
     Needs the foxglove extra (pip install 'uvms-mission[foxglove]'). Exit codes: 0 written, 1 the
     extra missing or the file not writable, 2 not a run directory or an unknown format.
     """
+    out = Reporter()
     try:
         if fmt not in FORMATS:
             raise InputError(
@@ -41,5 +42,5 @@ def export(
 
         path = export_run(run_dir, output)
     except UvmsMissionError as error:
-        raise fail(error) from None
-    console.print(f"wrote {path}: open it in Foxglove (topics and frames: docs/foxglove.md)", highlight=False)
+        raise out.fail(error) from None
+    out.show(f"wrote {path}: open it in Foxglove (topics and frames: docs/foxglove.md)")

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from uvms_mission import export
-from uvms_mission.cli.consoles import errors
+from uvms_mission.cli.output import Reporter
 from uvms_mission.cli.viewer import LiveOptions, ViewerCommand, live_link, with_option_default
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
@@ -109,10 +109,6 @@ class FoxgloveOptions:
         return export.FoxgloveServer(DEFAULT_PORT if self.port is None else self.port, self.host or DEFAULT_HOST)
 
 
-def _note(message: str) -> None:
-    errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True)
-
-
 def _checked(options: FoxgloveOptions, live: LiveOptions) -> None:
     problems = options.check(live) + live.check()
     if problems:
@@ -120,14 +116,14 @@ def _checked(options: FoxgloveOptions, live: LiveOptions) -> None:
     export.foxglove_sdk()
 
 
-def _wait(server: export.FoxgloveServer, options: FoxgloveOptions) -> None:
-    _note(f"serving on {server.url}: in Foxglove, Open connection > Foxglove WebSocket > {server.url}")
+def _wait(server: export.FoxgloveServer, options: FoxgloveOptions, out: Reporter) -> None:
+    out.note(f"serving on {server.url}: in Foxglove, Open connection > Foxglove WebSocket > {server.url}")
     if options.wait:
-        _note(f"waiting up to {options.wait:g} s for a client to subscribe")
+        out.note(f"waiting up to {options.wait:g} s for a client to subscribe")
 
 
 def foxglove_link(
-    ctx: typer.Context, options: FoxgloveOptions, live: LiveOptions, mission: LoadedMission
+    ctx: typer.Context, options: FoxgloveOptions, live: LiveOptions, mission: LoadedMission, out: Reporter
 ) -> export.FoxgloveLink:
     """The live link of ``uvms run --foxglove``: a started server, its channels, paced (closed with the command).
 
@@ -146,13 +142,13 @@ def foxglove_link(
         server, initial_scene(plan), {p.name: p.action for p in plan.phases}, options.pacer(live)
     )
     ctx.call_on_close(link.close)
-    _wait(server, options)
+    _wait(server, options, out)
     server.wait_for_client(options.wait or 0.0)
     return link
 
 
 def run_link(
-    ctx: typer.Context, options: FoxgloveOptions, live: LiveOptions, mission: LoadedMission
+    ctx: typer.Context, options: FoxgloveOptions, live: LiveOptions, mission: LoadedMission, out: Reporter
 ) -> LiveLink | None:
     """The live link of ``uvms run``: Foxglove's server, the Unity viewer, a pacer, or none.
 
@@ -163,7 +159,7 @@ def run_link(
         FoxgloveMissingError: ``--foxglove`` without the ``foxglove`` extra.
     """
     if options.given:
-        return foxglove_link(ctx, options, live, mission)
+        return foxglove_link(ctx, options, live, mission, out)
     problems = options.check(live)
     if problems:
         raise InputError(problems + live.check())
@@ -177,7 +173,9 @@ def foxglove_summary(link: LiveLink | None, options: FoxgloveOptions) -> str | N
     return f"foxglove {link.url}: {link.steps} steps served"
 
 
-def serve_replay(run_dir: Path, options: FoxgloveOptions, live: LiveOptions, html_output: Path | None) -> str:
+def serve_replay(
+    run_dir: Path, options: FoxgloveOptions, live: LiveOptions, html_output: Path | None, out: Reporter | None = None
+) -> str:
     """``uvms replay RUN_DIR --foxglove``: serve a recorded run's channels; what to report.
 
     Raises:
@@ -192,7 +190,7 @@ def serve_replay(run_dir: Path, options: FoxgloveOptions, live: LiveOptions, htm
 
     run = read_run_data(run_dir)
     with options.server() as server:
-        _wait(server, options)
+        _wait(server, options, out or Reporter())
         rows = export.serve_recorded_run(server, run, options.pacer(live), wait=options.wait or 0.0)
         url = server.url
     return f"served {rows} rows of {run_dir} on {url}"

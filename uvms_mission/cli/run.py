@@ -7,11 +7,9 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.markup import escape
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INTERRUPTED, MaxSteps, command_set, fail
-from uvms_mission.cli.consoles import console, errors
+from uvms_mission.cli.app import MaxSteps, command_set
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.foxglove import (
     FoxgloveHostOption,
@@ -24,7 +22,7 @@ from uvms_mission.cli.foxglove import (
     mcap_files,
     run_link,
 )
-from uvms_mission.cli.output import error_document, print_json
+from uvms_mission.cli.output import Reporter
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
@@ -40,7 +38,9 @@ from uvms_mission.errors import UvmsMissionError
 from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
 
 if TYPE_CHECKING:
+    from uvms_mission.live import LiveLink
     from uvms_mission.run_folders import NewRunFolder
+    from uvms_mission.run_result import RunResult
 
 # The library is imported inside the command, when it runs (uvms_mission.cli.app).
 commands = command_set()
@@ -78,31 +78,36 @@ def _final_table(summary: dict) -> Table:
     return table
 
 
-def _notice(message: str) -> None:
-    """A one-line note on stderr (the kernels are being compiled...)."""
-    errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True)
+MissionArgument = Annotated[
+    Path, typer.Argument(metavar="MISSION", help="mission file, or the name of a shipped example (uvms examples)")
+]
+OutputOption = Annotated[
+    Path | None,
+    typer.Option(
+        "--output", "-o", metavar="DIR", help="run folder (default: a new runs/<mission name>/<UTC start time>)"
+    ),
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", metavar="KEY=VALUE", help="override a field: dotted.path=value (repeatable)"),
+]
+ForceOption = Annotated[
+    bool, typer.Option("--force", help="replace an existing run folder (only one this program wrote)")
+]
+QuietOption = Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no tables")]
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="print one JSON document (the summary and the run directory), nothing else")
+]
 
 
 @commands.command(cls=LiveCommand)
 def run(
     ctx: typer.Context,
-    file: Annotated[
-        Path, typer.Argument(metavar="MISSION", help="mission file, or the name of a shipped example (uvms examples)")
-    ],
-    output: Annotated[
-        Path | None,
-        typer.Option(
-            "--output", "-o", metavar="DIR", help="run folder (default: a new runs/<mission name>/<UTC start time>)"
-        ),
-    ] = None,
-    set_: Annotated[
-        list[str] | None,
-        typer.Option("--set", metavar="KEY=VALUE", help="override a field: dotted.path=value (repeatable)"),
-    ] = None,
-    force: Annotated[
-        bool, typer.Option("--force", help="replace an existing run folder (only one this program wrote)")
-    ] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no tables")] = False,
+    file: MissionArgument,
+    output: OutputOption = None,
+    set_: SetOption = None,
+    force: ForceOption = False,
+    quiet: QuietOption = False,
     viewer: ViewerOption = None,
     viewer_ports: ViewerPortsOption = None,
     realtime: RealtimeOption = None,
@@ -112,9 +117,7 @@ def run(
     foxglove_host: FoxgloveHostOption = None,
     foxglove_wait: FoxgloveWaitOption = None,
     mcap: McapOption = False,
-    json_: Annotated[
-        bool, typer.Option("--json", help="print one JSON document (the summary and the run directory), nothing else")
-    ] = False,
+    json_: JsonOption = False,
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
 ) -> None:
     """Run a mission and write its run folder: results.csv, summary.json, mission.yaml, scene.json.
@@ -123,62 +126,70 @@ def run(
     runs/<mission name>/latest points at the newest. Exit codes: 0 done, 1 output refused or run
     failed, 2 invalid input, 130 interrupted (nothing is written).
     """
+    out = Reporter(quiet, json_)
+    live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
+    fox = FoxgloveOptions(foxglove, foxglove_host, foxglove_wait)
+    try:
+        where, result, link = _run(ctx, out, file, set_ or [], max_steps, output, force, mcap, live, fox)
+    except UvmsMissionError as error:
+        raise out.fail(error) from None
+    except KeyboardInterrupt:
+        raise out.interrupted("no run folder was written") from None
+    out.document({"ok": True, "run_dir": str(where), "summary": result.summary})
+    out.show(_phase_table(result.summary))
+    out.show(_final_table(result.summary))
+    out.show(_closing_line(result.summary, where))
+    if (link_line := summary_text(link) or foxglove_summary(link, fox)) is not None:
+        out.show(link_line)
+
+
+def _run(
+    ctx: typer.Context,
+    out: Reporter,
+    file: Path,
+    set_: list[str],
+    max_steps: int,
+    output: Path | None,
+    force: bool,
+    mcap: bool,
+    live: LiveOptions,
+    fox: FoxgloveOptions,
+) -> tuple[Path | None, RunResult, LiveLink | None]:
+    """Load the mission, open its live link, run it under a progress bar: where it went, its result, the link."""
     from uvms_mission import api
     from uvms_mission.mission.loader import load_mission
     from uvms_mission.run_folders import NewRunFolder, default_folder
 
-    quiet = quiet or json_
-    live = LiveOptions(viewer, viewer_ports, realtime, viewer_altitude, viewer_timeout)
-    fox = FoxgloveOptions(foxglove, foxglove_host, foxglove_wait)
-    try:
-        more_files = mcap_files(mcap)
-        mission = load_mission(resolve_or_note(file), set_ or [], max_steps)
-        link = run_link(ctx, fox, live, mission)
-        run_dir: Path | NewRunFolder = output if output is not None else NewRunFolder(default_folder(mission.spec.name))
-        duration = mission.spec.simulation.duration
-        if quiet:
-            result = api.run(mission, output=run_dir, force=force, link=link, notice=_notice, more_files=more_files)
-        else:
-            with Progress(
-                TextColumn("[bold]{task.fields[phase]}"),
-                BarColumn(),
-                TextColumn("t = {task.completed:.1f} / {task.total:.1f} s"),
-                TimeElapsedColumn(),
-                *status_columns(link),
-                console=console,
-                transient=True,
-            ) as bar:
-                job = bar.add_task("run", total=duration, phase="")
-                show_status(link, bar, job)
-                result = api.run(
-                    mission,
-                    output=run_dir,
-                    force=force,
-                    progress=lambda t, phase: bar.update(job, completed=t, phase=escape(phase)),
-                    link=link,
-                    notice=_notice,
-                    more_files=more_files,
-                )
-    except UvmsMissionError as error:
-        if json_:
-            print_json(error_document(error))
-        raise fail(error) from None
-    except KeyboardInterrupt:
-        errors.print("interrupted: no run folder was written", markup=False, highlight=False, soft_wrap=True)
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    where = run_dir.path if isinstance(run_dir, NewRunFolder) else run_dir
-    summary = result.summary
-    if json_:
-        print_json({"ok": True, "run_dir": str(where), "summary": summary})
-    if not quiet:
-        console.print(_phase_table(summary))
-        console.print(_final_table(summary))
-        altitude = summary["min_altitude"]
-        console.print(
-            f"{'completed' if summary['completed'] else 'timed out'} at t = {summary['end_time']:.3f} s, "
-            f"{summary['steps']} steps in {summary['wall_time_s']:.2f} s "
-            f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
-            f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {where}"
+    more_files = mcap_files(mcap)
+    mission = load_mission(resolve_or_note(file, out=out), set_, max_steps)
+    link = run_link(ctx, fox, live, mission, out)
+    run_dir: Path | NewRunFolder = output if output is not None else NewRunFolder(default_folder(mission.spec.name))
+    with out.progress(
+        "{task.fields[phase]}",
+        "t = {task.completed:.1f} / {task.total:.1f} s",
+        mission.spec.simulation.duration,
+        columns=tuple(status_columns(link)),
+        phase="",
+    ) as bar:
+        show_status(link, bar)
+        result = api.run(
+            mission,
+            output=run_dir,
+            force=force,
+            progress=lambda t, phase: bar.update(completed=t, phase=escape(phase)),
+            link=link,
+            notice=out.note,
+            more_files=more_files,
         )
-        if (viewer_line := summary_text(link) or foxglove_summary(link, fox)) is not None:
-            console.print(viewer_line, highlight=False)
+    return (run_dir.path if isinstance(run_dir, NewRunFolder) else run_dir), result, link
+
+
+def _closing_line(summary: dict, where: Path | None) -> str:
+    """How the run ended, how fast it ran, its lowest altitude and where its folder is."""
+    altitude = summary["min_altitude"]
+    return (
+        f"{'completed' if summary['completed'] else 'timed out'} at t = {summary['end_time']:.3f} s, "
+        f"{summary['steps']} steps in {summary['wall_time_s']:.2f} s "
+        f"({summary['steps'] / max(summary['wall_time_s'], 1e-9):.0f} steps/s); "
+        f"min altitude {'n/a' if altitude is None else f'{altitude:.3f} m'}; results in {where}"
+    )

@@ -13,11 +13,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.progress import Progress, ProgressColumn, Task, TaskID, TextColumn
+from rich.progress import ProgressColumn, Task
 from rich.text import Text
 from typer.core import TyperCommand
 
-from uvms_mission.cli.consoles import console
+from uvms_mission.cli.output import ProgressBar, Reporter
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.viewer.address import DEFAULT_HOST, DEFAULT_PORTS, DEFAULT_TIMEOUT, ViewerAddress
 
@@ -241,14 +241,14 @@ def status_columns(link: LiveLink | None) -> list[ProgressColumn]:
     return [_StatusColumn()] if isinstance(link, ViewerLink) else []
 
 
-def show_status(link: LiveLink | None, bar: Progress, job: TaskID) -> None:
-    """Feed a viewer link's status (time, phase, viewer, altitude) to a progress task."""
+def show_status(link: LiveLink | None, bar: ProgressBar) -> None:
+    """Feed a viewer link's status (time, phase, viewer, altitude) to a progress bar."""
     from uvms_mission.viewer.link import ViewerLink
 
     if isinstance(link, ViewerLink):
 
         def update(status: ViewerStatus) -> None:
-            bar.update(job, completed=status.t, phase=status.phase, viewer=status_text(status))
+            bar.update(completed=status.t, phase=status.phase, viewer=status_text(status))
 
         link.on_status = update
 
@@ -264,7 +264,9 @@ def summary_text(link: LiveLink | None) -> str | None:
     return f"viewer {status.host}: {status.sent} steps sent, {replies}"
 
 
-def stream_replay(run_dir: Path, options: LiveOptions, html_output: Path | None = None) -> str:
+def stream_replay(
+    run_dir: Path, options: LiveOptions, html_output: Path | None = None, out: Reporter | None = None
+) -> str:
     """``uvms replay RUN_DIR --viewer``: stream a recorded run to the viewer; what to report.
 
     Raises:
@@ -289,16 +291,16 @@ def stream_replay(run_dir: Path, options: LiveOptions, html_output: Path | None 
     step = frame_step(pacer.factor if pacer else 0.0)
     with (
         ViewerLink(options.address(), pacer=pacer) as link,
-        Progress(
-            TextColumn("[bold]{task.fields[phase]}"),
-            TextColumn("t = {task.completed:.1f} / {task.total:.1f} s"),
-            *status_columns(link),
-            console=console,
-            transient=True,
+        (out or Reporter()).progress(
+            "{task.fields[phase]}",
+            "t = {task.completed:.1f} / {task.total:.1f} s",
+            float(states.t[-1]),
+            bar=False,
+            columns=tuple(status_columns(link)),
+            phase="",
         ) as bar,
     ):
-        job = bar.add_task("replay", total=float(states.t[-1]), phase="")
-        show_status(link, bar, job)
+        show_status(link, bar)
         frames = stream_run(states, link, step)
         answering = "not answering" if link.status.unreachable else "sent"
     return f"streamed {frames} frames of {run_dir} to the viewer at {link.address.host} ({answering})"

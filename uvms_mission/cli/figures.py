@@ -8,8 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from uvms_mission.cli.app import EXIT_INPUT, command_set, fail
-from uvms_mission.cli.consoles import console, errors
+from uvms_mission.cli.app import EXIT_INPUT, command_set
 from uvms_mission.cli.foxglove import (
     FoxgloveHostOption,
     FoxgloveOption,
@@ -18,6 +17,7 @@ from uvms_mission.cli.foxglove import (
     LiveCommand,
     serve_replay,
 )
+from uvms_mission.cli.output import Reporter
 from uvms_mission.cli.viewer import (
     LiveOptions,
     RealtimeOption,
@@ -51,8 +51,9 @@ def plot(
     from uvms_mission.viz import read_run_data, run_figures, save_figures, study_figures, sweep_figures
     from uvms_mission.viz.run_figures import FORMATS
 
+    out = Reporter()
     if fmt not in FORMATS:
-        errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
+        out.error(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}")
         raise typer.Exit(EXIT_INPUT)
     try:
         if (directory / TABLE_FILE).is_file():
@@ -63,18 +64,20 @@ def plot(
             figures = run_figures(read_run_data(directory))
         paths = save_figures(figures, output or directory / "figures", fmt)
     except UvmsMissionError as error:
-        raise fail(error) from None
+        raise out.fail(error) from None
     for path in paths:
-        console.print(f"wrote {path}", highlight=False)
+        out.show(f"wrote {path}")
 
 
-def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[RunData, Path], Path]) -> Path:
+def _write_page(
+    out: Reporter, run_dir: Path, output: Path | None, name: str, write: Callable[[RunData, Path], Path]
+) -> Path:
     from uvms_mission.viz import read_run_data
 
     try:
         return write(read_run_data(run_dir), output or run_dir / name)
     except UvmsMissionError as error:
-        raise fail(error) from None
+        raise out.fail(error) from None
 
 
 @commands.command(cls=LiveCommand)
@@ -91,24 +94,25 @@ def replay(
     foxglove_wait: FoxgloveWaitOption = None,
 ) -> None:
     """Write a self-contained 3D replay (HTML, works offline) of a run, or stream it to the Unity viewer or Foxglove."""
+    out = Reporter()
     live = LiveOptions(viewer, viewer_ports, realtime)
     fox = FoxgloveOptions(foxglove, foxglove_host, foxglove_wait)
     if fox.given or fox.host is not None or fox.wait is not None:
         try:
-            console.print(serve_replay(run_dir, fox, live, output), highlight=False)
+            out.show(serve_replay(run_dir, fox, live, output, out))
         except UvmsMissionError as error:
-            raise fail(error) from None
+            raise out.fail(error) from None
         return
     if live.given:
         try:
-            console.print(stream_replay(run_dir, live, output), highlight=False)
+            out.show(stream_replay(run_dir, live, output, out))
         except UvmsMissionError as error:
-            raise fail(error) from None
+            raise out.fail(error) from None
         return
     from uvms_mission.viz import write_replay
 
-    path = _write_page(run_dir, output, "replay.html", write_replay)
-    console.print(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)", highlight=False)
+    path = _write_page(out, run_dir, output, "replay.html", write_replay)
+    out.show(f"wrote {path}: open it in a browser (drag to orbit, wheel to zoom)")
 
 
 @commands.command()
@@ -122,7 +126,8 @@ def report(
     from uvms_mission.viz import write_report
     from uvms_mission.viz.report import FIGURES_NEED_PLOT, figures_available
 
-    path = _write_page(run_dir, output, "report.html", write_report)
-    console.print(f"wrote {path}", highlight=False)
+    out = Reporter()
+    path = _write_page(out, run_dir, output, "report.html", write_report)
+    out.show(f"wrote {path}")
     if not figures_available():
-        errors.print(f"without figures: {FIGURES_NEED_PLOT}", markup=False, highlight=False)
+        out.error(f"without figures: {FIGURES_NEED_PLOT}")

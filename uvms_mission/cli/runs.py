@@ -8,9 +8,8 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.table import Table
 
-from uvms_mission.cli.app import EXIT_INPUT, cell, command_set, fail
-from uvms_mission.cli.consoles import console, errors
-from uvms_mission.cli.output import error_document, print_json
+from uvms_mission.cli.app import EXIT_INPUT, cell, command_set
+from uvms_mission.cli.output import Reporter
 from uvms_mission.errors import UvmsMissionError
 
 if TYPE_CHECKING:
@@ -59,19 +58,14 @@ def runs(
     """List the runs found below DIR (default runs/), newest first: mission, time, outcome, final values."""
     from uvms_mission.run_listing import find_runs
 
+    out = Reporter(json_=json_)
     try:
         entries = find_runs(directory)
     except UvmsMissionError as error:
-        if json_:
-            print_json(error_document(error))
-        raise fail(error) from None
+        raise out.fail(error) from None
     shown = len(entries) if limit is None else min(limit, len(entries))
-    if json_:
-        print_json({"ok": True, "directory": str(directory), "runs": [e.document(directory) for e in entries[:shown]]})
-    elif entries:
-        console.print(_runs_table(entries, directory, shown))
-    else:
-        console.print(f"no run directories below {directory}", highlight=False)
+    out.document({"ok": True, "directory": str(directory), "runs": [e.document(directory) for e in entries[:shown]]})
+    out.show(_runs_table(entries, directory, shown) if entries else f"no run directories below {directory}")
 
 
 def _value_text(value: ComparedValue, index: int) -> str:
@@ -122,23 +116,20 @@ def compare(
     from uvms_mission.viz.overlay_figures import overlay_figures
     from uvms_mission.viz.run_figures import FORMATS, save_figures
 
+    out = Reporter(json_=json_)
     if fmt not in FORMATS:
-        errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
+        out.error(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}")
         raise typer.Exit(EXIT_INPUT)
     names = [name.strip() for name in (columns or "").split(",") if name.strip()]
     labels = [str(path) for path in run_dirs]
     try:
         comparison = compare_runs(run_dirs)
-        if not json_:
-            shown = comparison.values if show_all else comparison.differing()
-            console.print(_compare_table(labels, shown, len(comparison.values) - len(shown)))
+        shown = comparison.values if show_all else comparison.differing()
+        out.show(_compare_table(labels, shown, len(comparison.values) - len(shown)))
         paths = save_figures(overlay_figures(comparison.runs, names, labels), output, fmt) if names else []
     except UvmsMissionError as error:
-        if json_:
-            print_json(error_document(error))
-        raise fail(error) from None
-    if json_:
-        values = [{"name": v.name, "values": v.values, "differs": v.differs} for v in comparison.values]
-        print_json({"ok": True, "runs": labels, "values": values, "figures": [str(path) for path in paths]})
-    for path in [] if json_ else paths:
-        console.print(f"wrote {path}", highlight=False)
+        raise out.fail(error) from None
+    values = [{"name": v.name, "values": v.values, "differs": v.differs} for v in comparison.values]
+    out.document({"ok": True, "runs": labels, "values": values, "figures": [str(path) for path in paths]})
+    for path in paths:
+        out.show(f"wrote {path}")

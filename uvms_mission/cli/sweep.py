@@ -7,44 +7,107 @@ import signal
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 from rich.text import Text
 
-from uvms_mission.cli.app import EXIT_FAILURE, EXIT_INTERRUPTED, MaxSteps, cell, command_set, fail, literal, print_ok
-from uvms_mission.cli.consoles import console, errors
+from uvms_mission.cli.app import EXIT_FAILURE, MaxSteps, cell, command_set, literal
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.foxglove import McapOption, mcap_files
-from uvms_mission.cli.output import error_document, print_json
+from uvms_mission.cli.options import DEFAULT_POINT_TIMEOUT_S, DaskOption, ExecutorOptions, QuietOption, WorkersOption
+from uvms_mission.cli.output import Mode, Reporter
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
 from uvms_mission.sweep.intervals import DEFAULT_LEVEL
 
 if TYPE_CHECKING:
+    from uvms_mission.results import MoreFiles
     from uvms_mission.sweep import LoadedSweep, SweepReport, SweepRow
 
 # The library is imported inside the command, when it runs (uvms_mission.cli.app).
 commands = command_set()
 
-DEFAULT_POINT_TIMEOUT_S = 3600.0
 MAX_TABLE_ROWS = 200  # rows printed on the console; sweep.csv has them all
 
-WorkersOption = Annotated[
-    int | None, typer.Option("--workers", "-w", min=1, metavar="N", help="worker processes (default: one per core)")
-]
-"""``--workers`` of the commands that run on the sweep executors (``sweep``, ``tune``)."""
-DaskOption = Annotated[
-    str | None,
-    typer.Option(
-        "--dask", metavar="ADDRESS", help="Dask scheduler address (tcp://host:8786), or 'local' for a LocalCluster"
+SweepArgument = Annotated[
+    Path,
+    typer.Argument(
+        metavar="SWEEP",
+        help="sweep file or shipped sweep (uvms examples); or a mission file (or shipped mission) with --param",
     ),
 ]
-"""``--dask`` of the commands that run on the sweep executors."""
+OutputOption = Annotated[
+    Path | None, typer.Option("--output", "-o", metavar="DIR", help="sweep directory (default runs/<sweep name>)")
+]
+ResumeOption = Annotated[bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")]
+ForceOption = Annotated[
+    bool, typer.Option("--force", help="redo an existing sweep from scratch (replaces only the sweep's own runs)")
+]
+PointTimeoutOption = Annotated[
+    float,
+    typer.Option(
+        "--point-timeout", min=0, help="time limit of one point [s]; a point over it fails, the sweep goes on; 0: none"
+    ),
+]
+DryRunOption = Annotated[
+    bool, typer.Option("--dry-run", help="validate the sweep and every point's mission, list the points; run nothing")
+]
+JsonOption = Annotated[
+    bool, typer.Option("--json", help="print one JSON document (the rows and where the table is), nothing else")
+]
+ParamOption = Annotated[
+    list[str] | None,
+    typer.Option(
+        "--param", metavar="PATH=V1,V2,...", help="vary a parameter: dotted.path=v1,v2,... (repeatable; YAML values)"
+    ),
+]
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", metavar="PATH=VALUE", help="fixed override for every run: dotted.path=value (repeatable)"),
+]
+ModeOption = Annotated[
+    str | None,
+    typer.Option(
+        "--mode",
+        metavar="grid|zip|random",
+        help="with --param on a mission file: grid (default), zip, or random (--n draws)",
+    ),
+]
+NameOption = Annotated[
+    str | None, typer.Option("--name", metavar="NAME", help="with --param on a mission file: the sweep's name")
+]
+DrawsOption = Annotated[
+    int | None, typer.Option("--n", min=1, metavar="N", help="with --mode random: the number of runs")
+]
+SeedOption = Annotated[
+    int | None, typer.Option("--seed", min=0, metavar="S", help="with --mode random: the seed of the draws")
+]
+SuccessOption = Annotated[
+    str | None,
+    typer.Option(
+        "--success",
+        metavar="CONDITION",
+        help="a run succeeds when this holds ('completed and final.alignment < 0.05'); reports the rate",
+    ),
+]
+LevelOption = Annotated[
+    float,
+    typer.Option("--level", min=0, max=1, metavar="LEVEL", help="confidence level of the success rate's intervals"),
+]
+UntilHalfwidthOption = Annotated[
+    float | None,
+    typer.Option(
+        "--until-halfwidth",
+        min=0,
+        metavar="W",
+        help="stop once the Wilson interval of the first runs (in order) is within +-W",
+    ),
+]
 
 
 def _sweep_table(report: SweepReport, rows: list[SweepRow]) -> Table:
@@ -99,7 +162,7 @@ def _row_document(row: SweepRow, parameters: list[str], metrics: list[str], succ
 
 
 @contextmanager
-def interrupt_acknowledged() -> Iterator[None]:
+def interrupt_acknowledged(out: Reporter) -> Iterator[None]:
     """Ctrl-C says at once that the sweep is stopping; a second one is ignored while it stops."""
     if threading.current_thread() is not threading.main_thread():
         yield
@@ -109,7 +172,7 @@ def interrupt_acknowledged() -> Iterator[None]:
 
     def acknowledge(number: int, frame: FrameType | None) -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-        errors.print("interrupted: stopping the workers...", markup=False, highlight=False, soft_wrap=True)
+        out.error("interrupted: stopping the workers...")
         interrupted.set()
         raise KeyboardInterrupt
 
@@ -135,14 +198,14 @@ def _dry_run_table(loaded: LoadedSweep) -> Table:
     return table
 
 
-def input_file(file: Path, params: list[str]) -> Path:
+def input_file(file: Path, params: list[str], out: Reporter) -> Path:
     """The file named: here, else a shipped sweep (or study), else (with ``--param``) a shipped mission too."""
     if not params:
-        return resolve_or_note(file, missions=False)
+        return resolve_or_note(file, missions=False, out=out)
     try:
-        return resolve_or_note(file, missions=True)
+        return resolve_or_note(file, missions=True, out=out)
     except InputError:
-        return resolve_or_note(file, missions=False)
+        return resolve_or_note(file, missions=False, out=out)
 
 
 def _load(
@@ -152,6 +215,7 @@ def _load(
     max_steps: int,
     success: str | None,
     fields: dict[str, Any],
+    out: Reporter,
 ) -> LoadedSweep:
     """A sweep file with its command-line additions, or a multirun of a mission file.
 
@@ -159,7 +223,7 @@ def _load(
     """
     from uvms_mission.sweep import is_sweep_file, load_sweep, multirun
 
-    file = input_file(file, params)
+    file = input_file(file, params, out)
     if is_sweep_file(file):
         given = [f"--{key}" for key, value in fields.items() if value is not None]
         if given:
@@ -173,94 +237,49 @@ def _load(
     return multirun(file, params, mode, fields["name"], set_, max_steps, fields["n"], fields["seed"], success)
 
 
+@dataclass(frozen=True)
+class _Settings:
+    """How a sweep runs: the options that are not about which points it has."""
+
+    output: Path | None
+    executor: ExecutorOptions
+    resume: bool
+    force: bool
+    level: float
+    until_halfwidth: float | None
+    more_files: MoreFiles | None
+
+
+@dataclass
+class _Progress:
+    """Where a sweep writes and how far it got, for the message when it is interrupted."""
+
+    sweep_dir: Path | None = None
+    finished: int = 0
+    failed: int = 0
+
+
 @commands.command()
 def sweep(
-    file: Annotated[
-        Path,
-        typer.Argument(
-            metavar="SWEEP",
-            help="sweep file or shipped sweep (uvms examples); or a mission file (or shipped mission) with --param",
-        ),
-    ],
-    output: Annotated[
-        Path | None, typer.Option("--output", "-o", metavar="DIR", help="sweep directory (default runs/<sweep name>)")
-    ] = None,
+    file: SweepArgument,
+    output: OutputOption = None,
     workers: WorkersOption = None,
     dask: DaskOption = None,
-    resume: Annotated[
-        bool, typer.Option("--resume", help="reuse runs whose mission and parameters are unchanged")
-    ] = False,
-    force: Annotated[
-        bool, typer.Option("--force", help="redo an existing sweep from scratch (replaces only the sweep's own runs)")
-    ] = False,
-    point_timeout: Annotated[
-        float,
-        typer.Option(
-            "--point-timeout",
-            min=0,
-            help="time limit of one point [s]; a point over it fails, the sweep goes on; 0: none",
-        ),
-    ] = DEFAULT_POINT_TIMEOUT_S,
-    dry_run: Annotated[
-        bool,
-        typer.Option("--dry-run", help="validate the sweep and every point's mission, list the points; run nothing"),
-    ] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="no progress bar and no table")] = False,
-    json_: Annotated[
-        bool, typer.Option("--json", help="print one JSON document (the rows and where the table is), nothing else")
-    ] = False,
-    param: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--param",
-            metavar="PATH=V1,V2,...",
-            help="vary a parameter: dotted.path=v1,v2,... (repeatable; YAML values)",
-        ),
-    ] = None,
-    set_: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--set", metavar="PATH=VALUE", help="fixed override for every run: dotted.path=value (repeatable)"
-        ),
-    ] = None,
-    mode: Annotated[
-        str | None,
-        typer.Option(
-            "--mode",
-            metavar="grid|zip|random",
-            help="with --param on a mission file: grid (default), zip, or random (--n draws)",
-        ),
-    ] = None,
-    name: Annotated[
-        str | None, typer.Option("--name", metavar="NAME", help="with --param on a mission file: the sweep's name")
-    ] = None,
-    n: Annotated[
-        int | None, typer.Option("--n", min=1, metavar="N", help="with --mode random: the number of runs")
-    ] = None,
-    seed: Annotated[
-        int | None, typer.Option("--seed", min=0, metavar="S", help="with --mode random: the seed of the draws")
-    ] = None,
-    success: Annotated[
-        str | None,
-        typer.Option(
-            "--success",
-            metavar="CONDITION",
-            help="a run succeeds when this holds ('completed and final.alignment < 0.05'); reports the rate",
-        ),
-    ] = None,
-    level: Annotated[
-        float,
-        typer.Option("--level", min=0, max=1, metavar="LEVEL", help="confidence level of the success rate's intervals"),
-    ] = DEFAULT_LEVEL,
-    until_halfwidth: Annotated[
-        float | None,
-        typer.Option(
-            "--until-halfwidth",
-            min=0,
-            metavar="W",
-            help="stop once the Wilson interval of the first runs (in order) is within +-W",
-        ),
-    ] = None,
+    resume: ResumeOption = False,
+    force: ForceOption = False,
+    point_timeout: PointTimeoutOption = DEFAULT_POINT_TIMEOUT_S,
+    dry_run: DryRunOption = False,
+    quiet: QuietOption = False,
+    json_: JsonOption = False,
+    param: ParamOption = None,
+    set_: SetOption = None,
+    mode: ModeOption = None,
+    name: NameOption = None,
+    n: DrawsOption = None,
+    seed: SeedOption = None,
+    success: SuccessOption = None,
+    level: LevelOption = DEFAULT_LEVEL,
+    until_halfwidth: UntilHalfwidthOption = None,
     max_steps: MaxSteps = DEFAULT_MAX_STEPS,
     mcap: McapOption = False,
 ) -> None:
@@ -270,114 +289,126 @@ def sweep(
     was refused, 2 invalid input (sweep file, mission, overrides), 130 interrupted (sweep.csv then
     holds the finished points; --resume continues).
     """
-    from uvms_mission.run_folders import default_folder
-    from uvms_mission.simulate import prepare_kernels
-    from uvms_mission.sweep import make_executor, run_sweep, validate_sweep
-    from uvms_mission.sweep.runner import TABLE_FILE, table_columns
-
-    quiet = quiet or json_
-    sweep_dir: Path | None = None
-    finished = 0
+    out = Reporter(quiet, json_)
+    progress = _Progress()
     try:
         more_files = mcap_files(mcap)  # the extra checked before anything runs
         fields = {"mode": mode, "name": name, "n": n, "seed": seed}
-        loaded = _load(file, param or [], set_ or [], max_steps, success, fields)
-        parameters = list(loaded.spec.parameters)
+        loaded = _load(file, param or [], set_ or [], max_steps, success, fields, out)
         if dry_run:
-            validate_sweep(loaded)
-        if dry_run and json_:
-            points = [{"index": index, **point} for index, point in enumerate(loaded.points)]  # the whole list
-            print_json({"ok": True, "sweep": loaded.spec.name, "mission": str(loaded.mission_path), "points": points})
+            _dry_run(out, file, loaded)
             return
-        if dry_run and quiet:
-            print_ok(file, f": {len(loaded.points)} runs")
-            return
-        if dry_run:
-            console.print(_dry_run_table(loaded))
-            return
-        sweep_dir = output if output is not None else default_folder(loaded.spec.name)
-
-        def count(row: SweepRow) -> None:
-            nonlocal finished
-            finished += 1
-
-        # Said before the workers start, since they would compile in silence.
-        prepare_kernels(lambda message: errors.print(f"note: {message}", markup=False, highlight=False, soft_wrap=True))
-        with interrupt_acknowledged(), make_executor(workers, dask, point_timeout or None) as executor:
-            if quiet:
-                report = run_sweep(
-                    loaded, sweep_dir, executor, resume, force, count, level, until_halfwidth, more_files=more_files
-                )
-            else:
-                with Progress(
-                    TextColumn("[bold]runs"),
-                    BarColumn(),
-                    TextColumn("{task.completed}/{task.total}, {task.fields[failed]} failed"),
-                    TimeElapsedColumn(),
-                    console=console,
-                    transient=True,
-                ) as bar:
-                    job = bar.add_task("sweep", total=len(loaded.points), failed=0)
-                    failed = 0
-
-                    def advance(row: SweepRow) -> None:
-                        nonlocal failed
-                        count(row)
-                        failed += row.status == "failed"
-                        bar.update(job, advance=1, failed=failed)
-
-                    report = run_sweep(
-                        loaded, sweep_dir, executor, resume, force, advance, level, until_halfwidth, more_files
-                    )
+        executor = ExecutorOptions(workers, dask, point_timeout)
+        settings = _Settings(output, executor, resume, force, level, until_halfwidth, more_files)
+        report = _run(out, loaded, settings, progress)
     except UvmsMissionError as error:
-        if json_:
-            print_json(error_document(error))
-        raise fail(error) from None
+        raise out.fail(error) from None
     except KeyboardInterrupt:
-        if json_:
-            table_path = None if sweep_dir is None else str(sweep_dir / TABLE_FILE)
-            print_json({"ok": False, "interrupted": True, "table": table_path, "finished": finished})
-        if sweep_dir is None:
-            errors.print("interrupted: nothing was run", markup=False, highlight=False, soft_wrap=True)
-            raise typer.Exit(EXIT_INTERRUPTED) from None
-        errors.print(
-            f"interrupted: {sweep_dir / TABLE_FILE} holds the {finished} finished points"
-            f"{' (header only)' if finished == 0 else ''}; run it again with --resume to continue",
-            markup=False,
-            highlight=False,
-            soft_wrap=True,
+        raise _interrupted(out, progress) from None
+    _report(out, loaded, report, until_halfwidth)
+
+
+def _dry_run(out: Reporter, file: Path, loaded: LoadedSweep) -> None:
+    """``--dry-run``: every point's mission validated, the points listed (JSON: all of them)."""
+    from uvms_mission.sweep import validate_sweep
+
+    validate_sweep(loaded)
+    points = [{"index": index, **point} for index, point in enumerate(loaded.points)]
+    out.document({"ok": True, "sweep": loaded.spec.name, "mission": str(loaded.mission_path), "points": points})
+    if out.mode is Mode.QUIET:
+        out.ok(file, f": {len(loaded.points)} runs")
+    out.show(_dry_run_table(loaded))
+
+
+def _run(out: Reporter, loaded: LoadedSweep, settings: _Settings, progress: _Progress) -> SweepReport:
+    """Run the sweep on its executor under a progress bar; ``progress`` follows it."""
+    from uvms_mission.run_folders import default_folder
+    from uvms_mission.simulate import prepare_kernels
+    from uvms_mission.sweep import run_sweep
+
+    sweep_dir = settings.output if settings.output is not None else default_folder(loaded.spec.name)
+    progress.sweep_dir = sweep_dir
+    prepare_kernels(out.note)  # said before the workers start, since they would compile in silence
+    counter = "{task.completed}/{task.total}, {task.fields[failed]} failed"
+    with (
+        interrupt_acknowledged(out),
+        settings.executor.executor() as executor,
+        out.progress("runs", counter, len(loaded.points), failed=0) as bar,
+    ):
+
+        def advance(row: SweepRow) -> None:
+            progress.finished += 1
+            progress.failed += row.status == "failed"
+            bar.update(advance=1, failed=progress.failed)
+
+        return run_sweep(
+            loaded,
+            sweep_dir,
+            executor,
+            settings.resume,
+            settings.force,
+            advance,
+            settings.level,
+            settings.until_halfwidth,
+            more_files=settings.more_files,
         )
-        raise typer.Exit(EXIT_INTERRUPTED) from None
-    parameters, metric_names = report.parameters, report.metrics
+
+
+def _interrupted(out: Reporter, progress: _Progress) -> typer.Exit:
+    """What an interrupted sweep says: what ``sweep.csv`` holds and how to go on."""
+    from uvms_mission.sweep.runner import TABLE_FILE
+
+    table = None if progress.sweep_dir is None else progress.sweep_dir / TABLE_FILE
+    finished = progress.finished
+    out.document(
+        {"ok": False, "interrupted": True, "table": None if table is None else str(table), "finished": finished}
+    )
+    if table is None:
+        return out.interrupted("nothing was run")
+    header_only = " (header only)" if finished == 0 else ""
+    return out.interrupted(
+        f"{table} holds the {finished} finished points{header_only}; run it again with --resume to continue"
+    )
+
+
+def _report(out: Reporter, loaded: LoadedSweep, report: SweepReport, until_halfwidth: float | None) -> None:
+    """The sweep's JSON document, or its table and closing lines; exit 1 when some points failed."""
     rows = report.rows
-    success_document = report.success.document() if report.success is not None else None
-    if json_:
-        print_json(
-            {
-                "ok": report.failed == 0,
-                "sweep": loaded.spec.name,
-                "directory": str(sweep_dir),
-                "table": str(report.table),
-                "executor": report.executor,
-                "failed": report.failed,
-                "reused": report.reused,
-                **({"success": success_document} if success_document is not None else {}),
-                **({"stopped_at": report.stopped_at} if until_halfwidth is not None else {}),
-                "columns": table_columns(loaded),
-                "rows": [_row_document(row, parameters, metric_names, success_document is not None) for row in rows],
-            }
-        )
-    if not quiet:
-        console.print(_sweep_table(report, rows))
-        console.print(
-            f"{report.runs - report.failed} ok ({report.reused} reused), {report.failed} failed; "
-            f"table in {report.table}"
-        )
-        if report.stopped_at is not None:
-            within = f"the Wilson interval is within +-{until_halfwidth:g}"
-            console.print(f"stopped after {report.stopped_at} runs: {within}")
-        if success_document is not None:
-            console.print(success_line(success_document), soft_wrap=True)
+    success = report.success.document() if report.success is not None else None
+    out.document(_sweep_document(loaded, report, rows, success, until_halfwidth))
+    out.show(_sweep_table(report, rows))
+    out.show(
+        f"{report.runs - report.failed} ok ({report.reused} reused), {report.failed} failed; table in {report.table}"
+    )
+    if report.stopped_at is not None:
+        out.show(f"stopped after {report.stopped_at} runs: the Wilson interval is within +-{until_halfwidth:g}")
+    if success is not None:
+        out.show(success_line(success), soft_wrap=True)
     if report.failed:
-        errors.print(f"{report.failed} of {report.runs} points failed", markup=False, highlight=False, soft_wrap=True)
+        out.error(f"{report.failed} of {report.runs} points failed")
         raise typer.Exit(EXIT_FAILURE)
+
+
+def _sweep_document(
+    loaded: LoadedSweep,
+    report: SweepReport,
+    rows: list[SweepRow],
+    success: dict[str, Any] | None,
+    until_halfwidth: float | None,
+) -> dict[str, Any]:
+    """What ``--json`` prints for a finished sweep: where its table is, its counts and every row."""
+    from uvms_mission.sweep.runner import table_columns
+
+    return {
+        "ok": report.failed == 0,
+        "sweep": loaded.spec.name,
+        "directory": str(report.table.parent),
+        "table": str(report.table),
+        "executor": report.executor,
+        "failed": report.failed,
+        "reused": report.reused,
+        **({"success": success} if success is not None else {}),
+        **({"stopped_at": report.stopped_at} if until_halfwidth is not None else {}),
+        "columns": table_columns(loaded),
+        "rows": [_row_document(row, report.parameters, report.metrics, success is not None) for row in rows],
+    }

@@ -1,4 +1,4 @@
-"""The ``uvms`` application object, its exit codes and the reporting of errors.
+"""The ``uvms`` application object and its exit codes (commands report through :mod:`uvms_mission.cli.output`).
 
 A command's module is imported when the command is called (or listed by ``uvms --help``), not
 when ``uvms`` starts: ``uvms validate`` pays for validating, not for the sweep executors, the
@@ -16,7 +16,6 @@ import typer
 import typer.main
 
 from uvms_mission.cli.help import ReadableCommand, ReadableGroup
-from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.version import __version__
 
 if TYPE_CHECKING:
@@ -115,36 +114,6 @@ def literal(value: object) -> Text:
     from rich.text import Text
 
     return Text(printable(str(value)))
-
-
-# The one-line messages go through click's echo, not a rich console: a command that prints only
-# lines does not import rich. Colour only on a terminal (echo strips it elsewhere), never with NO_COLOR.
-
-
-def print_error(message: str) -> None:
-    """One error line on stderr, printed literally and never wrapped."""
-    typer.echo(printable(message), err=True)
-
-
-def print_ok(subject: object, detail: str = "") -> None:
-    """``ok SUBJECT[: DETAIL]`` on stdout, ``ok`` in green."""
-    ok = "ok" if "NO_COLOR" in os.environ else typer.style("ok", fg="green")
-    typer.echo(f"{ok} {printable(str(subject))}{printable(detail)}")
-
-
-def report_input_error(error: InputError) -> None:
-    """Print every problem of an input error, one line each, to stderr."""
-    for problem in error.problems:
-        print_error(str(problem))
-
-
-def fail(error: UvmsMissionError) -> typer.Exit:
-    """Report an error and give the exit to raise: 2 for invalid input, 1 for anything else."""
-    if isinstance(error, InputError):
-        report_input_error(error)
-        return typer.Exit(EXIT_INPUT)
-    print_error(f"error: {error}")
-    return typer.Exit(EXIT_FAILURE)
 
 
 def cell(value: object) -> str:

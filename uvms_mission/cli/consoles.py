@@ -1,4 +1,4 @@
-"""The CLI's rich consoles, for tables and progress: they keep tables whole when piped.
+"""The CLI's rich console, for tables, lines and progress bars: it keeps tables whole when piped.
 
 Apart from :mod:`uvms_mission.cli.app` so that a command that prints only lines (``uvms
 validate``) does not import rich.
@@ -31,7 +31,7 @@ class PipeConsole(Console):
         self._width, self._height = new_size
 
 
-# Messages and tables carry users' text (file names, ids, values): nothing in them is markup or an
-# emoji code (`:x:`), so both consoles print strings as they are; our own styling goes through Text.
+# Tables and lines carry users' text (file names, ids, values): nothing in them is markup or an
+# emoji code (`:x:`), so the console prints strings as they are; our own styling goes through Text.
+# Errors and notes are one-line messages on stderr, without rich (uvms_mission.cli.output).
 console = PipeConsole(emoji=False, highlight=False, markup=False)
-errors = PipeConsole(stderr=True, emoji=False, highlight=False, markup=False)

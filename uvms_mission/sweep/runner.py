@@ -30,7 +30,7 @@ from typing import Any
 
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.results import MoreFiles, json_text, write_text_atomic
-from uvms_mission.run_folders import open_sweep_folder, remove_run_folder
+from uvms_mission.run_folders import SweepFolder, open_sweep_folder, remove_run_folder
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.intervals import DEFAULT_LEVEL, SuccessRate, wilson_halfwidth
 from uvms_mission.sweep.loader import LoadedSweep, sweep_recipe
@@ -182,97 +182,133 @@ def run_sweep(
         raise InputError([Problem("--until-halfwidth", 0, 0, "", "needs a success condition (success: in the sweep)")])
     if not 0 < level < 1:
         raise InputError([Problem("--level", 0, 0, "", f"a confidence level is between 0 and 1, not {level:g}")])
-    output = Path(output)
-    count = len(sweep.points)
-    width = max(4, len(str(count - 1)))
-    parameters = list(sweep.spec.parameters)
-    report = SweepReport(output / TABLE_FILE, executor.description, parameters, sweep.metric_names)
-    recipe = sweep_recipe(sweep, executor.point_timeout, more_files)
-    writer = TableWriter(report.table, table_columns(sweep))
-    successes = 0
-    prefix = _Prefix(until_halfwidth, level) if until_halfwidth is not None else None
-    handed: dict[int, Point] = {}  # the values of the points handed out and not yet back
-    ahead: dict[int, SweepRow] = {}  # rows in the table beyond the stopping rule's prefix (few: those in flight)
+    sweeping = _Sweeping(sweep, Path(output), executor, resume, on_row, level, until_halfwidth, more_files)
+    names = (sweeping.run_dir_of(index).name for index in range(len(sweep.points)))
+    with open_sweep_folder(output, names, resume=resume, force=force) as folder:
+        sweeping.run(folder, executor, start_over=force and not resume)
+    return sweeping.report
 
-    def run_dir_of(index: int) -> Path:
-        return output / RUNS_DIR / f"{index:0{width}d}"
 
-    def jobs() -> Iterator[tuple[int, PointJob]]:
-        shared = executor.shares_files
-        for index, point in enumerate(sweep.points):
-            handed[index] = point
-            yield index, PointJob(recipe, index, point, run_dir_of(index) if shared else None, resume)
+class _Sweeping:
+    """One sweep as its points come back: the table, the counts, the stopping rule, the run folders."""
 
-    def count_row(row: SweepRow, sign: int) -> None:
-        nonlocal successes
-        report.runs += sign
-        report.failed += sign * (row.status == "failed")
-        report.reused += sign * row.reused
-        successes += sign * bool(row.success)
+    def __init__(
+        self,
+        sweep: LoadedSweep,
+        output: Path,
+        executor: Executor,
+        resume: bool,
+        on_row: Callable[[SweepRow], None] | None,
+        level: float,
+        until_halfwidth: float | None,
+        more_files: MoreFiles | None,
+    ) -> None:
+        self.sweep = sweep
+        self.output = output
+        self.resume = resume
+        self.on_row = on_row
+        self.level = level
+        self.until_halfwidth = until_halfwidth
+        self.width = max(4, len(str(len(sweep.points) - 1)))
+        self.parameters = list(sweep.spec.parameters)
+        self.report = SweepReport(output / TABLE_FILE, executor.description, self.parameters, sweep.metric_names)
+        self.recipe = sweep_recipe(sweep, executor.point_timeout, more_files)
+        self.writer = TableWriter(self.report.table, table_columns(sweep))
+        self.successes = 0
+        self.prefix = _Prefix(until_halfwidth, level) if until_halfwidth is not None else None
+        self.handed: dict[int, Point] = {}  # the values of the points handed out and not yet back
+        self.ahead: dict[
+            int, SweepRow
+        ] = {}  # rows in the table beyond the stopping rule's prefix (few: those in flight)
 
-    def finish(index: int, outcome: PointOutcome) -> bool:
+    def run_dir_of(self, index: int) -> Path:
+        """The run folder of point ``index``."""
+        return self.output / RUNS_DIR / f"{index:0{self.width}d}"
+
+    def run(self, folder: SweepFolder, executor: Executor, start_over: bool) -> None:
+        """Hand out the points, append their rows; the table sorted and ``sweep.json`` written however it stops."""
+        complete = False
+        try:
+            self.writer.start()  # before the old runs go: the table never lists runs that are not there
+            if start_over:
+                folder.remove_runs()
+            write_text_atomic(self.output / SWEEP_COPY, self.sweep.text)
+            for index, value, error in executor.run(run_point, self._jobs(executor.shares_files)):
+                if error is not None:
+                    remove_run_folder(self.run_dir_of(index))
+                if self._finish(index, value if error is None else PointOutcome("failed", error=error)):
+                    break
+            complete = True
+        finally:
+            self._settle()
+            summary = summary_document(self.sweep, self.report, complete, self.until_halfwidth)
+            write_text_atomic(self.output / SUMMARY_FILE, json_text(summary))
+            if complete:
+                folder.mark(complete=True)
+
+    def _jobs(self, shared: bool) -> Iterator[tuple[int, PointJob]]:
+        for index, point in enumerate(self.sweep.points):
+            self.handed[index] = point
+            yield index, PointJob(self.recipe, index, point, self.run_dir_of(index) if shared else None, self.resume)
+
+    def _count(self, row: SweepRow, sign: int) -> None:
+        self.report.runs += sign
+        self.report.failed += sign * (row.status == "failed")
+        self.report.reused += sign * row.reused
+        self.successes += sign * bool(row.success)
+
+    def _finish(self, index: int, outcome: PointOutcome) -> bool:
         """Append a finished point's row; whether the sweep may stop now."""
-        point = handed.pop(index)
+        sweep = self.sweep
+        point = self.handed.pop(index)
         if outcome.result is not None:  # came back from a worker without our files
-            outcome = write_point(PointJob(recipe, index, point, run_dir_of(index), resume), outcome.result)
+            outcome = write_point(
+                PointJob(self.recipe, index, point, self.run_dir_of(index), self.resume), outcome.result
+            )
         success = None if sweep.success is None else outcome.status == "ok" and sweep.success.holds(outcome.metrics)
-        relative = f"{RUNS_DIR}/{run_dir_of(index).name}" if outcome.status == "ok" else ""
+        relative = f"{RUNS_DIR}/{self.run_dir_of(index).name}" if outcome.status == "ok" else ""
         row = SweepRow(index, point, outcome.status, outcome.metrics, outcome.error, relative, outcome.reused, success)
-        success_cells = [] if sweep.success is None else [success]
-        writer.append(
+        self._append(row)
+        self._count(row, +1)
+        if self.on_row is not None:
+            self.on_row(row)
+        if self.prefix is None:
+            return False
+        self.ahead[index] = row
+        stop = self.prefix.add(index, bool(success))
+        for settled in [i for i in self.ahead if i < self.prefix.count]:
+            del self.ahead[settled]
+        return stop
+
+    def _append(self, row: SweepRow) -> None:
+        success_cells = [] if self.sweep.success is None else [row.success]
+        self.writer.append(
             [
-                index,
+                row.index,
                 row.status,
-                *(point[path] for path in parameters),
-                *(row.metrics.get(name) for name in report.metrics),
+                *(row.parameters[path] for path in self.parameters),
+                *(row.metrics.get(name) for name in self.report.metrics),
                 *success_cells,
                 row.error,
                 row.run_dir,
                 row.reused,
             ]
         )
-        count_row(row, +1)
-        if on_row is not None:
-            on_row(row)
-        if prefix is None:
-            return False
-        ahead[index] = row
-        stop = prefix.add(index, bool(success))
-        for settled in [i for i in ahead if i < prefix.count]:
-            del ahead[settled]
-        return stop
 
-    with open_sweep_folder(output, (run_dir_of(i).name for i in range(count)), resume=resume, force=force) as folder:
-        complete = False
-        try:
-            writer.start()  # before the old runs go: the table never lists runs that are not there
-            if force and not resume:
-                folder.remove_runs()
-            write_text_atomic(output / SWEEP_COPY, sweep.text)
-            for index, value, error in executor.run(run_point, jobs()):
-                if error is not None:
-                    remove_run_folder(run_dir_of(index))
-                if finish(index, value if error is None else PointOutcome("failed", error=error)):
-                    break
-            complete = True
-        finally:
-            stop = prefix.stopped_at if prefix is not None else None
-            for index, row in ahead.items():
-                if stop is not None and index >= stop:  # after the stopping point: not part of the result
-                    count_row(row, -1)
-                    remove_run_folder(run_dir_of(index))
-            for index in handed:
-                if stop is not None and index >= stop:  # stopped while running: a folder it wrote goes too
-                    remove_run_folder(run_dir_of(index))
-            writer.finish(None if stop is None else lambda index: index < stop)
-            report.stopped_at = stop
-            if sweep.success is not None:
-                report.success = SuccessRate(successes, report.runs, level)
-            summary = summary_document(sweep, report, complete, until_halfwidth)
-            write_text_atomic(output / SUMMARY_FILE, json_text(summary))
-            if complete:
-                folder.mark(complete=True)
-    return report
+    def _settle(self) -> None:
+        """Leave out what finished after the stopping point, sort the table, count the success rate."""
+        stop = self.prefix.stopped_at if self.prefix is not None else None
+        for index, row in self.ahead.items():
+            if stop is not None and index >= stop:  # after the stopping point: not part of the result
+                self._count(row, -1)
+                remove_run_folder(self.run_dir_of(index))
+        for index in self.handed:
+            if stop is not None and index >= stop:  # stopped while running: a folder it wrote goes too
+                remove_run_folder(self.run_dir_of(index))
+        self.writer.finish(None if stop is None else lambda index: index < stop)
+        self.report.stopped_at = stop
+        if self.sweep.success is not None:
+            self.report.success = SuccessRate(self.successes, self.report.runs, self.level)
 
 
 def summary_document(

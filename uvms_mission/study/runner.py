@@ -285,98 +285,148 @@ def run_study(
     """
     optuna = _optuna()
     output = Path(output)
-    spec = loaded.spec
-    names = (f"{number:04d}" for number in range(spec.trials))
-    recipe = loaded.recipe(executor.point_timeout)
-    space = distributions(spec.parameters)
+    names = (f"{number:04d}" for number in range(loaded.spec.trials))
     with open_sweep_folder(output, names, resume=resume, force=force) as folder:
         database = output / STORAGE_FILE
         if force and not resume:
             database.unlink(missing_ok=True)
             folder.remove_runs()
-        storage = f"sqlite:///{database.resolve()}"
-        try:
-            study = optuna.create_study(
-                storage=storage,
-                study_name=spec.name,
-                direction=spec.direction,
-                sampler=make_sampler(spec.sampler, spec.seed),
-                load_if_exists=True,
-            )
-        except Exception as error:  # SQLAlchemy's errors: a database that is not Optuna's, or locked
-            raise OutputError(f"{database}: cannot open the study: {error}") from None
-        if study.direction.name.lower() != spec.direction:
-            raise UvmsMissionError(
-                f"{database} holds a study that goes the other way ({study.direction.name.lower()}); "
-                "use another folder or --force"
-            )
+        study, storage = _open_study(optuna, loaded, database)
         write_text_atomic(output / STUDY_COPY, loaded.text)
-
-        def run_dir_of(number: int) -> Path:
-            return output / RUNS_DIR / f"{number:04d}"
-
-        def counted() -> int:
-            """Trials that count towards ``trials``: told, and not cut short by a kill."""
-            running = optuna.trial.TrialState.RUNNING
-            return sum(
-                trial.state != running and trial.user_attrs.get(STATUS) != "interrupted"
-                for trial in study.get_trials(deepcopy=False)
-            )
-
-        def write_outputs() -> StudyReport:
-            rows = trial_rows(optuna, study, loaded)
-            best = best_trial(rows, spec.direction)
-            command = None if best is None else reproduce_command(loaded, best.parameters)
-            write_text_atomic(output / TRIALS_FILE, trials_table_text(loaded, rows))
-            return StudyReport(output, storage, rows, best, command, {}, executor.description)
-
-        running = optuna.trial.TrialState.RUNNING
-        # Left running by a killed run: asked for, never told. They are run again first; one
-        # killed before all its values were chosen is told as interrupted (and not counted).
-        pending = []
-        for frozen in study.get_trials(deepcopy=False, states=(running,)):
-            trial = optuna.trial.Trial(study, frozen._trial_id)
-            if set(frozen.params) == set(space):
-                pending.append(trial)
-                continue
-            trial.set_user_attr(STATUS, "interrupted")
-            trial.set_user_attr(ERROR, "interrupted before its values were chosen")
-            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        trials = _Trials(optuna, study, storage, loaded, output, executor, on_trial)
+        pending = trials.left_running()
         complete = False
         try:
-            while True:
-                if not pending:
-                    room = spec.trials - counted()
-                    if room <= 0:
-                        break
-                    first = len(study.get_trials(deepcopy=False))
-                    study.sampler = make_sampler(spec.sampler, spec.seed + first)
-                    pending = [study.ask(space) for _ in range(min(spec.batch, room))]
-                trials = {trial.number: trial for trial in pending}
-                points = {number: point_of(spec.parameters, trial.params) for number, trial in trials.items()}
-                shared = executor.shares_files
-                jobs = [
-                    (number, PointJob(recipe, number, point, run_dir_of(number) if shared else None, resume=True))
-                    for number, point in points.items()
-                ]
-                for number, value, failure in executor.run(run_point, jobs):
-                    outcome = value if failure is None else PointOutcome("failed", error=failure)
-                    if failure is not None:
-                        remove_run_folder(run_dir_of(number))
-                    if outcome.result is not None:  # from a worker without our files
-                        job = PointJob(recipe, number, points[number], run_dir_of(number))
-                        outcome = write_point(job, outcome.result)
-                    relative = f"{RUNS_DIR}/{run_dir_of(number).name}"
-                    row = _tell(optuna, study, trials[number], outcome, loaded, points[number], relative)
-                    if on_trial is not None:
-                        on_trial(row)
-                pending = []
-                write_outputs()
+            trials.run(pending)
             complete = True
         finally:
-            report = write_outputs()
+            report = trials.write_outputs()
             report.importance = _importance(optuna, study)
             write_text_atomic(output / SUMMARY_FILE, json_text(summary_document(loaded, report)))
             if complete:
                 folder.mark(complete=True)
     return report
+
+
+def _open_study(optuna: Any, loaded: LoadedStudy, database: Path) -> tuple[Any, str]:
+    """The Optuna study stored in ``database`` (made if new), and its storage URL.
+
+    Raises:
+        OutputError: the database is not Optuna's, or is locked.
+        UvmsMissionError: the stored study goes the other way.
+    """
+    spec = loaded.spec
+    storage = f"sqlite:///{database.resolve()}"
+    try:
+        study = optuna.create_study(
+            storage=storage,
+            study_name=spec.name,
+            direction=spec.direction,
+            sampler=make_sampler(spec.sampler, spec.seed),
+            load_if_exists=True,
+        )
+    except Exception as error:  # SQLAlchemy's errors: a database that is not Optuna's, or locked
+        raise OutputError(f"{database}: cannot open the study: {error}") from None
+    if study.direction.name.lower() != spec.direction:
+        raise UvmsMissionError(
+            f"{database} holds a study that goes the other way ({study.direction.name.lower()}); "
+            "use another folder or --force"
+        )
+    return study, storage
+
+
+class _Trials:
+    """A study's trials as they are asked for, run on the executor and told."""
+
+    def __init__(
+        self,
+        optuna: Any,
+        study: Any,
+        storage: str,
+        loaded: LoadedStudy,
+        output: Path,
+        executor: Executor,
+        on_trial: Callable[[TrialRow], None] | None,
+    ) -> None:
+        self.optuna = optuna
+        self.study = study
+        self.storage = storage
+        self.loaded = loaded
+        self.output = output
+        self.executor = executor
+        self.on_trial = on_trial
+        self.recipe = loaded.recipe(executor.point_timeout)
+        self.space = distributions(loaded.spec.parameters)
+
+    def run_dir_of(self, number: int) -> Path:
+        """The run folder of trial ``number``."""
+        return self.output / RUNS_DIR / f"{number:04d}"
+
+    def left_running(self) -> list[Any]:
+        """The trials a killed run asked for and never told, to run again first.
+
+        One killed before all its values were chosen is told as interrupted (and not counted).
+        """
+        optuna, study = self.optuna, self.study
+        pending = []
+        for frozen in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)):
+            trial = optuna.trial.Trial(study, frozen._trial_id)
+            if set(frozen.params) == set(self.space):
+                pending.append(trial)
+                continue
+            trial.set_user_attr(STATUS, "interrupted")
+            trial.set_user_attr(ERROR, "interrupted before its values were chosen")
+            study.tell(trial, state=optuna.trial.TrialState.FAIL)
+        return pending
+
+    def run(self, pending: list[Any]) -> None:
+        """Run ``pending``, then ask for batches until the study has its trials; the table after every batch."""
+        spec, study = self.loaded.spec, self.study
+        while True:
+            if not pending:
+                room = spec.trials - self._counted()
+                if room <= 0:
+                    break
+                first = len(study.get_trials(deepcopy=False))
+                study.sampler = make_sampler(spec.sampler, spec.seed + first)
+                pending = [study.ask(self.space) for _ in range(min(spec.batch, room))]
+            self._run_batch(pending)
+            pending = []
+            self.write_outputs()
+
+    def _run_batch(self, pending: list[Any]) -> None:
+        """Run a batch of asked trials on the executor, telling each as soon as its run is back."""
+        trials = {trial.number: trial for trial in pending}
+        points = {number: point_of(self.loaded.spec.parameters, trial.params) for number, trial in trials.items()}
+        shared = self.executor.shares_files
+        jobs = [
+            (number, PointJob(self.recipe, number, point, self.run_dir_of(number) if shared else None, resume=True))
+            for number, point in points.items()
+        ]
+        for number, value, failure in self.executor.run(run_point, jobs):
+            outcome = value if failure is None else PointOutcome("failed", error=failure)
+            if failure is not None:
+                remove_run_folder(self.run_dir_of(number))
+            if outcome.result is not None:  # from a worker without our files
+                job = PointJob(self.recipe, number, points[number], self.run_dir_of(number))
+                outcome = write_point(job, outcome.result)
+            relative = f"{RUNS_DIR}/{self.run_dir_of(number).name}"
+            row = _tell(self.optuna, self.study, trials[number], outcome, self.loaded, points[number], relative)
+            if self.on_trial is not None:
+                self.on_trial(row)
+
+    def _counted(self) -> int:
+        """Trials that count towards ``trials``: told, and not cut short by a kill."""
+        running = self.optuna.trial.TrialState.RUNNING
+        return sum(
+            trial.state != running and trial.user_attrs.get(STATUS) != "interrupted"
+            for trial in self.study.get_trials(deepcopy=False)
+        )
+
+    def write_outputs(self) -> StudyReport:
+        """Write ``trials.csv``; the report of the trials so far (without the importance)."""
+        rows = trial_rows(self.optuna, self.study, self.loaded)
+        best = best_trial(rows, self.loaded.spec.direction)
+        command = None if best is None else reproduce_command(self.loaded, best.parameters)
+        write_text_atomic(self.output / TRIALS_FILE, trials_table_text(self.loaded, rows))
+        return StudyReport(self.output, self.storage, rows, best, command, {}, self.executor.description)

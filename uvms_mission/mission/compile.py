@@ -285,43 +285,10 @@ def compile_mission(loaded: LoadedMission) -> Plan:
             fit the robot; every problem at once, located in the file.
     """
     spec = loaded.spec
-    problems: list[Problem] = []
-    robot = _load_named(loaded, "robot", load_robot, problems)
-    if isinstance(spec.environment, schema.SiteFile):
-        environment: Environment | None = environment_from_spec(
-            spec.environment, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",)
-        )
-    else:
-        environment = _load_named(loaded, "environment", load_site, problems)
-    if robot is None or environment is None:
-        raise InputError(problems)
-    ctx = _Context(loaded, robot, environment)
-
-    task_ids: list[str] = []
-    tasks: list[Task] = []
-    levels: list[LevelPlan] = []
-    for entry in spec.hierarchy:
-        indices = []
-        for task_id in schema.level_task_ids(entry):
-            indices.append(len(tasks))
-            task_ids.append(task_id)
-            tasks.append(_build_task(spec.tasks[task_id], ctx, task_id))
-        levels.append(_level(entry, tasks, indices))
-
-    index_of = {task_id: index for index, task_id in enumerate(task_ids)}
-    if spec.phases:
-        phases = tuple(
-            Phase(
-                phase.name,
-                phase.action,
-                np.array([task_id in spec.actions[phase.action] for task_id in task_ids]),
-                _condition(phase.until, index_of),
-            )
-            for phase in spec.phases
-        )
-    else:
-        phases = (Phase("main", "all", np.ones(len(task_ids), dtype=bool), None),)
-
+    ctx = _robot_and_site(loaded)
+    robot = ctx.robot
+    task_ids, tasks, levels = _hierarchy(spec, ctx)
+    phases = _phases(spec, task_ids)
     joints = robot.q0 if spec.initial_state.joints is None else np.array(spec.initial_state.joints, dtype=np.float64)
     if joints.size != robot.joint_count:
         ctx.problem(("initial_state", "joints"), f"has {joints.size} entries, the robot has {robot.joint_count} joints")
@@ -331,17 +298,10 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         ctx.problem(("tasks",), f"uses {len(used_types)} task types; a mission may use at most {MAX_TASK_TYPES}")
     if ctx.problems:
         raise InputError(ctx.problems)
-
-    disturbances = tuple(
-        Disturbance(
-            np.array(d.amplitude, dtype=np.float64), d.frequency, d.phase, d.type == "sinusoidal", d.frame == "world"
-        )
-        for d in spec.disturbances
-    )
     return Plan(
         name=spec.name,
         robot=robot,
-        environment=environment,
+        environment=ctx.environment,
         task_ids=tuple(task_ids),
         tasks=tuple(tasks),
         levels=tuple(levels),
@@ -354,7 +314,68 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         initial_pose=np.array(spec.initial_state.pose, dtype=np.float64),
         initial_joints=joints,
         coordination=spec.coordination,
-        disturbances=disturbances,
+        disturbances=_disturbances(spec),
         tpik2_top=VehicleVelocity(measured=True) if spec.coordination == "parallel" else None,
         plant=plant,
+    )
+
+
+def _robot_and_site(loaded: LoadedMission) -> _Context:
+    """The mission's robot and environment, loaded (from the files named or written inline).
+
+    Raises:
+        InputError: a robot or site that cannot be loaded (both reported at once).
+    """
+    spec = loaded.spec
+    problems: list[Problem] = []
+    robot = _load_named(loaded, "robot", load_robot, problems)
+    if isinstance(spec.environment, schema.SiteFile):
+        environment: Environment | None = environment_from_spec(
+            spec.environment, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",)
+        )
+    else:
+        environment = _load_named(loaded, "environment", load_site, problems)
+    if robot is None or environment is None:
+        raise InputError(problems)
+    return _Context(loaded, robot, environment)
+
+
+def _hierarchy(spec: schema.MissionSpec, ctx: _Context) -> tuple[list[str], list[Task], list[LevelPlan]]:
+    """The task ids and task objects in hierarchy order, and the priority levels over them."""
+    task_ids: list[str] = []
+    tasks: list[Task] = []
+    levels: list[LevelPlan] = []
+    for entry in spec.hierarchy:
+        indices = []
+        for task_id in schema.level_task_ids(entry):
+            indices.append(len(tasks))
+            task_ids.append(task_id)
+            tasks.append(_build_task(spec.tasks[task_id], ctx, task_id))
+        levels.append(_level(entry, tasks, indices))
+    return task_ids, tasks, levels
+
+
+def _phases(spec: schema.MissionSpec, task_ids: list[str]) -> tuple[Phase, ...]:
+    """The mission's phases, each with its active tasks and exit condition (one ``main`` phase without any)."""
+    if not spec.phases:
+        return (Phase("main", "all", np.ones(len(task_ids), dtype=bool), None),)
+    index_of = {task_id: index for index, task_id in enumerate(task_ids)}
+    return tuple(
+        Phase(
+            phase.name,
+            phase.action,
+            np.array([task_id in spec.actions[phase.action] for task_id in task_ids]),
+            _condition(phase.until, index_of),
+        )
+        for phase in spec.phases
+    )
+
+
+def _disturbances(spec: schema.MissionSpec) -> tuple[Disturbance, ...]:
+    """The mission's disturbances as the step loop applies them."""
+    return tuple(
+        Disturbance(
+            np.array(d.amplitude, dtype=np.float64), d.frequency, d.phase, d.type == "sinusoidal", d.frame == "world"
+        )
+        for d in spec.disturbances
     )

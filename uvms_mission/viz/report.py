@@ -95,52 +95,19 @@ def report_html(run: RunData, replay_link: str | None = None) -> str:
         final task values and the figures as inline PNG (or a note when matplotlib is missing).
     """
     summary = run.summary
-    provenance = summary.get(PROVENANCE_KEY, {})
-    result = ("completed" if summary.get("completed") else "timed out") + f" ({summary.get('end_reason')})"
-    rows = [
-        ("mission", run.mission),
-        ("result", result),
-        ("end time [s]", summary.get("end_time")),
-        ("steps", summary.get("steps")),
-        ("minimum altitude [m]", summary.get("min_altitude")),
-        ("joint-limit margin [rad]", summary.get("joint_limit_margin")),
-        ("steps without altitude", summary.get("altitude_lost_steps")),
-        ("velocity-limited steps", summary.get("velocity_limited_steps")),
-        ("wall time [s]", summary.get("wall_time_s")),
-    ]
-    recorded = "not recorded (a run written before provenance)"
-    provenance_rows = [
-        ("overrides", provenance.get("overrides", recorded)),
-        ("mission file", provenance.get("mission_file", recorded)),
-        ("started (UTC)", provenance.get("started_at", recorded)),
-        ("uvms-mission", provenance.get("uvms_mission", recorded)),
-        ("mission hash", provenance.get("mission_hash", recorded)),
-        (
-            "python, numpy, numba",
-            ", ".join(str(provenance.get(k)) for k in ("python", "numpy", "numba")) if provenance else recorded,
-        ),
-        ("platform, host", f"{provenance.get('platform')}, {provenance.get('host')}" if provenance else recorded),
-    ]
-    if replay_link is not None:
-        replay = f"<a href='{html.escape(replay_link, quote=True)}'>3D replay of the run</a>"
-    else:
-        replay = f"no replay yet: <code>uvms replay {html.escape(str(run.path))}</code> writes it"
     description = mission_description(run)
     parts = [
         "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
         f"<title>uvms report: {html.escape(run.mission)}</title>",
-        "<style>body{font:14px system-ui,sans-serif;max-width:1000px;margin:24px auto;color:#1b2733}"
-        "table{border-collapse:collapse;margin:8px 0 20px}td,th{border:1px solid #c8d2dc;padding:4px 10px;"
-        "text-align:left}th{background:#eef3f8}img{max-width:100%;margin:10px 0;border:1px solid #e3e8ee}"
-        ".note{background:#fff6dc;border:1px solid #e8d28a;padding:8px 12px}</style>",
+        f"<style>{_STYLE}</style>",
         "</head><body>",
         f"<h1>Mission {html.escape(run.mission)}</h1>",
         f"<p class='description'>{html.escape(description)}</p>" if description else "",
-        f"<p>Run directory <code>{html.escape(str(run.path))}</code>; {replay}.</p>",
+        f"<p>Run directory <code>{html.escape(str(run.path))}</code>; {_replay_html(run, replay_link)}.</p>",
         "<h2>What ran</h2>",
-        _table(provenance_rows),
+        _table(_provenance_rows(summary.get(PROVENANCE_KEY, {}))),
         "<h2>Summary</h2>",
-        _table(rows),
+        _table(_summary_rows(run)),
         "<h2>Phases</h2><table><tr><th>phase</th><th>action</th><th>entered at [s]</th></tr>",
         *(
             f"<tr><td>{html.escape(p['name'])}</td><td>{html.escape(p['action'])}</td>"
@@ -158,6 +125,55 @@ def report_html(run: RunData, replay_link: str | None = None) -> str:
         "</body></html>\n",
     ]
     return "\n".join(part for part in parts if part)
+
+
+_STYLE = (
+    "body{font:14px system-ui,sans-serif;max-width:1000px;margin:24px auto;color:#1b2733}"
+    "table{border-collapse:collapse;margin:8px 0 20px}td,th{border:1px solid #c8d2dc;padding:4px 10px;"
+    "text-align:left}th{background:#eef3f8}img{max-width:100%;margin:10px 0;border:1px solid #e3e8ee}"
+    ".note{background:#fff6dc;border:1px solid #e8d28a;padding:8px 12px}"
+)
+
+
+def _summary_rows(run: RunData) -> list[tuple[str, Any]]:
+    """The report's summary table: how the run ended and what it measured."""
+    summary = run.summary
+    result = ("completed" if summary.get("completed") else "timed out") + f" ({summary.get('end_reason')})"
+    return [
+        ("mission", run.mission),
+        ("result", result),
+        ("end time [s]", summary.get("end_time")),
+        ("steps", summary.get("steps")),
+        ("minimum altitude [m]", summary.get("min_altitude")),
+        ("joint-limit margin [rad]", summary.get("joint_limit_margin")),
+        ("steps without altitude", summary.get("altitude_lost_steps")),
+        ("velocity-limited steps", summary.get("velocity_limited_steps")),
+        ("wall time [s]", summary.get("wall_time_s")),
+    ]
+
+
+def _provenance_rows(provenance: dict[str, Any]) -> list[tuple[str, Any]]:
+    """The report's "what ran" table: overrides, the mission file, when, and the versions and machine."""
+    recorded = "not recorded (a run written before provenance)"
+    return [
+        ("overrides", provenance.get("overrides", recorded)),
+        ("mission file", provenance.get("mission_file", recorded)),
+        ("started (UTC)", provenance.get("started_at", recorded)),
+        ("uvms-mission", provenance.get("uvms_mission", recorded)),
+        ("mission hash", provenance.get("mission_hash", recorded)),
+        (
+            "python, numpy, numba",
+            ", ".join(str(provenance.get(k)) for k in ("python", "numpy", "numba")) if provenance else recorded,
+        ),
+        ("platform, host", f"{provenance.get('platform')}, {provenance.get('host')}" if provenance else recorded),
+    ]
+
+
+def _replay_html(run: RunData, replay_link: str | None) -> str:
+    """A link to the replay page, or the command that writes it."""
+    if replay_link is not None:
+        return f"<a href='{html.escape(replay_link, quote=True)}'>3D replay of the run</a>"
+    return f"no replay yet: <code>uvms replay {html.escape(str(run.path))}</code> writes it"
 
 
 def replay_link(run: RunData, output: Path) -> str | None:

@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
-from contextlib import ExitStack
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -20,7 +20,7 @@ from uvms_mission.plan import Plan
 if TYPE_CHECKING:
     from uvms_mission.live import LiveLink
     from uvms_mission.results import MoreFiles, effective_mission_text, write_run_directory
-    from uvms_mission.run_folders import NewRunFolder
+    from uvms_mission.run_folders import NewRunFolder, StagedRun
     from uvms_mission.run_result import RunResult
     from uvms_mission.simulate import NoticeCallback, ProgressCallback
 
@@ -93,15 +93,10 @@ def run(
     # (which `uvms validate` calls).
     from uvms_mission.provenance import utc_now
     from uvms_mission.results import add_provenance, checked_mission_text, run_folder_files, write_run_files
-    from uvms_mission.run_folders import NewRunFolder, stage_run
     from uvms_mission.simulate import simulate
 
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
-    with ExitStack() as stack:
-        staged = None
-        if output is not None:
-            destination = output if isinstance(output, NewRunFolder) else Path(output)
-            staged = stack.enter_context(stage_run(destination, force))
+    with _staging(output, force) as staged:
         plan = compile_mission(loaded)
         mission_text = checked_mission_text(plan, loaded) if staged is not None else ""
         started_at = utc_now()
@@ -113,3 +108,17 @@ def run(
             )
             staged.commit()
     return result
+
+
+def _staging(output: str | Path | NewRunFolder | None, force: bool) -> AbstractContextManager[StagedRun | None]:
+    """Where a run's files are staged until it is done (:func:`~uvms_mission.run_folders.stage_run`); None: nowhere.
+
+    Raises:
+        OutputExistsError: ``output`` holds something ``force`` does not allow to replace.
+        OutputError: ``output`` is a refused place or cannot be written.
+    """
+    if output is None:
+        return nullcontext()
+    from uvms_mission.run_folders import NewRunFolder, stage_run
+
+    return stage_run(output if isinstance(output, NewRunFolder) else Path(output), force)

@@ -280,12 +280,7 @@ class RunChannels:
         times = np.asarray(columns["t"], dtype=np.float64)
         q = np.column_stack([columns[name] for name in self.joint_names])
         poses = np.column_stack([columns[name] for name in POSE_NAMES])
-        qdot_names = [f"qdot{i + 1}" for i in range(self.tree.joint_count)]
-        rates = (
-            np.column_stack([columns[n] for n in qdot_names]).tolist()
-            if all(n in columns for n in qdot_names)
-            else None
-        )
+        rates = self._joint_rates(columns)
         # Many rows at once: the transforms and their quaternions, the JSON objects of the numbers.
         matrices = self.tree.matrices(q, poses)
         quaternions = quaternions_from_rotations(matrices[..., :3, :3])
@@ -322,6 +317,13 @@ class RunChannels:
                 self._ray.log(ray.message(distances[row], stamp), log_time=log_time)
         entries_until(math.inf)  # entered after the last logged row
         return len(times)
+
+    def _joint_rates(self, columns: Mapping[str, np.ndarray]) -> list[list[float]] | None:
+        """The commanded joint rates of every row [rad/s], or None for a run that did not log them."""
+        qdot_names = [f"qdot{i + 1}" for i in range(self.tree.joint_count)]
+        if not all(name in columns for name in qdot_names):
+            return None
+        return np.column_stack([columns[name] for name in qdot_names]).tolist()
 
     @staticmethod
     def _ray_lengths(columns: Mapping[str, np.ndarray]) -> list[float]:

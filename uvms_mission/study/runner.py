@@ -335,28 +335,21 @@ def _open_study(optuna: Any, loaded: LoadedStudy, database: Path) -> tuple[Any, 
     return study, storage
 
 
+@dataclass
 class _Trials:
     """A study's trials as they are asked for, run on the executor and told."""
 
-    def __init__(
-        self,
-        optuna: Any,
-        study: Any,
-        storage: str,
-        loaded: LoadedStudy,
-        output: Path,
-        executor: Executor,
-        on_trial: Callable[[TrialRow], None] | None,
-    ) -> None:
-        self.optuna = optuna
-        self.study = study
-        self.storage = storage
-        self.loaded = loaded
-        self.output = output
-        self.executor = executor
-        self.on_trial = on_trial
-        self.recipe = loaded.recipe(executor.point_timeout)
-        self.space = distributions(loaded.spec.parameters)
+    optuna: Any
+    study: Any
+    storage: str
+    loaded: LoadedStudy
+    output: Path
+    executor: Executor
+    on_trial: Callable[[TrialRow], None] | None
+
+    def __post_init__(self) -> None:
+        self.recipe = self.loaded.recipe(self.executor.point_timeout)
+        self.space = distributions(self.loaded.spec.parameters)
 
     def run_dir_of(self, number: int) -> Path:
         """The run folder of trial ``number``."""

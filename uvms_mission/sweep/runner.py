@@ -189,33 +189,28 @@ def run_sweep(
     return sweeping.report
 
 
+@dataclass
 class _Sweeping:
     """One sweep as its points come back: the table, the counts, the stopping rule, the run folders."""
 
-    def __init__(
-        self,
-        sweep: LoadedSweep,
-        output: Path,
-        executor: Executor,
-        resume: bool,
-        on_row: Callable[[SweepRow], None] | None,
-        level: float,
-        until_halfwidth: float | None,
-        more_files: MoreFiles | None,
-    ) -> None:
-        self.sweep = sweep
-        self.output = output
-        self.resume = resume
-        self.on_row = on_row
-        self.level = level
-        self.until_halfwidth = until_halfwidth
+    sweep: LoadedSweep
+    output: Path
+    executor: Executor
+    resume: bool
+    on_row: Callable[[SweepRow], None] | None
+    level: float
+    until_halfwidth: float | None
+    more_files: MoreFiles | None
+
+    def __post_init__(self) -> None:
+        sweep, executor = self.sweep, self.executor
         self.width = max(4, len(str(len(sweep.points) - 1)))
         self.parameters = list(sweep.spec.parameters)
-        self.report = SweepReport(output / TABLE_FILE, executor.description, self.parameters, sweep.metric_names)
-        self.recipe = sweep_recipe(sweep, executor.point_timeout, more_files)
+        self.report = SweepReport(self.output / TABLE_FILE, executor.description, self.parameters, sweep.metric_names)
+        self.recipe = sweep_recipe(sweep, executor.point_timeout, self.more_files)
         self.writer = TableWriter(self.report.table, table_columns(sweep))
         self.successes = 0
-        self.prefix = _Prefix(until_halfwidth, level) if until_halfwidth is not None else None
+        self.prefix = _Prefix(self.until_halfwidth, self.level) if self.until_halfwidth is not None else None
         self.handed: dict[int, Point] = {}  # the values of the points handed out and not yet back
         self.ahead: dict[
             int, SweepRow

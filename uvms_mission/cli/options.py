@@ -8,6 +8,7 @@ that run on the sweep executors (``sweep``, ``tune``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
 import typer
@@ -49,3 +50,19 @@ class ExecutorOptions:
         from uvms_mission.sweep import make_executor
 
         return make_executor(self.workers, self.dask, self.point_timeout or None)
+
+
+@dataclass(frozen=True)
+class RunsOptions:
+    """Where the runs of a sweep or a study go and run: ``--output``, the executor, ``--resume``, ``--force``."""
+
+    output: Path | None
+    executor: ExecutorOptions
+    resume: bool
+    force: bool
+
+    def folder(self, name: str) -> Path:
+        """The folder of the sweep or study called ``name``: ``--output``, else ``runs/<name>``."""
+        from uvms_mission.run_folders import default_folder
+
+        return self.output if self.output is not None else default_folder(name)

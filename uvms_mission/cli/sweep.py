@@ -19,7 +19,14 @@ from rich.text import Text
 from uvms_mission.cli.app import EXIT_FAILURE, MaxSteps, cell, command_set, literal
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.foxglove import McapOption, mcap_files
-from uvms_mission.cli.options import DEFAULT_POINT_TIMEOUT_S, DaskOption, ExecutorOptions, QuietOption, WorkersOption
+from uvms_mission.cli.options import (
+    DEFAULT_POINT_TIMEOUT_S,
+    DaskOption,
+    ExecutorOptions,
+    QuietOption,
+    RunsOptions,
+    WorkersOption,
+)
 from uvms_mission.cli.output import Mode, Reporter
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
@@ -237,19 +244,6 @@ def _load(
     return multirun(file, params, mode, fields["name"], set_, max_steps, fields["n"], fields["seed"], success)
 
 
-@dataclass(frozen=True)
-class _Settings:
-    """How a sweep runs: the options that are not about which points it has."""
-
-    output: Path | None
-    executor: ExecutorOptions
-    resume: bool
-    force: bool
-    level: float
-    until_halfwidth: float | None
-    more_files: MoreFiles | None
-
-
 @dataclass
 class _Progress:
     """Where a sweep writes and how far it got, for the message when it is interrupted."""
@@ -298,9 +292,8 @@ def sweep(
         if dry_run:
             _dry_run(out, file, loaded)
             return
-        executor = ExecutorOptions(workers, dask, point_timeout)
-        settings = _Settings(output, executor, resume, force, level, until_halfwidth, more_files)
-        report = _run(out, loaded, settings, progress)
+        runs = RunsOptions(output, ExecutorOptions(workers, dask, point_timeout), resume, force)
+        report = _run(out, loaded, runs, progress, level, until_halfwidth, more_files)
     except UvmsMissionError as error:
         raise out.fail(error) from None
     except KeyboardInterrupt:
@@ -320,19 +313,26 @@ def _dry_run(out: Reporter, file: Path, loaded: LoadedSweep) -> None:
     out.show(_dry_run_table(loaded))
 
 
-def _run(out: Reporter, loaded: LoadedSweep, settings: _Settings, progress: _Progress) -> SweepReport:
+def _run(
+    out: Reporter,
+    loaded: LoadedSweep,
+    runs: RunsOptions,
+    progress: _Progress,
+    level: float,
+    until_halfwidth: float | None,
+    more_files: MoreFiles | None,
+) -> SweepReport:
     """Run the sweep on its executor under a progress bar; ``progress`` follows it."""
-    from uvms_mission.run_folders import default_folder
     from uvms_mission.simulate import prepare_kernels
     from uvms_mission.sweep import run_sweep
 
-    sweep_dir = settings.output if settings.output is not None else default_folder(loaded.spec.name)
+    sweep_dir = runs.folder(loaded.spec.name)
     progress.sweep_dir = sweep_dir
     prepare_kernels(out.note)  # said before the workers start, since they would compile in silence
     counter = "{task.completed}/{task.total}, {task.fields[failed]} failed"
     with (
         interrupt_acknowledged(out),
-        settings.executor.executor() as executor,
+        runs.executor.executor() as executor,
         out.progress("runs", counter, len(loaded.points), failed=0) as bar,
     ):
 
@@ -345,12 +345,12 @@ def _run(out: Reporter, loaded: LoadedSweep, settings: _Settings, progress: _Pro
             loaded,
             sweep_dir,
             executor,
-            settings.resume,
-            settings.force,
+            runs.resume,
+            runs.force,
             advance,
-            settings.level,
-            settings.until_halfwidth,
-            more_files=settings.more_files,
+            level,
+            until_halfwidth,
+            more_files=more_files,
         )
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
@@ -10,7 +9,14 @@ import typer
 from rich.table import Table
 
 from uvms_mission.cli.app import EXIT_FAILURE, MaxSteps, cell, command_set, literal
-from uvms_mission.cli.options import DEFAULT_POINT_TIMEOUT_S, DaskOption, ExecutorOptions, QuietOption, WorkersOption
+from uvms_mission.cli.options import (
+    DEFAULT_POINT_TIMEOUT_S,
+    DaskOption,
+    ExecutorOptions,
+    QuietOption,
+    RunsOptions,
+    WorkersOption,
+)
 from uvms_mission.cli.output import Reporter
 from uvms_mission.cli.sweep import input_file, interrupt_acknowledged
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
@@ -113,16 +119,6 @@ def _trial_document(row: TrialRow) -> dict[str, Any]:
     }
 
 
-@dataclass(frozen=True)
-class _Settings:
-    """How a study runs: the options that are not about what it searches."""
-
-    output: Path | None
-    executor: ExecutorOptions
-    resume: bool
-    force: bool
-
-
 @commands.command()
 def tune(
     file: StudyArgument,
@@ -159,11 +155,11 @@ def tune(
     params = [text + ":log" if log and is_range_text(text) and ":log" not in text else text for text in param or []]
     fields = {"minimize": minimize, "maximize": maximize, "constraint": constraint, "trials": trials}
     fields |= {"batch": batch, "sampler": sampler, "seed": seed, "name": name}
-    settings = _Settings(output, ExecutorOptions(workers, dask, point_timeout), resume, force)
+    runs = RunsOptions(output, ExecutorOptions(workers, dask, point_timeout), resume, force)
     where: list[Path] = []  # the study folder, once known
     try:
         loaded = _load(file, params, set_ or [], fields, max_steps, out)
-        report, figures = _run(out, loaded, settings, where)
+        report, figures = _run(out, loaded, runs, where)
     except UvmsMissionError as error:
         raise out.fail(error) from None
     except KeyboardInterrupt:
@@ -171,15 +167,14 @@ def tune(
     _report(out, loaded, report, figures)
 
 
-def _run(out: Reporter, loaded: LoadedStudy, settings: _Settings, where: list[Path]) -> tuple[StudyReport, list[Path]]:
+def _run(out: Reporter, loaded: LoadedStudy, runs: RunsOptions, where: list[Path]) -> tuple[StudyReport, list[Path]]:
     """Run the study on its executor under a progress bar, then draw its figures (when matplotlib is there)."""
-    from uvms_mission.run_folders import default_folder
     from uvms_mission.simulate import prepare_kernels
     from uvms_mission.study import run_study
     from uvms_mission.viz import save_figures, study_figures
     from uvms_mission.viz.report import figures_available
 
-    study_dir = settings.output if settings.output is not None else default_folder(loaded.spec.name)
+    study_dir = runs.folder(loaded.spec.name)
     where.append(study_dir)
     prepare_kernels(out.note)
     sign = 1.0 if loaded.spec.direction == "minimize" else -1.0
@@ -187,7 +182,7 @@ def _run(out: Reporter, loaded: LoadedStudy, settings: _Settings, where: list[Pa
     counter = "{task.completed}/{task.total}, best {task.fields[best]}"
     with (
         interrupt_acknowledged(out),
-        settings.executor.executor() as executor,
+        runs.executor.executor() as executor,
         out.progress("trials", counter, loaded.spec.trials, best="-") as bar,
     ):
 
@@ -196,7 +191,7 @@ def _run(out: Reporter, loaded: LoadedStudy, settings: _Settings, where: list[Pa
                 best[:] = [min([sign * row.value, *best])]
             bar.update(advance=1, best=f"{sign * best[0]:.4g}" if best else "-")
 
-        report = run_study(loaded, study_dir, executor, resume=settings.resume, force=settings.force, on_trial=advance)
+        report = run_study(loaded, study_dir, executor, resume=runs.resume, force=runs.force, on_trial=advance)
     figures = save_figures(study_figures(study_dir), study_dir / "figures") if figures_available() else []
     return report, figures
 

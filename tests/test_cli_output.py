@@ -194,3 +194,9 @@ def test_reporter_fail_gives_exit_two_for_input_and_one_for_anything_else(capsys
         assert json.loads(second.out) == {"ok": False, "error": "disk full"}
     else:
         assert first.out == second.out == ""
+
+
+def test_reporter_writes_a_command_s_product_as_it_is_in_every_mode(capsys):
+    for quiet in (False, True):
+        Reporter(quiet).write('{"type": "object"}\n[red]kept[/red]')
+    assert capsys.readouterr().out == '{"type": "object"}\n[red]kept[/red]' * 2

@@ -60,7 +60,7 @@ def _show_type(out: Reporter, name: str, markdown: bool) -> None:
     entry = types[name]
     model = task_spec_model(entry.cls)
     if markdown:
-        typer.echo("\n".join(type_markdown(model)) + "\n", nl=False)
+        out.write("\n".join(type_markdown(model)) + "\n")
         return
     from rich.table import Table
 
@@ -105,7 +105,7 @@ def tasks(
     elif markdown:
         from uvms_mission.mission.task_specs import catalogue_markdown
 
-        typer.echo(catalogue_markdown(include_plugins=True), nl=False)
+        out.write(catalogue_markdown(include_plugins=True))
     else:
         _list_types(out)
     report_plugin_failures(out)
@@ -123,16 +123,16 @@ def schema(
     if kind == "mission":
         from uvms_mission.mission.schema import mission_json_schema
 
-        typer.echo(json.dumps(mission_json_schema(include_plugins=not builtin), indent=2))
+        out.write(json.dumps(mission_json_schema(include_plugins=not builtin), indent=2) + "\n")
         report_plugin_failures(out)
     elif kind == "sweep":
         from uvms_mission.sweep.schema import SweepSpec
 
-        typer.echo(json.dumps(SweepSpec.model_json_schema(by_alias=True), indent=2))
+        out.write(json.dumps(SweepSpec.model_json_schema(by_alias=True), indent=2) + "\n")
     elif kind == "study":
         from uvms_mission.study.schema import StudySpec
 
-        typer.echo(json.dumps(StudySpec.model_json_schema(by_alias=True), indent=2))
+        out.write(json.dumps(StudySpec.model_json_schema(by_alias=True), indent=2) + "\n")
     else:
         out.error(f"unknown schema {kind!r}; valid choices: mission, study, sweep")
         raise typer.Exit(EXIT_INPUT)

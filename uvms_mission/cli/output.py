@@ -122,6 +122,10 @@ class Reporter:
         ok = "ok" if "NO_COLOR" in os.environ else typer.style("ok", fg="green")
         typer.echo(f"{ok} {printable(str(subject))}{printable(detail)}")
 
+    def write(self, text: str) -> None:
+        """Text that is what the command prints (a JSON Schema, Markdown), on stdout as it is, in every mode."""
+        typer.echo(text, nl=False)
+
     def show(self, *renderables: RenderableType, soft_wrap: bool = False, style: str | None = None) -> None:
         """Tables and lines for people (rich mode only); strings are printed as they are, never as markup."""
         if self.rich:

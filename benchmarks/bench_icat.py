@@ -92,7 +92,7 @@ def recorded_chains(mission: str, every: int = 10) -> tuple[list[tuple[np.ndarra
         step.end_step(layout, state, snapshot)
         if int(state.step[0]) % every == 0:
             chains.append(tuple(np.array(part[first:]) for part in (state.J, state.activation, state.reference)))
-    parameters = (layout.level_starts, layout.lambdas, layout.thresholds, layout.weights)
+    parameters = tuple(layout.chain)
     return chains, parameters
 
 

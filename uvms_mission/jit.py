@@ -25,6 +25,7 @@ one ``note:`` line. A cache entry that cannot be read (corrupt, truncated) is co
 from __future__ import annotations
 
 import contextlib
+import enum
 import hashlib
 import os
 import stat
@@ -178,6 +179,9 @@ def _value_digest(value: Any, digest: Any, visiting: set[int]) -> None:
             digest.update(repr(value._fields).encode())
         for item in value:
             _value_digest(item, digest, visiting)
+    elif isinstance(value, type) and issubclass(value, enum.Enum):  # members are frozen by value
+        digest.update(f"{value.__module__}.{value.__qualname__}".encode())
+        digest.update(repr([(member.name, member.value) for member in value]).encode())
     elif isinstance(value, type):
         digest.update(f"{value.__module__}.{value.__qualname__}{getattr(value, '_fields', '')}".encode())
     elif callable(value) and hasattr(value, "__code__"):

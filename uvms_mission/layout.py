@@ -31,6 +31,24 @@ from uvms_mission.run_result import column_layout
 from uvms_mission.tasks.task import Task
 
 
+class ChainLayout(NamedTuple):
+    """One TPIK's priority levels over its stacked rows: where each level's rows start, its iCAT parameters."""
+
+    level_starts: IntArray  # (levels + 1,) row offsets of the levels
+    lambdas: FloatArray  # (levels,)
+    thresholds: FloatArray  # (levels,)
+    weights: FloatArray  # (levels,)
+
+
+class TopLevel(NamedTuple):
+    """TPIK 2's top level (parallel coordination): the same every step, so computed once, at the first."""
+
+    ready: IntArray  # 1 once computed
+    Q: FloatArray  # (n + 6, n + 6) the projector after it
+    QP2: FloatArray  # (n + 6, 6)
+    W: FloatArray  # (6, 6)
+
+
 class Layout(NamedTuple):
     """What the compiled step reads, fixed for a run (``T`` tasks, the TPIK 2 top task last)."""
 
@@ -55,14 +73,8 @@ class Layout(NamedTuple):
     row_task: IntArray  # (rows,) the task of each row
     hierarchy_tasks: int  # tasks of the hierarchy (the TPIK 2 top task, if any, comes after)
     first_row: int  # first row of the hierarchy (6 with parallel coordination, else 0)
-    level_starts: IntArray  # TPIK 1: levels over rows[first_row:], offsets relative to first_row
-    lambdas: FloatArray
-    thresholds: FloatArray
-    weights: FloatArray
-    level_starts_2: IntArray  # TPIK 2: its top level then the same levels, over all rows
-    lambdas_2: FloatArray
-    thresholds_2: FloatArray
-    weights_2: FloatArray
+    chain: ChainLayout  # TPIK 1: the levels over rows[first_row:], offsets relative to first_row
+    second_chain: ChainLayout  # TPIK 2 (parallel coordination): its top level, then the same levels, over all rows
     parallel: bool
     members: FloatArray  # (phases, hierarchy tasks) 1 for the tasks of each phase's action
     conditions: ConditionProgram
@@ -117,11 +129,7 @@ class RunState(NamedTuple):
     reading_given: IntArray  # 1: use `reading` as this step's altitude (a live link)
     reading: FloatArray  # [m] NaN: no reading
     error: IntArray  # (3,) error code, step, task (see uvms_mission.step)
-    # TPIK 2's top level (parallel coordination) is the same every step: computed once.
-    top_ready: IntArray
-    top_Q: FloatArray  # (n + 6, n + 6)
-    top_QP2: FloatArray  # (n + 6, 6)
-    top_W: FloatArray  # (6, 6)
+    top_level: TopLevel  # TPIK 2's top level (parallel coordination)
     # The dynamic plant (empty arrays with the kinematic one).
     plant_state: FloatArray  # changed in place by the plant
     plant_log: FloatArray  # (entries,) the plant's log of its last step
@@ -231,14 +239,13 @@ def lay_out(plan: Plan) -> Layout:
         **_stacked(tasks, starts, compiled_types(plan)),
         hierarchy_tasks=hierarchy,
         first_row=first_row,
-        level_starts=level_starts,
-        lambdas=lambdas,
-        thresholds=thresholds,
-        weights=weights,
-        level_starts_2=np.concatenate([[0], level_starts + 6]).astype(np.int64),
-        lambdas_2=np.concatenate([[DEFAULT_LAMBDA], lambdas]),
-        thresholds_2=np.concatenate([[DEFAULT_THRESHOLD], thresholds]),
-        weights_2=np.concatenate([[DEFAULT_WEIGHT], weights]),
+        chain=ChainLayout(level_starts, lambdas, thresholds, weights),
+        second_chain=ChainLayout(
+            np.concatenate([[0], level_starts + 6]).astype(np.int64),
+            np.concatenate([[DEFAULT_LAMBDA], lambdas]),
+            np.concatenate([[DEFAULT_THRESHOLD], thresholds]),
+            np.concatenate([[DEFAULT_WEIGHT], weights]),
+        ),
         parallel=parallel,
         members=np.ascontiguousarray(members),
         conditions=pack_conditions(plan.phases),
@@ -303,10 +310,7 @@ def new_run_state(plan: Plan, layout: Layout) -> RunState:
         reading_given=np.zeros(1, dtype=np.int64),
         reading=np.full(1, math.nan),
         error=np.zeros(3, dtype=np.int64),
-        top_ready=np.zeros(1, dtype=np.int64),
-        top_Q=np.eye(n + 6),
-        top_QP2=np.zeros((n + 6, 6)),
-        top_W=np.zeros((6, 6)),
+        top_level=TopLevel(np.zeros(1, dtype=np.int64), np.eye(n + 6), np.zeros((n + 6, 6)), np.zeros((6, 6))),
         plant_state=layout.plant_initial_state.copy(),
         plant_log=np.zeros(layout.plant_entries),
         plant_error_squares=np.zeros(6),

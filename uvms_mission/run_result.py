@@ -6,6 +6,7 @@ None of them needs the step loop to do so.
 
 from __future__ import annotations
 
+import enum
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -16,10 +17,30 @@ VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 POSE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")
 PARALLEL_TOP_TASK = "tpik2.measured_velocity"
 
-# Where the value of a logged column comes from (the compiled logger reads these codes).
-TIME, PHASE, POSE, JOINT, JOINT_RATE, VEHICLE_RATE, ALTITUDE = 0, 1, 2, 3, 4, 5, 6
-TOOL_POSITION, TOOL_RPY, VELOCITY_SCALE, DISTURBANCE, MEASURED, ACTIVATION, VALUE, TPIK2_ACTIVATION = range(7, 15)
-PLANT = 15  # an entry of the dynamic plant's log (uvms_mission.dynamics.plant.plant_columns)
+
+class ColumnSource(enum.IntEnum):
+    """Where the value of a logged column comes from (the compiled logger reads these codes).
+
+    A new column of an existing source is one line of :func:`column_layout`; a new source is a
+    member here and its branch in the step's logger.
+    """
+
+    TIME = 0  # [s]
+    PHASE = 1  # the running phase's index
+    POSE = 2  # vehicle pose entry [m, rad]
+    JOINT = 3  # q_i [rad]
+    JOINT_RATE = 4  # commanded qdot_i [rad/s]
+    VEHICLE_RATE = 5  # commanded body velocity entry [m/s, rad/s]
+    ALTITUDE = 6  # [m], NaN without a reading
+    TOOL_POSITION = 7  # tool origin in <w> [m]
+    TOOL_RPY = 8  # tool roll-pitch-yaw in <w> [rad]
+    VELOCITY_SCALE = 9  # the velocity-limit factor
+    DISTURBANCE = 10  # this step's disturbance entry [m/s, rad/s]
+    MEASURED = 11  # the measured body velocity entry [m/s, rad/s]
+    ACTIVATION = 12  # a task's largest total activation
+    VALUE = 13  # a task's value, in its unit
+    TPIK2_ACTIVATION = 14  # TPIK 2's top task's activation
+    PLANT = 15  # an entry of the dynamic plant's log (uvms_mission.dynamics.plant.plant_columns)
 
 
 @dataclass(frozen=True)
@@ -27,7 +48,7 @@ class Column:
     """One column of ``results.csv``: its name and where its value comes from (``source``, ``index``)."""
 
     name: str
-    source: int
+    source: ColumnSource
     index: int = 0
 
 
@@ -37,27 +58,27 @@ def column_layout(plan: Plan) -> tuple[Column, ...]:
     The names and the logged rows both come from this one definition.
     """
     joints = plan.robot.joint_count
-    columns = [Column("t", TIME), Column("phase", PHASE)]
-    columns += [Column(name, POSE, i) for i, name in enumerate(POSE_NAMES)]
-    columns += [Column(f"q{i + 1}", JOINT, i) for i in range(joints)]
-    columns += [Column(f"qdot{i + 1}", JOINT_RATE, i) for i in range(joints)]
-    columns += [Column(name, VEHICLE_RATE, i) for i, name in enumerate(VELOCITY_NAMES)]
-    columns.append(Column("altitude", ALTITUDE))
-    columns += [Column(f"tool_{name}", TOOL_POSITION, i) for i, name in enumerate(POSE_NAMES[:3])]
-    columns += [Column(f"tool_{name}", TOOL_RPY, i) for i, name in enumerate(POSE_NAMES[3:])]
-    columns.append(Column("velocity_scale", VELOCITY_SCALE))
+    columns = [Column("t", ColumnSource.TIME), Column("phase", ColumnSource.PHASE)]
+    columns += [Column(name, ColumnSource.POSE, i) for i, name in enumerate(POSE_NAMES)]
+    columns += [Column(f"q{i + 1}", ColumnSource.JOINT, i) for i in range(joints)]
+    columns += [Column(f"qdot{i + 1}", ColumnSource.JOINT_RATE, i) for i in range(joints)]
+    columns += [Column(name, ColumnSource.VEHICLE_RATE, i) for i, name in enumerate(VELOCITY_NAMES)]
+    columns.append(Column("altitude", ColumnSource.ALTITUDE))
+    columns += [Column(f"tool_{name}", ColumnSource.TOOL_POSITION, i) for i, name in enumerate(POSE_NAMES[:3])]
+    columns += [Column(f"tool_{name}", ColumnSource.TOOL_RPY, i) for i, name in enumerate(POSE_NAMES[3:])]
+    columns.append(Column("velocity_scale", ColumnSource.VELOCITY_SCALE))
     if plan.disturbances or plan.coordination == "parallel":
-        columns += [Column(f"disturbance_{name}", DISTURBANCE, i) for i, name in enumerate(VELOCITY_NAMES)]
-        columns += [Column(f"measured_{name}", MEASURED, i) for i, name in enumerate(VELOCITY_NAMES)]
-    columns += [Column(f"A.{task_id}", ACTIVATION, i) for i, task_id in enumerate(plan.task_ids)]
+        columns += [Column(f"disturbance_{name}", ColumnSource.DISTURBANCE, i) for i, name in enumerate(VELOCITY_NAMES)]
+        columns += [Column(f"measured_{name}", ColumnSource.MEASURED, i) for i, name in enumerate(VELOCITY_NAMES)]
+    columns += [Column(f"A.{task_id}", ColumnSource.ACTIVATION, i) for i, task_id in enumerate(plan.task_ids)]
     if plan.coordination == "parallel":
         # TPIK 2's own top task; the other activations are shared by both TPIKs (same state).
-        columns.append(Column(f"A.{PARALLEL_TOP_TASK}", TPIK2_ACTIVATION))
-    columns += [Column(f"x.{task_id}", VALUE, i) for i, task_id in enumerate(plan.task_ids)]
+        columns.append(Column(f"A.{PARALLEL_TOP_TASK}", ColumnSource.TPIK2_ACTIVATION))
+    columns += [Column(f"x.{task_id}", ColumnSource.VALUE, i) for i, task_id in enumerate(plan.task_ids)]
     if plan.plant is not None:
         from uvms_mission.dynamics.plant import plant_columns
 
-        columns += [Column(name, PLANT, i) for i, name in enumerate(plant_columns(plan.plant))]
+        columns += [Column(name, ColumnSource.PLANT, i) for i, name in enumerate(plant_columns(plan.plant))]
     return tuple(columns)
 
 

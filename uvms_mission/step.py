@@ -41,24 +41,7 @@ from uvms_mission.jit import kernel
 from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
 from uvms_mission.layout import Layout, RunState
 from uvms_mission.phases import condition_holds, phase_activations_into
-from uvms_mission.run_result import (
-    ACTIVATION,
-    ALTITUDE,
-    DISTURBANCE,
-    JOINT,
-    JOINT_RATE,
-    MEASURED,
-    PHASE,
-    PLANT,
-    POSE,
-    TIME,
-    TOOL_POSITION,
-    TOOL_RPY,
-    TPIK2_ACTIVATION,
-    VALUE,
-    VEHICLE_RATE,
-    VELOCITY_SCALE,
-)
+from uvms_mission.run_result import ColumnSource
 from uvms_mission.tasks.joint_limits import joint_margin
 from uvms_mission.tasks.task import finish_rows
 
@@ -228,44 +211,46 @@ def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, alti
     rpy = rpy_from_rotation(snapshot.wTt)
     for column in range(layout.column_source.size):
         source, index = layout.column_source[column], layout.column_index[column]
-        if source == TIME:
+        if source == ColumnSource.TIME:
             value = t
-        elif source == PHASE:
+        elif source == ColumnSource.PHASE:
             value = float(state.phase[0])
-        elif source == POSE:
+        elif source == ColumnSource.POSE:
             value = snapshot.pose[index]
-        elif source == JOINT:
+        elif source == ColumnSource.JOINT:
             value = snapshot.q[index]
-        elif source == JOINT_RATE:
+        elif source == ColumnSource.JOINT_RATE:
             value = state.command[index]
-        elif source == VEHICLE_RATE:
+        elif source == ColumnSource.VEHICLE_RATE:
             value = state.command[n + index]
-        elif source == ALTITUDE:
+        elif source == ColumnSource.ALTITUDE:
             value = altitude
-        elif source == TOOL_POSITION:
+        elif source == ColumnSource.TOOL_POSITION:
             value = snapshot.wTt[index, 3]
-        elif source == TOOL_RPY:
+        elif source == ColumnSource.TOOL_RPY:
             value = rpy[index]
-        elif source == VELOCITY_SCALE:
+        elif source == ColumnSource.VELOCITY_SCALE:
             value = state.scale[0]
-        elif source == DISTURBANCE:
+        elif source == ColumnSource.DISTURBANCE:
             value = state.disturbance[index]
-        elif source == MEASURED:
+        elif source == ColumnSource.MEASURED:
             value = snapshot.measured_velocity[index]
-        elif source == ACTIVATION:
+        elif source == ColumnSource.ACTIVATION:
             value = _largest(state.activation, layout.row_start[index], layout.row_stop[index])
-        elif source == VALUE:
+        elif source == ColumnSource.VALUE:
             value = state.values[index]
-        elif source == PLANT:
+        elif source == ColumnSource.PLANT:
             value = state.plant_log[index]
-        elif source == TPIK2_ACTIVATION:
+        elif source == ColumnSource.TPIK2_ACTIVATION:
             top = layout.hierarchy_tasks
             value = _largest(state.activation, layout.row_start[top], layout.row_stop[top])
         else:
             value = math.nan
         row[column] = value
         # A missing altitude or task value (no reading) is NaN by design; nothing else may be.
-        if math.isinf(value) or (math.isnan(value) and source != ALTITUDE and source != VALUE):
+        if math.isinf(value) or (
+            math.isnan(value) and source != ColumnSource.ALTITUDE and source != ColumnSource.VALUE
+        ):
             _fail(state.error, state.step[0], LOG_NOT_FINITE, column)
     state.log_count[0] += 1
 
@@ -327,10 +312,10 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
         state.J[first:],
         state.activation[first:],
         state.reference[first:],
-        layout.level_starts,
-        layout.lambdas,
-        layout.thresholds,
-        layout.weights,
+        layout.chain.level_starts,
+        layout.chain.lambdas,
+        layout.chain.thresholds,
+        layout.chain.weights,
         np.eye(size),
         np.zeros(size),
         0,
@@ -345,14 +330,14 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
             state.reference,
             layout.row_start[top],
             layout.row_stop[top],
-            layout.level_starts_2,
-            layout.lambdas_2,
-            layout.thresholds_2,
-            layout.weights_2,
-            state.top_ready,
-            state.top_Q,
-            state.top_QP2,
-            state.top_W,
+            layout.second_chain.level_starts,
+            layout.second_chain.lambdas,
+            layout.second_chain.thresholds,
+            layout.second_chain.weights,
+            state.top_level.ready,
+            state.top_level.Q,
+            state.top_level.QP2,
+            state.top_level.W,
             parts.level,
             parts.chain,
         )

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import abc
 import dataclasses
+import enum
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -75,8 +76,18 @@ if TYPE_CHECKING:
     from uvms_mission.robot import Robot
 
 NO_INTEGERS = np.zeros(0, dtype=np.int64)
-KIND_CODES: dict[str, int] = {"equality": 0, "upper": 1, "lower": 2, "two_sided": 3}
-EQUALITY, UPPER, LOWER, TWO_SIDED = 0, 1, 2, 3
+
+
+class KindCode(enum.IntEnum):
+    """An activation kind as the compiled core reads it."""
+
+    EQUALITY = 0
+    UPPER = 1  # x <= maximum
+    LOWER = 2  # x >= minimum
+    TWO_SIDED = 3  # both
+
+
+KIND_CODES: dict[str, KindCode] = {code.name.lower(): code for code in KindCode}
 
 
 def measure_signature() -> Any:
@@ -138,8 +149,8 @@ class Activation:
 
     @property
     def code(self) -> int:
-        """The kind as the compiled core reads it."""
-        return KIND_CODES[self.kind]
+        """The kind as the compiled core reads it (a plain int: numba types an enum member apart)."""
+        return int(KIND_CODES[self.kind])
 
     def bounds(self, rows: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Per-row ``(upper - buffer, upper, lower, lower + buffer)`` (NaN where there is no bound)."""
@@ -170,13 +181,13 @@ def activation_into(
 ) -> None:
     """The internal activation rule (see the module docstring), row by row, into ``out``."""
     for row in range(out.size):
-        if kind == EQUALITY:
+        if kind == KindCode.EQUALITY:
             out[row] = 1.0
             continue
         value = 0.0
-        if kind in (UPPER, TWO_SIDED):
+        if kind in (KindCode.UPPER, KindCode.TWO_SIDED):
             value += bell_increasing(bounded[row], upper_start[row], upper[row], 0.0, 1.0)
-        if kind in (LOWER, TWO_SIDED):
+        if kind in (KindCode.LOWER, KindCode.TWO_SIDED):
             value += bell_decreasing(bounded[row], lower[row], lower_end[row], 0.0, 1.0)
         out[row] = value
 

@@ -18,7 +18,7 @@ from uvms_mission.cli import app
 from uvms_mission.export import export_run, run_mcap_files
 from uvms_mission.export import mcap_file as mcap_module
 from uvms_mission.results import MCAP_FILE
-from uvms_mission.run_folders import RUN_ENTRIES
+from uvms_mission.run_folders import read_manifest
 from uvms_mission.run_result import POSE_NAMES
 from uvms_mission.scene import robot_from_description
 
@@ -299,10 +299,10 @@ def test_a_run_folder_with_its_mcap_file_is_still_a_run_folder(tmp_path):
     short = ["simulation.duration=1"]
     api.run(REPO / "missions" / "ex3.yaml", short, output=folder, more_files=run_mcap_files)
     export_run(folder)  # replaced whole, in place
+    assert MCAP_FILE in read_manifest(folder)
     api.run(REPO / "missions" / "ex3.yaml", short, output=folder, force=True)  # --force may replace it
     assert not (folder / MCAP_FILE).exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
-    assert MCAP_FILE in RUN_ENTRIES
 
 
 def test_a_sweep_with_mcap_writes_one_file_per_run(tmp_path):

@@ -19,13 +19,16 @@ from uvms_mission.cli import app
 from uvms_mission.errors import OutputError, OutputExistsError
 from uvms_mission.results import read_run, write_run
 from uvms_mission.run_folders import (
-    RUN_ENTRIES,
+    EARLIER_RUN_ENTRIES,
+    MANIFEST,
     RUN_MARKER,
     SWEEP_ENTRIES,
     NewRunFolder,
     default_folder,
     is_run_folder,
     open_sweep_folder,
+    read_manifest,
+    record_output,
     stage_run,
 )
 from uvms_mission.run_result import RunResult
@@ -66,9 +69,62 @@ def debris(parent: Path) -> list[str]:
     return sorted(name for name in os.listdir(parent) if ".uvms-" in name and name != RUN_MARKER)
 
 
-def test_every_file_a_run_or_sweep_writes_is_known_to_the_replacement_rules():
-    assert {results.RESULTS_FILE, results.SUMMARY_FILE, results.MISSION_FILE, results.SCENE_FILE} <= RUN_ENTRIES
-    assert {point_run.POINT_FILE, "figures", "replay.html", "report.html"} <= RUN_ENTRIES
+def test_a_run_folders_manifest_lists_exactly_what_its_writer_wrote(tmp_path):
+    folder = tmp_path / "run"
+    api.run(SMALL, ["simulation.duration=1"], output=folder)
+    written = {results.RESULTS_FILE, results.SUMMARY_FILE, results.MISSION_FILE, results.SCENE_FILE}
+    assert read_manifest(folder) == written
+    assert set(os.listdir(folder)) == written | {RUN_MARKER, MANIFEST}
+    json.loads((folder / MANIFEST).read_text())  # JSON, like the marker
+
+
+def test_a_new_kind_of_file_in_a_run_is_replaced_by_force(tmp_path):
+    # A writer's new output needs no list elsewhere: the manifest says it is the run's.
+    out = write_run(tmp_path / "out", fake_result(1), extra={"attitude.npz": b"\x93NUMPY"})
+    assert "attitude.npz" in read_manifest(out) and is_run_folder(out)
+    assert generation_of(write_generation(out, 2)) == 2
+    assert not (out / "attitude.npz").exists()
+
+
+def test_files_written_into_a_finished_run_are_recorded_and_replaced_by_force(tmp_path):
+    out = write_generation(tmp_path / "out", 1, force=False)
+    (out / "replay.html").write_text("<html>")
+    record_output(out / "replay.html")
+    (out / "notes.txt").write_text("mine")  # not recorded: not ours
+    assert read_manifest(out) == {"results.csv", "summary.json", "mission.yaml", "replay.html"}
+    with pytest.raises(OutputExistsError, match=r"did not write \(notes.txt\)"):
+        write_generation(out, 2)
+    (out / "notes.txt").unlink()
+    assert generation_of(write_generation(out, 3)) == 3 and not (out / "replay.html").exists()
+    record_output(tmp_path / "elsewhere.html")  # not in a run folder: nothing recorded, nothing made
+    assert sorted(os.listdir(tmp_path)) == ["out"]
+
+
+def test_a_run_folder_of_an_earlier_version_is_recognised_by_its_marker_and_files(tmp_path):
+    # Version 0.1.x wrote a marker and no manifest; it may hold what those versions wrote.
+    out = write_generation(tmp_path / "out", 1, force=False)
+    (out / MANIFEST).unlink()
+    (out / "figures").mkdir()
+    assert is_run_folder(out) and "figures" in EARLIER_RUN_ENTRIES
+    record_output(out / "report.html")  # written into it now: it gets a manifest of what it holds
+    assert read_manifest(out) == {"results.csv", "summary.json", "mission.yaml", "figures", "report.html"}
+    (out / MANIFEST).unlink()
+    (out / "attitude.npz").write_bytes(b"")  # not a file those versions wrote
+    with pytest.raises(OutputExistsError, match=r"attitude.npz"):
+        write_generation(out, 2)
+    (out / "attitude.npz").unlink()
+    assert generation_of(write_generation(out, 3)) == 3
+
+
+def test_a_run_folder_whose_manifest_is_unreadable_is_not_known_to_be_ours(tmp_path):
+    out = write_generation(tmp_path / "out", 1, force=False)
+    (out / MANIFEST).write_text("{not json")
+    assert not is_run_folder(out)
+    with pytest.raises(OutputExistsError, match="did not write"):
+        write_generation(out, 2)
+
+
+def test_every_file_a_sweep_writes_is_known_to_the_replacement_rules():
     sweep_files = {sweep_runner.TABLE_FILE, sweep_runner.SWEEP_COPY, sweep_runner.SUMMARY_FILE, sweep_runner.RUNS_DIR}
     study = study_runner
     study_files = {study.STORAGE_FILE, study.STUDY_COPY, study.SUMMARY_FILE, study.TRIALS_FILE}
@@ -81,6 +137,7 @@ def test_a_run_folder_carries_a_marker_and_replaces_only_runs(tmp_path):
     assert marker == {"kind": "run", "format": 1, "version": "0.1.0"}
     (out / "figures").mkdir()
     (out / "figures" / "altitude.png").write_bytes(b"png")
+    record_output(out / "figures")  # as uvms plot does
     with pytest.raises(OutputExistsError, match="--force"):
         write_generation(out, 2, force=False)
     assert generation_of(write_generation(out, 3)) == 3  # a run with its figures is replaced
@@ -191,7 +248,9 @@ def test_staging_folders_of_dead_runs_are_cleaned_and_others_reported(tmp_path, 
     pid = dead_pid()
     stale = side_folder(tmp_path, "out", "new", pid)
     (stale / RUN_MARKER).write_text('{"kind": "run"}')
+    (stale / MANIFEST).write_text('{"kind": "run-manifest", "format": 1, "entries": ["results.csv", "new.bin"]}')
     (stale / "results.csv").write_text("t\n")  # killed while writing
+    (stale / "new.bin").write_text("")  # a file no list names: its manifest does
     empty = side_folder(tmp_path, "out", "old", pid)  # killed before the old run was moved in
     alive = side_folder(tmp_path, "out", "new", os.getppid())  # a run in progress
     foreign = side_folder(tmp_path, "out", "new", pid, token="zzzz9999")
@@ -364,6 +423,7 @@ def small_sweep(tmp_path):
 
 def test_sweep_force_replaces_only_the_sweeps_own_runs(small_sweep):
     runs = small_sweep / "runs"
+    assert point_run.POINT_FILE in read_manifest(runs / "0000")  # a point's own file, recorded by its writer
     (runs / "notes.txt").write_text("mine")
     (runs / "0007").mkdir()
     (runs / "0007" / "data.csv").write_text("mine")

@@ -103,12 +103,10 @@ def write_run_files(
     Raises:
         OutputError: a file cannot be written.
     """
-    staged.write_text(RESULTS_FILE, results_csv_text(result))
-    staged.write_text(SUMMARY_FILE, json_text(result.summary))
+    files: dict[str, str | bytes] = {RESULTS_FILE: results_csv_text(result), SUMMARY_FILE: json_text(result.summary)}
     if mission_text is not None:
-        staged.write_text(MISSION_FILE, mission_text)
-    for name, text in (extra or {}).items():
-        staged.write_text(name, text)
+        files[MISSION_FILE] = mission_text
+    staged.write_files({**files, **(extra or {})})
 
 
 def write_run(

@@ -1,21 +1,25 @@
 """Run and sweep folders on disk: their markers, what ``force`` may replace, and replacement that survives kill -9.
 
 Every folder this program writes carries a marker file, ``.uvms-run`` in a run folder and
-``.uvms-sweep`` in a sweep folder (small JSON: kind, format, package version). ``force`` replaces
-a folder only when it is empty, or holds a run marker and nothing but the files a run folder is
-made of; anything else is refused and left untouched. The current folder, its parents, the home
-folder and the root are never written to.
+``.uvms-sweep`` in a sweep folder (small JSON: kind, format, package version). A run folder also
+holds its manifest, ``.uvms-manifest``: the entries its writer wrote (and those written into it
+later: figures, replay and report pages, the MCAP file; see :func:`record_output`). ``force``
+replaces a folder only when it is empty, or holds a run marker and nothing but the entries its
+manifest lists; anything else is refused and left untouched. A run folder written before
+manifests existed (0.1.x: a marker, no manifest) may hold what those versions wrote
+(:data:`EARLIER_RUN_ENTRIES`). The current folder, its parents, the home folder and the root are
+never written to.
 
 A run is written into a staging folder next to its final place (``.NAME.uvms-new-HOST-PID-XXXX``,
-the marker first) and swapped in when complete: by one atomic exchange of the two folders where
-the system offers it (Linux ``renameat2``), else by setting the old run aside
-(``.NAME.uvms-old-HOST-PID-XXXX``) and renaming the new one into place; the old run is removed
-last. Whatever instant a process is killed at, ``NAME`` holds the old run or the new one, or (only
-between the two renames of the fallback) nothing while the old run is set aside. The next run to
-the same place recognises these folders by name: it restores a set-aside run whose replacement
-died and removes the staging folders of dead processes (on this host; others are left alone).
-Swaps into one folder are serialised by a lock on that folder (``flock``), so concurrent runs to
-the same place replace each other in turn.
+the marker first, then the manifest naming each entry before it is written) and swapped in when
+complete: by one atomic exchange of the two folders where the system offers it (Linux
+``renameat2``), else by setting the old run aside (``.NAME.uvms-old-HOST-PID-XXXX``) and renaming
+the new one into place; the old run is removed last. Whatever instant a process is killed at,
+``NAME`` holds the old run or the new one, or (only between the two renames of the fallback)
+nothing while the old run is set aside. The next run to the same place recognises these folders by
+name: it restores a set-aside run whose replacement died and removes the staging folders of dead
+processes (on this host; others are left alone). Swaps into one folder are serialised by a lock on
+that folder (``flock``), so concurrent runs to the same place replace each other in turn.
 
 Without ``-o``, runs go to a new folder ``runs/<name>/<UTC start time>`` (see :class:`NewRunFolder`).
 """
@@ -35,7 +39,7 @@ import signal
 import socket
 import tempfile
 import threading
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -53,9 +57,12 @@ MARKER_FORMAT = 1
 RUNS_FOLDER = Path("runs")  # the default base of run and sweep folders
 LATEST = "latest"  # RUNS_FOLDER/<name>/latest -> the newest run of that mission
 
-# What a run folder and a sweep folder may hold (and ``--force`` may therefore remove): the files
-# of results.py, the sweep runner, the figure commands and the MCAP export.
-RUN_ENTRIES = frozenset(
+MANIFEST = ".uvms-manifest"  # a run folder's entries, as its writers recorded them
+MANIFEST_FORMAT = 1
+
+# What a run folder written before manifests existed (version 0.1.x) may hold: the files those
+# versions wrote into one. Fixed: newer run folders say what they hold in their manifest.
+EARLIER_RUN_ENTRIES = frozenset(
     {
         RUN_MARKER,
         "results.csv",
@@ -69,9 +76,11 @@ RUN_ENTRIES = frozenset(
         "run.mcap",
     }
 )
+# What a sweep folder may hold (and ``--force`` may therefore remove): the sweep runner's files,
+# the figure command's and, for a study folder (uvms tune is a sweep folder of trials), the study's.
 SWEEP_ENTRIES = frozenset(
     {SWEEP_MARKER, "sweep.csv", "sweep.yaml", "sweep.json", "runs", "figures"}
-    | {"study.db", "study.yaml", "study.json", "trials.csv"}  # a study folder (uvms tune) is a sweep folder of trials
+    | {"study.db", "study.yaml", "study.json", "trials.csv"}
 )
 
 _HOST = hashlib.sha1(socket.gethostname().encode(), usedforsecurity=False).hexdigest()[:6]
@@ -109,12 +118,72 @@ def _listing(names: list[str], limit: int = 3) -> str:
     return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
-def is_run_folder(folder: Path) -> bool:
-    """Whether ``folder`` is a run folder this program wrote: a run marker and only run files."""
+def manifest_text(entries: Iterable[str]) -> str:
+    """The JSON of a run folder's manifest: the entries its writers wrote, sorted."""
+    return json.dumps({"kind": "run-manifest", "format": MANIFEST_FORMAT, "entries": sorted(set(entries))}) + "\n"
+
+
+def read_manifest(folder: Path) -> frozenset[str] | None:
+    """The entries a run folder's manifest lists; None when it has no manifest (written before 0.2).
+
+    A manifest that does not parse lists nothing: the folder's files are then not known to be ours.
+    """
     try:
-        return read_marker(folder, "run") is not None and not _foreign_entries(folder, RUN_ENTRIES)
+        text = (folder / MANIFEST).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    except OSError:
+        return frozenset()
+    try:
+        data = json.loads(text)
+        entries = data["entries"] if isinstance(data, dict) and data.get("kind") == "run-manifest" else []
+    except (ValueError, KeyError):
+        return frozenset()
+    return frozenset(name for name in entries if isinstance(name, str)) if isinstance(entries, list) else frozenset()
+
+
+def run_folder_entries(folder: Path) -> frozenset[str]:
+    """What a run folder may hold: its marker, its manifest and the entries it lists.
+
+    A folder without a manifest (written before manifests existed) may hold :data:`EARLIER_RUN_ENTRIES`.
+    """
+    listed = read_manifest(folder)
+    if listed is None:
+        return EARLIER_RUN_ENTRIES
+    return listed | {RUN_MARKER, MANIFEST}
+
+
+def is_run_folder(folder: Path) -> bool:
+    """Whether ``folder`` is a run folder this program wrote: a run marker and only the entries it records."""
+    try:
+        return read_marker(folder, "run") is not None and not _foreign_entries(folder, run_folder_entries(folder))
     except OSError:
         return False
+
+
+def _write_manifest(folder: Path, entries: Iterable[str]) -> None:
+    staging = folder / f".{MANIFEST}.partial"
+    staging.write_text(manifest_text(entries), encoding="utf-8")
+    os.replace(staging, folder / MANIFEST)
+
+
+def record_output(path: Path) -> None:
+    """Record ``path``, just written by this program, in the manifest of the run folder it is in.
+
+    ``uvms plot``, ``uvms replay``, ``uvms report`` and ``uvms export`` write into a finished run
+    folder; recorded, their files are the run's, and ``force`` may replace the folder with them.
+    Nothing happens when ``path``'s folder is not a run folder. A run folder written before
+    manifests existed gets one: the entries earlier versions wrote that it holds, and ``path``.
+    """
+    folder = Path(path).parent
+    if read_marker(folder, "run") is None:
+        return
+    with suppress(OSError, OutputError), _locked(folder):  # two commands writing into one run in turn
+        listed = read_manifest(folder)
+        if listed is None:
+            listed = frozenset(name for name in os.listdir(folder) if name in EARLIER_RUN_ENTRIES) - {RUN_MARKER}
+        if Path(path).name not in listed:
+            _write_manifest(folder, listed | {Path(path).name})
 
 
 def refuse_dangerous_place(folder: Path) -> None:
@@ -167,7 +236,7 @@ def check_replaceable(folder: Path, force: bool) -> None:
             f"{folder} already exists; choose another folder, or replace it with --force (force=True)"
         )
     if entries:
-        foreign = _foreign_entries(folder, RUN_ENTRIES)
+        foreign = _foreign_entries(folder, run_folder_entries(folder))
         if foreign:
             raise OutputExistsError(
                 f"{folder} holds files this program did not write ({_listing(foreign)}); "
@@ -312,9 +381,12 @@ def _empty(path: Path) -> bool:
 
 
 def _ours_to_remove(path: Path) -> bool:
-    """A folder holding only the files of a run (a staging folder, killed even while writing its marker)."""
+    """A folder holding only the files of a run (a staging folder, killed even while writing its marker).
+
+    A staging folder's manifest names each entry before it is written, so it covers what a killed run left.
+    """
     try:
-        return not _foreign_entries(path, RUN_ENTRIES)
+        return not _foreign_entries(path, run_folder_entries(path))
     except OSError:
         return False
 
@@ -390,8 +462,9 @@ class StagedRun:
                 self.staging = Path(tempfile.mkdtemp(prefix=_side_prefix(self._name, "new"), dir=self.parent))
             except OSError as error:
                 raise OutputError(f"cannot write in {self.parent}: {error.strerror or error}") from None
+        self._entries: set[str] = set()
         try:
-            self.write_text(RUN_MARKER, marker_text("run"))  # first: a staging folder is always recognisable
+            self._write(RUN_MARKER, marker_text("run"))  # first: a staging folder is always recognisable
         except BaseException:
             self.discard()
             raise
@@ -404,11 +477,32 @@ class StagedRun:
         return self._destination
 
     def write_text(self, name: str, text: str | bytes) -> None:
-        """Write one file of the run (text as UTF-8, bytes as they are).
+        """Write one entry of the run (text as UTF-8, bytes as they are), recorded in its manifest first.
 
         Raises:
             OutputError: it cannot be written (disk full, an unencodable character).
         """
+        self.write_files({name: text})
+
+    def write_files(self, files: Mapping[str, str | bytes]) -> None:
+        """Write entries of the run: their names are added to the manifest (once), then each is written.
+
+        The manifest names an entry before it exists, so a staging folder left by a killed run holds
+        nothing its manifest does not list (and is removed whole by the next run).
+
+        Raises:
+            OutputError: an entry or the manifest cannot be written.
+        """
+        if not self._entries.issuperset(files):
+            self._entries.update(files)
+            try:
+                _write_manifest(self.staging, self._entries)
+            except OSError as error:
+                raise OutputError(f"cannot write {self.path / MANIFEST}: {error.strerror or error}") from None
+        for name, text in files.items():
+            self._write(name, text)
+
+    def _write(self, name: str, text: str | bytes) -> None:
         try:
             if isinstance(text, bytes):
                 (self.staging / name).write_bytes(text)

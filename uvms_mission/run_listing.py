@@ -1,7 +1,9 @@
 """The run folders found below a directory, newest first: what ``uvms runs`` lists.
 
 A run folder is a directory holding ``summary.json`` and ``results.csv`` (``uvms run`` and every
-point of a sweep write one). Its time is the provenance's start time, or, for a run written
+point of a sweep write one) that its manifest lists (see :mod:`uvms_mission.run_folders`); a folder
+without a manifest (written before manifests, or before markers, existed) is a run folder when it
+holds the two files. Its time is the provenance's start time, or, for a run written
 before provenance existed, the time ``summary.json`` was last modified.
 """
 
@@ -17,6 +19,7 @@ from typing import Any
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.provenance import PROVENANCE_KEY, iso_utc, parse_iso_utc
 from uvms_mission.results import RESULTS_FILE, SUMMARY_FILE
+from uvms_mission.run_folders import read_manifest
 
 FROM_PROVENANCE = "provenance"
 FROM_MODIFIED = "modified"
@@ -75,7 +78,10 @@ def _relative(path: Path, root: Path) -> str:
 
 
 def is_run_folder(path: Path) -> bool:
-    """Whether ``path`` holds a run (``summary.json`` and ``results.csv``)."""
+    """Whether ``path`` holds a run: ``summary.json`` and ``results.csv``, listed in its manifest if it has one."""
+    listed = read_manifest(path)
+    if listed is not None and not {SUMMARY_FILE, RESULTS_FILE} <= listed:
+        return False
     return (path / SUMMARY_FILE).is_file() and (path / RESULTS_FILE).is_file()
 
 

@@ -20,6 +20,7 @@ from uvms_mission.export.recorded_run import open_channels, publish_run, run_dat
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.provenance import PROVENANCE_KEY
 from uvms_mission.results import MCAP_FILE, MISSION_FILE, json_text
+from uvms_mission.run_folders import record_output
 from uvms_mission.run_result import RunResult
 from uvms_mission.viz.run_data import RunData, read_run_data
 
@@ -108,6 +109,7 @@ def export_run(run_dir: str | Path, output: str | Path | None = None) -> Path:
         staging.unlink(missing_ok=True)
         write_mcap(run, staging, mission_text)
         os.replace(staging, path)
+        record_output(path)
     except OSError as error:
         staging.unlink(missing_ok=True)
         raise OutputError(f"cannot write {path}: {error.strerror or error}") from None

@@ -26,6 +26,7 @@ import numpy as np
 
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.results import write_text_atomic
+from uvms_mission.run_folders import record_output
 from uvms_mission.scene import robot_from_description
 from uvms_mission.viz.run_data import RunData
 from uvms_mission.viz.units import column_unit
@@ -135,5 +136,7 @@ def replay_html(run: RunData) -> str:
 
 
 def write_replay(run: RunData, output: Path) -> Path:
-    """Write the replay page atomically; returns its path."""
-    return write_text_atomic(output, replay_html(run))
+    """Write the replay page atomically (recorded in the run folder it is written into); returns its path."""
+    path = write_text_atomic(output, replay_html(run))
+    record_output(path)
+    return path

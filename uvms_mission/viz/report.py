@@ -19,6 +19,7 @@ from uvms_mission.errors import UvmsMissionError
 from uvms_mission.examples import header_description
 from uvms_mission.provenance import PROVENANCE_KEY
 from uvms_mission.results import MISSION_FILE, write_text_atomic
+from uvms_mission.run_folders import record_output
 from uvms_mission.version import __version__
 from uvms_mission.viz.matplotlib_backend import pyplot
 from uvms_mission.viz.run_data import RunData
@@ -169,5 +170,7 @@ def replay_link(run: RunData, output: Path) -> str | None:
 
 
 def write_report(run: RunData, output: Path) -> Path:
-    """Write the report page atomically; returns its path."""
-    return write_text_atomic(output, report_html(run, replay_link(run, output)))
+    """Write the report page atomically (recorded in the run folder it is written into); returns its path."""
+    path = write_text_atomic(output, report_html(run, replay_link(run, output)))
+    record_output(path)
+    return path

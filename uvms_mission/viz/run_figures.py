@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.run_folders import record_output
 from uvms_mission.viz.matplotlib_backend import pyplot
 from uvms_mission.viz.run_data import RunData
 
@@ -422,9 +423,10 @@ def run_figures(run: RunData) -> dict[str, Figure]:
 
 
 def save_figures(figures: dict[str, Figure], output: Path, fmt: str = "png") -> list[Path]:
-    """Write each figure as ``output/<name>.<fmt>`` and close it."""
+    """Write each figure as ``output/<name>.<fmt>`` and close it (``output`` is recorded in the run folder it is in)."""
     plt = pyplot()
     output.mkdir(parents=True, exist_ok=True)
+    record_output(output)  # before the figures: a folder named in the manifest may be half full, never foreign
     paths = []
     for name, figure in figures.items():
         path = output / f"{name}.{fmt}"

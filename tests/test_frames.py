@@ -11,6 +11,7 @@ import uvms_mission
 from uvms_mission import api, frames
 from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.results import read_run as read_run_arrays
+from uvms_mission.run_folders import NewRunFolder
 from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
 
 ASSETS = Path(__file__).parent / "assets"
@@ -54,8 +55,19 @@ def test_read_run_gives_the_results_indexed_by_time(run_dir):
 def test_read_run_of_a_folder_without_a_run(tmp_path):
     with pytest.raises(InputError, match="no such run directory"):
         uvms_mission.read_run(tmp_path / "nowhere")
-    with pytest.raises(InputError, match="not a run directory"):
+    with pytest.raises(InputError, match="an empty folder; expected a run folder"):
         uvms_mission.read_run(tmp_path)
+
+
+def test_read_run_of_a_missions_folder_of_runs_reads_its_latest(tmp_path, monkeypatch):
+    # The documented example: uvms_mission.read_run("runs/ex3") after `uvms run missions/ex3.yaml`.
+    monkeypatch.chdir(tmp_path)
+    older = api.run(ASSETS / "small.yaml", overrides=["simulation.duration=1"], output=NewRunFolder(Path("runs/small")))
+    newer = NewRunFolder(Path("runs/small"))
+    api.run(ASSETS / "small.yaml", overrides=["simulation.duration=2"], output=newer)
+    frame = uvms_mission.read_run("runs/small")
+    assert frame.attrs["path"] == str(newer.path) and frame.index[-1] == pytest.approx(2.0, abs=0.02)
+    assert older.summary["end_time"] < frame.attrs["summary"]["end_time"]
 
 
 def test_read_sweep_gives_the_table_with_typed_columns(sweep_dir):

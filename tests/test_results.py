@@ -1,11 +1,16 @@
 import csv
 import io
 import math
+import os
+import shutil
 from pathlib import Path
 
 import numpy as np
+import pytest
 
-from uvms_mission.results import results_csv_text
+from uvms_mission.errors import InputError
+from uvms_mission.results import EXPECTED_RUN, RESULTS_FILE, results_csv_text, run_folder_of, write_run
+from uvms_mission.run_folders import LATEST, NewRunFolder
 from uvms_mission.run_result import RunResult
 
 from .conftest import run_mission
@@ -37,3 +42,68 @@ def test_results_csv_is_the_csv_modules_text_byte_for_byte():
     )
     assert results_csv_text(odd) == csv_module_text(odd)
     assert results_csv_text(odd).splitlines()[1] == '0,"go, then ""stop""",'
+
+
+def fake_run(mission: str = "fake") -> RunResult:
+    data = np.column_stack([np.arange(4) * 0.1, np.zeros(4), np.arange(4.0)])
+    return RunResult(["t", "phase", "x"], data, ["go"], {"mission": mission})
+
+
+def one_problem(path) -> str:
+    with pytest.raises(InputError) as caught:
+        run_folder_of(path)
+    (problem,) = caught.value.problems
+    assert "\n" not in str(problem) and str(problem).startswith(f"{path}: ")
+    return str(problem)
+
+
+def test_a_missions_folder_of_runs_gives_its_latest_run(tmp_path):
+    base = tmp_path / "runs" / "fake"
+    first = write_run(NewRunFolder(base), fake_run())
+    second = write_run(NewRunFolder(base), fake_run())  # the same second: named with -2
+    assert os.readlink(base / LATEST) == second.name
+    assert run_folder_of(base) == second  # the link's target: messages and pages name the run
+    assert run_folder_of(first) == first and run_folder_of(base / LATEST) == base / LATEST  # a run is itself
+    (base / LATEST).unlink()  # where links cannot be made: the newest by start time, then suffix
+    assert run_folder_of(base) == second
+    for name in ("20261214-203015", "20261214-203015-2", "20261214-203015-10", "20991231-235959"):
+        shutil.copytree(first, base / name)
+    (base / "20991231-235959" / RESULTS_FILE).unlink()  # not a run: passed over
+    (base / "zz-not-a-time").mkdir()
+    assert run_folder_of(base) == second  # today's runs are newer than 2026-12-14's
+    for path in (first, second, base / "20261214-203015-2"):
+        shutil.rmtree(path)
+    assert run_folder_of(base) == base / "20261214-203015-10"  # suffixes compare as numbers
+
+
+def test_a_missions_folder_whose_latest_is_gone_says_so(tmp_path):
+    base = tmp_path / "fake"
+    run = write_run(NewRunFolder(base), fake_run())
+    shutil.rmtree(run)
+    message = one_problem(base)
+    assert f"its latest ({run.name}) is not a run folder" in message and EXPECTED_RUN in message
+
+
+@pytest.mark.parametrize(
+    ("make", "said"),
+    [
+        (lambda path: None, "no such run directory"),
+        (lambda path: path.write_text("x"), "a file, not a folder"),
+        (lambda path: path.mkdir(), "an empty folder"),
+        (lambda path: (path.mkdir(), (path / "notes.txt").write_text("x")), "it holds notes.txt"),
+        (lambda path: (path.mkdir(), (path / ".uvms-sweep").write_text('{"kind": "sweep"}')), "a sweep or study"),
+    ],
+    ids=["missing", "file", "empty", "other files", "sweep"],
+)
+def test_a_folder_that_is_neither_is_named_for_what_it_is(tmp_path, make, said):
+    path = tmp_path / "given"
+    make(path)
+    message = one_problem(path)
+    assert said in message and message.endswith(EXPECTED_RUN)
+
+
+def test_a_folder_of_runs_not_named_by_time_asks_for_one_of_them(tmp_path):
+    for name in ("0000", "0001", "0002", "0003"):
+        write_run(tmp_path / "runs" / name, fake_run())
+    message = one_problem(tmp_path / "runs")
+    assert "a folder of 4 run folders (0000, 0001, 0002 and 1 more), none named by a start time" in message

@@ -57,6 +57,7 @@ def test_grid_sweep_writes_one_row_and_one_run_directory_per_point(pool_table):
         run_dir = pool_table / row["run_dir"]
         assert {p.name for p in run_dir.iterdir()} == {
             ".uvms-run",
+            ".uvms-manifest",
             "results.csv",
             "summary.json",
             "mission.yaml",

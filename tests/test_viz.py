@@ -174,6 +174,39 @@ def test_cli_run_plot_replay_report(tmp_path):
     assert missing.exit_code == 2 and "no such run directory" in missing.output
 
 
+def test_plot_replay_report_of_a_missions_folder_of_runs_take_its_latest(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    for duration in ("1", "2"):
+        result = runner.invoke(
+            app, ["run", str(MISSIONS / "ex2_1.yaml"), "--set", f"simulation.duration={duration}", "-q"]
+        )
+        assert result.exit_code == 0, result.output
+    base = Path("runs/ex2_1")
+    latest = base / os.readlink(base / "latest")
+    for command, written in (("plot", "figures"), ("replay", "replay.html"), ("report", "report.html")):
+        result = runner.invoke(app, [command, str(base)])
+        assert result.exit_code == 0, result.output
+        assert (latest / written).exists() and str(latest) in result.output  # the run it took is named
+    assert not any((base / name).exists() for name in ("figures", "replay.html", "report.html"))
+    assert read_run_data(base).summary["end_time"] == pytest.approx(2.0, abs=0.02)
+    # What --force may replace includes what they wrote (recorded in the run's manifest).
+    again = runner.invoke(app, ["run", str(MISSIONS / "ex2_1.yaml"), "-o", str(latest), "--force", "-q"])
+    assert again.exit_code == 0, again.output
+
+
+@pytest.mark.parametrize("command", ["plot", "replay", "report"])
+def test_a_folder_that_is_neither_a_run_nor_a_missions_runs_is_one_line_and_exit_2(tmp_path, command):
+    (tmp_path / "notes.txt").write_text("mine")
+    result = CliRunner().invoke(app, [command, str(tmp_path)])
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert result.output.splitlines() == [
+        f"{tmp_path}: a folder without results.csv and summary.json and without runs (it holds notes.txt); "
+        "expected a run folder (results.csv, summary.json) or a mission's folder of runs "
+        "(runs/<mission>: its latest run is taken)"
+    ]
+
+
 def test_sweep_figures_plot_each_metric_against_the_parameters(tmp_path):
     from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
 

@@ -24,7 +24,15 @@ from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
-from uvms_mission.run_folders import NewRunFolder, StagedRun, stage_run
+from uvms_mission.run_folders import (
+    LATEST,
+    NewRunFolder,
+    StagedRun,
+    name_listing,
+    newest_timed_run,
+    read_marker,
+    stage_run,
+)
 from uvms_mission.run_result import RunResult, result_columns
 from uvms_mission.scene import scene_description
 
@@ -242,6 +250,66 @@ def write_run_directory(
     files = {**run_folder_files(plan, result, mission_text, more_files), **(extra or {})}
     destination = run_dir if isinstance(run_dir, NewRunFolder) else Path(run_dir)
     return write_run(destination, result, mission_text, force=force, extra=files)
+
+
+def holds_run(folder: Path) -> bool:
+    """Whether ``folder`` holds a run's results (``results.csv`` and ``summary.json``)."""
+    return (folder / RESULTS_FILE).is_file() and (folder / SUMMARY_FILE).is_file()
+
+
+EXPECTED_RUN = (
+    f"expected a run folder ({RESULTS_FILE}, {SUMMARY_FILE}) or a mission's folder of runs "
+    f"(runs/<mission>: its {LATEST} run is taken)"
+)
+
+
+def _not_a_run(folder: Path) -> str:
+    """What ``folder``, which holds no run and no runs of a mission, is instead."""
+    if not folder.exists():
+        return "no such run directory"
+    if not folder.is_dir():
+        return "a file, not a folder"
+    if read_marker(folder, "sweep") is not None:
+        return f"a sweep or study folder, not a run (its runs are in {folder / 'runs'})"
+    try:
+        names = sorted(os.listdir(folder))
+    except OSError as error:
+        return f"cannot read it: {error.strerror}"
+    runs = [name for name in names if holds_run(folder / name)]
+    if runs:
+        return f"a folder of {len(runs)} run folders ({name_listing(runs)}), none named by a start time; name one"
+    shown = [name for name in names if not name.startswith(".")]
+    if not shown:
+        return "an empty folder"
+    return f"a folder without {RESULTS_FILE} and {SUMMARY_FILE} and without runs (it holds {name_listing(shown)})"
+
+
+def run_folder_of(path: str | Path) -> Path:
+    """The run folder ``path`` names: itself, or the latest run of a mission's folder of runs.
+
+    ``uvms run`` without ``-o`` writes ``runs/<mission>/<UTC start time>`` and points
+    ``runs/<mission>/latest`` at the newest (see :class:`~uvms_mission.run_folders.NewRunFolder`):
+    given ``runs/<mission>``, the run its ``latest`` names is taken (the link's target, so that
+    messages and the files written into it name the run), or, where links cannot be made, the
+    newest run folder named by its start time.
+
+    Raises:
+        InputError: ``path`` is neither; one line saying what it is and what was expected.
+    """
+    path = Path(path)
+    if holds_run(path):
+        return path
+    latest = path / LATEST
+    if os.path.islink(latest) or latest.is_dir():
+        if holds_run(latest):
+            return Path(os.path.normpath(path / os.readlink(latest))) if latest.is_symlink() else latest
+        target = f" ({os.readlink(latest)})" if latest.is_symlink() else ""
+        message = f"its {LATEST}{target} is not a run folder (removed?); {EXPECTED_RUN}"
+        raise InputError([Problem(str(path), 0, 0, "", message)])
+    newest = newest_timed_run(path, holds_run) if path.is_dir() else None
+    if newest is not None:
+        return newest
+    raise InputError([Problem(str(path), 0, 0, "", f"{_not_a_run(path)}; {EXPECTED_RUN}")])
 
 
 def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dict[str, Any]]:

@@ -88,6 +88,8 @@ _SIDE_FOLDER = re.compile(r"^\.(?P<name>.+)\.uvms-(?P<role>new|old)-(?P<host>[0-
 _PARTIAL_FILE = re.compile(r"^\..+\.partial$")  # results.write_text_atomic's temporary names
 _EARLIER_STAGING = re.compile(r"^\.(?P<name>.+)\.partial-\w{8}$")  # staging folders of version 0.1.0
 _RUN_NUMBER = re.compile(r"^\d+$")
+_RUN_TIME = "%Y%m%d-%H%M%S"  # a NewRunFolder's name: its UTC start time, then -2, -3... when taken
+_TIMED_RUN = re.compile(r"^(?P<time>\d{8}-\d{6})(?:-(?P<suffix>\d+))?$")
 
 
 def _version() -> str:
@@ -114,7 +116,8 @@ def _foreign_entries(folder: Path, known: frozenset[str]) -> list[str]:
     return sorted(name for name in os.listdir(folder) if name not in known and not _PARTIAL_FILE.match(name))
 
 
-def _listing(names: list[str], limit: int = 3) -> str:
+def name_listing(names: list[str], limit: int = 3) -> str:
+    """``a, b, c and 2 more``: the first ``limit`` names and how many others."""
     return ", ".join(names[:limit]) + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
@@ -239,7 +242,7 @@ def check_replaceable(folder: Path, force: bool) -> None:
         foreign = _foreign_entries(folder, run_folder_entries(folder))
         if foreign:
             raise OutputExistsError(
-                f"{folder} holds files this program did not write ({_listing(foreign)}); "
+                f"{folder} holds files this program did not write ({name_listing(foreign)}); "
                 "--force replaces only run folders; nothing was changed"
             )
         if read_marker(folder, "run") is None:
@@ -289,6 +292,21 @@ class NewRunFolder:
 
     def __post_init__(self) -> None:
         self.base = Path(self.base)
+
+
+def newest_timed_run(base: Path, is_run: Callable[[Path], bool]) -> Path | None:
+    """The newest of the folders in ``base`` named as a :class:`NewRunFolder` names them that ``is_run``; None for none.
+
+    Newest by name: the start time, then the ``-2``, ``-3``... of runs started in the same second.
+    """
+    try:
+        names = [match for match in map(_TIMED_RUN.match, os.listdir(base)) if match is not None]
+    except OSError:
+        return None
+    for match in sorted(names, key=lambda match: (match["time"], int(match["suffix"] or 1)), reverse=True):
+        if is_run(base / match.string):
+            return base / match.string
+    return None
 
 
 def _alive(pid: int) -> bool:
@@ -448,7 +466,7 @@ class StagedRun:
             refuse_dangerous_place(destination.base)
             _refuse_link_or_file(destination.base)
             self.parent = destination.base
-            self._name = datetime.now(UTC).strftime("%Y%m%d-%H%M%S")
+            self._name = datetime.now(UTC).strftime(_RUN_TIME)
         else:
             self.parent = destination.parent
             self._name = destination.name
@@ -665,7 +683,7 @@ class SweepFolder:
                 taken.append(name)
         if taken:
             raise OutputExistsError(
-                f"{self.runs} holds {_listing(taken)}, which are not run folders this program wrote; "
+                f"{self.runs} holds {name_listing(taken)}, which are not run folders this program wrote; "
                 "move them away or choose another sweep folder; nothing was changed"
             )
 

@@ -32,13 +32,17 @@ if TYPE_CHECKING:
 
 # The library is imported inside the commands, when one runs (uvms_mission.cli.app).
 commands = command_set()
+RUN_DIR_HELP = "run directory, or runs/<mission> (its latest run)"
 
 
 @commands.command()
 def plot(
     directory: Annotated[
         Path,
-        typer.Argument(metavar="DIR", help="a run, sweep (uvms sweep) or study (uvms tune) directory"),
+        typer.Argument(
+            metavar="DIR",
+            help="a run, sweep (uvms sweep) or study (uvms tune) directory, or runs/<mission> (its latest run)",
+        ),
     ],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="OUT", help="where the figures go (default DIR/figures)")
@@ -56,12 +60,13 @@ def plot(
         raise typer.Exit(EXIT_INPUT)
     try:
         if (directory / TABLE_FILE).is_file():
-            figures = sweep_figures(directory)
+            figures, folder = sweep_figures(directory), directory
         elif (directory / TRIALS_FILE).is_file():
-            figures = study_figures(directory)
+            figures, folder = study_figures(directory), directory
         else:
-            figures = run_figures(read_run_data(directory))
-        paths = save_figures(figures, output or directory / "figures", fmt)
+            run = read_run_data(directory)  # runs/<mission>: its latest run, whose figures/ they go in
+            figures, folder = run_figures(run), run.path
+        paths = save_figures(figures, output or folder / "figures", fmt)
     except UvmsMissionError as error:
         raise fail(error) from None
     for path in paths:
@@ -72,14 +77,15 @@ def _write_page(run_dir: Path, output: Path | None, name: str, write: Callable[[
     from uvms_mission.viz import read_run_data
 
     try:
-        return write(read_run_data(run_dir), output or run_dir / name)
+        run = read_run_data(run_dir)  # runs/<mission>: its latest run, which the page goes in
+        return write(run, output or run.path / name)
     except UvmsMissionError as error:
         raise fail(error) from None
 
 
 @commands.command(cls=LiveCommand)
 def replay(
-    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
+    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help=RUN_DIR_HELP)],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="FILE", help="HTML file (default RUN_DIR/replay.html)")
     ] = None,
@@ -113,7 +119,7 @@ def replay(
 
 @commands.command()
 def report(
-    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
+    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help=RUN_DIR_HELP)],
     output: Annotated[
         Path | None, typer.Option("--output", "-o", metavar="FILE", help="HTML file (default RUN_DIR/report.html)")
     ] = None,

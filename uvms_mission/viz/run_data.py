@@ -9,8 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.errors import InputError, Problem
-from uvms_mission.results import SCENE_FILE, read_run
+from uvms_mission.results import SCENE_FILE, read_run, run_folder_of
 
 
 @dataclass(frozen=True)
@@ -27,7 +26,7 @@ class RunData:
     """Everything drawn from one run directory.
 
     Attributes:
-        path: the run directory.
+        path: the run folder read.
         columns: ``results.csv`` columns (empty cells are NaN).
         phases: the phase name of every row.
         summary: ``summary.json``.
@@ -81,14 +80,18 @@ class RunData:
 
 
 def read_run_data(run_dir: str | Path) -> RunData:
-    """Read a run directory for drawing.
+    """Read a run folder for drawing: a run folder, or a mission's folder of runs (its latest run).
+
+    Args:
+        run_dir: a run folder, or ``runs/<mission>`` (see :func:`~uvms_mission.results.run_folder_of`).
+
+    Returns:
+        The run; its ``path`` is the run folder read (``runs/ex3/20261214-203015`` for ``runs/ex3``).
 
     Raises:
-        InputError: not a run directory.
+        InputError: neither a run folder nor a mission's folder of runs (one line: what it is instead).
     """
-    path = Path(run_dir)
-    if not path.is_dir():
-        raise InputError([Problem(str(path), 0, 0, "", "no such run directory")])
+    path = run_folder_of(run_dir)
     columns, phases, summary = read_run(path)
     scene_path = path / SCENE_FILE
     scene = json.loads(scene_path.read_text(encoding="utf-8")) if scene_path.is_file() else {}

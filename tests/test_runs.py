@@ -68,6 +68,10 @@ def test_runs_command_table(runs_dir):
     summary = json.loads((runs_dir / "small" / "second" / "summary.json").read_text())
     assert f"position={summary['final']['position']:.4g}" in rows[0]
     assert "runs below" in lines[0] and "3" in lines[0]
+    header = next(line for line in lines if line.startswith("┃"))
+    column = [part.strip() for part in header.split("┃")].index("overrides")
+    cells = [[part.strip() for part in row.split("│")][column] for row in rows]
+    assert cells == ["simulation.duration=3", "simulation.duration=2", "?"]  # the last has no provenance
 
 
 def test_runs_command_json_and_limit(runs_dir):

@@ -7,8 +7,9 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.table import Table
+from rich.text import Text
 
-from uvms_mission.cli.app import EXIT_INPUT, cell, command_set, fail
+from uvms_mission.cli.app import EXIT_INPUT, cell, command_set, fail, literal
 from uvms_mission.cli.consoles import console, errors
 from uvms_mission.cli.output import error_document, print_json
 from uvms_mission.errors import UvmsMissionError
@@ -25,13 +26,20 @@ def _final_text(entry: RunEntry) -> str:
     return "  ".join(f"{task}={cell(value)}" for task, value in entry.final.items())
 
 
+def _overrides_text(overrides: list[str] | None) -> Text:
+    """The ``--set`` overrides of a run, one per line; ``-`` for none, ``?`` when not recorded (an old run)."""
+    if not isinstance(overrides, list):
+        return literal("?")
+    return Text("\n").join(literal(override) for override in overrides) if overrides else literal("-")
+
+
 def _runs_table(entries: list[RunEntry], root: Path, shown: int) -> Table:
     from uvms_mission.run_listing import FROM_PROVENANCE
 
     title = f"runs below {root}: {len(entries)}" + (f", newest {shown} shown" if shown < len(entries) else "")
     table = Table(title=title)
-    for name, justify in (("run", "left"), ("mission", "left"), ("started (UTC)", "left"), ("completed", "left")):
-        table.add_column(name, justify=justify)  # type: ignore[arg-type]
+    for name in ("run", "mission", "overrides", "started (UTC)", "completed"):
+        table.add_column(name)
     table.add_column("end [s]", justify="right")
     table.add_column("final task values")
     for entry in entries[:shown]:
@@ -40,6 +48,7 @@ def _runs_table(entries: list[RunEntry], root: Path, shown: int) -> Table:
         table.add_row(
             document["name"],
             entry.mission,
+            _overrides_text(document["overrides"]),
             started if entry.time_source == FROM_PROVENANCE else f"{started} (file time)",
             {True: "yes", False: "no"}.get(document["completed"], "?"),
             cell(document["end_time"]),
@@ -56,7 +65,7 @@ def runs(
     limit: Annotated[int | None, typer.Option("--limit", "-n", min=1, metavar="N", help="the newest N only")] = None,
     json_: Annotated[bool, typer.Option("--json", help="print one JSON document (the runs), nothing else")] = False,
 ) -> None:
-    """List the runs found below DIR (default runs/), newest first: mission, time, outcome, final values."""
+    """List the runs found below DIR (default runs/), newest first: mission, overrides, time, outcome, final values."""
     from uvms_mission.run_listing import find_runs
 
     try:

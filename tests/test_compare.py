@@ -2,6 +2,7 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
@@ -9,8 +10,8 @@ from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.compare import compare_runs, compare_summaries
 from uvms_mission.errors import InputError
-from uvms_mission.viz import read_run_data
-from uvms_mission.viz.overlay_figures import overlay_figures
+from uvms_mission.viz import RunData, read_run_data
+from uvms_mission.viz.overlay_figures import overlay_figures, run_labels
 
 ASSETS = Path(__file__).parent / "assets"
 runner = CliRunner()
@@ -89,6 +90,45 @@ def test_overlay_figures_draw_each_run_per_column(two_runs):
     assert len({line.get_linestyle() for line in axis.get_lines()}) == 2  # coinciding curves both visible
     with pytest.raises(InputError, match=r"nope: no run has this column; valid choices: x, y, z"):
         overlay_figures(runs, ["nope"], ["fast", "slow"])
+
+
+def made_run(folder: Path, overrides: list[str] | None, mission: str = "small", effective: str = "") -> RunData:
+    """A run as read back: its overrides in the provenance, its effective mission in mission.yaml."""
+    folder.mkdir(parents=True)
+    (folder / "mission.yaml").write_text(effective)
+    summary = {"mission": mission, **({} if overrides is None else {"provenance": {"overrides": overrides}})}
+    return RunData(folder, {"t": np.zeros(1)}, ["go"], summary, {})
+
+
+def test_overlay_labels_name_the_overrides_that_differ(two_runs, tmp_path):
+    runs = [read_run_data(run_dir) for run_dir in two_runs]
+    # small.yaml's position gain is 0.8 (the fast run keeps it); both ran with simulation.duration=4.
+    assert run_labels(runs) == ["tasks.position.gain=0.8", "tasks.position.gain=0.3"]
+    axis = overlay_figures(runs, ["z"])["overlay_z"].axes[0]
+    assert [line.get_label() for line in axis.get_lines()] == ["tasks.position.gain=0.8", "tasks.position.gain=0.3"]
+    effective = "tasks:\n  position: {gain: 0.5}\nhierarchy: [position]\n"
+    a = made_run(tmp_path / "a", ["tasks.position.gain=0.05", "simulation.dt=0.01"], effective=effective)
+    b = made_run(tmp_path / "b", ["simulation.dt=1e-2", "hierarchy.0=position"], effective=effective)
+    c = made_run(tmp_path / "c", ["tasks.extra.type=altitude"], effective=effective)
+    # hierarchy.0 is "position" in every run (set or effective): not named; 0.01 and 1e-2 are one value.
+    assert run_labels([a, b, c]) == [
+        "tasks.position.gain=0.05, simulation.dt=0.01, tasks.extra.type unset",
+        "tasks.position.gain=0.5, simulation.dt=1e-2, tasks.extra.type unset",
+        "tasks.position.gain=0.5, simulation.dt unset, tasks.extra.type=altitude",
+    ]
+
+
+def test_overlay_labels_fall_back_to_the_folder_when_nothing_differs(tmp_path):
+    same = [made_run(tmp_path / name, ["simulation.dt=0.01"]) for name in ("first", "second")]
+    assert run_labels(same) == ["first", "second"]
+    repeated = [made_run(tmp_path / name / "latest", []) for name in ("ex3", "ex4")]
+    assert run_labels(repeated) == [str(tmp_path / "ex3" / "latest"), str(tmp_path / "ex4" / "latest")]
+    twins = [
+        made_run(tmp_path / name, [f"tasks.position.gain={gain}"]) for name, gain in (("p", 1), ("q", 1), ("r", 2))
+    ]
+    assert run_labels(twins) == ["tasks.position.gain=1 (p)", "tasks.position.gain=1 (q)", "tasks.position.gain=2"]
+    other = made_run(tmp_path / "other", None, mission="ex4")  # written before provenance, another mission
+    assert run_labels([same[0], other]) == ["small, simulation.dt=0.01", "ex4, simulation.dt unset"]
 
 
 def test_compare_command_writes_overlay_figures(two_runs, tmp_path):

@@ -141,7 +141,8 @@ def compare(
         if not json_:
             shown = comparison.values if show_all else comparison.differing()
             console.print(_compare_table(labels, shown, len(comparison.values) - len(shown)))
-        paths = save_figures(overlay_figures(comparison.runs, names, labels), output, fmt) if names else []
+        # The legends name the overrides that set the runs apart; the table's columns name the folders given.
+        paths = save_figures(overlay_figures(comparison.runs, names), output, fmt) if names else []
     except UvmsMissionError as error:
         if json_:
             print_json(error_document(error))

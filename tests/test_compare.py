@@ -1,4 +1,6 @@
 import json
+import re
+import shutil
 import sys
 from pathlib import Path
 
@@ -8,7 +10,7 @@ from typer.testing import CliRunner
 
 from uvms_mission import api
 from uvms_mission.cli import app
-from uvms_mission.compare import compare_runs, compare_summaries
+from uvms_mission.compare import DEFAULT_ATOL, DEFAULT_RTOL, compare_runs, compare_summaries, same_value
 from uvms_mission.errors import InputError
 from uvms_mission.viz import RunData, read_run_data
 from uvms_mission.viz.overlay_figures import overlay_figures, run_labels
@@ -148,3 +150,55 @@ def test_compare_without_matplotlib_prints_the_table_and_says_what_to_install(tw
     result = runner.invoke(app, ["compare", str(fast), str(slow), "-c", "z", "-o", str(tmp_path / "f")])
     assert result.exit_code == 1
     assert "final.position" in result.stdout and "pip install 'uvms-mission[plot]'" in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "tolerances", "same"),
+    [
+        (1.234, 1.234 + 6.5e-12, {}, True),  # rounding noise
+        (1.234, 1.234 * (1 + 2e-9), {}, False),  # beyond the relative tolerance
+        (0.0, 5e-13, {}, True),  # near zero: the absolute floor
+        (0.0, 1e-11, {}, False),
+        (1.234, 1.234 + 6.5e-12, {"rtol": 0.0, "atol": 0.0}, False),  # exact when asked
+        (100.0, 101.0, {"rtol": 0.01}, True),
+        (float("nan"), float("nan"), {}, True),
+        (float("nan"), 1.0, {}, False),
+        (3, 3, {}, True),
+        ([1.0, 2.0], [1.0, 2.0 + 1e-13], {}, True),
+        ([1.0, 2.0], [1.0], {}, False),
+        (True, False, {}, False),
+        ("abc", "abc", {}, True),
+        (None, 0.0, {}, False),
+    ],
+)
+def test_numbers_are_equal_within_the_tolerances(a, b, tolerances, same):
+    assert same_value(a, b, **tolerances) is same
+    assert same_value(b, a, **tolerances) is same
+
+
+def test_rounding_noise_is_not_a_difference(two_runs, tmp_path):
+    fast, _ = two_runs
+    noisy = tmp_path / "noisy"
+    shutil.copytree(fast, noisy)
+    summary = json.loads((noisy / "summary.json").read_text())
+    summary["min_altitude"] += 6.5e-12
+    (noisy / "summary.json").write_text(json.dumps(summary))
+    assert "min_altitude" not in {value.name for value in compare_runs([fast, noisy]).differing()}
+    exact = compare_runs([fast, noisy], rtol=0.0, atol=0.0)
+    assert "min_altitude" in {value.name for value in exact.differing()}
+    result = runner.invoke(app, ["compare", str(fast), str(noisy)])
+    assert result.exit_code == 0 and "│ min_altitude" not in result.stdout
+    assert "numbers equal within --rtol 1e-09, --atol 1e-12" in result.stdout
+    strict = runner.invoke(app, ["compare", str(fast), str(noisy), "--rtol", "0", "--atol", "0"])
+    assert strict.exit_code == 0 and "│ min_altitude" in strict.stdout
+    document = json.loads(runner.invoke(app, ["compare", str(fast), str(noisy), "--json", "--rtol", "1e-6"]).stdout)
+    assert (document["rtol"], document["atol"]) == (1e-6, DEFAULT_ATOL)
+    bad = runner.invoke(app, ["compare", str(fast), str(noisy), "--rtol", "-1"])
+    assert bad.exit_code == 2 and "--rtol" in bad.output
+    with pytest.raises(InputError, match="rtol: must be a number >= 0"):
+        compare_runs([fast, noisy], rtol=-1.0)
+
+
+def test_the_compare_commands_help_gives_the_librarys_tolerances():
+    text = " ".join(runner.invoke(app, ["compare", "--help"]).stdout.replace("│", " ").split())
+    assert [float(value) for value in re.findall(r"\(default ([-+.e0-9]+)\)", text)] == [DEFAULT_RTOL, DEFAULT_ATOL]

@@ -90,8 +90,10 @@ def _value_text(value: ComparedValue, index: int) -> str:
     return "-" if item is None else cell(item)
 
 
-def _compare_table(labels: list[str], values: list[ComparedValue], hidden: int) -> Table:
-    title = "runs compared" + (f": {hidden} equal quantities hidden (--all shows them)" if hidden else "")
+def _compare_table(labels: list[str], values: list[ComparedValue], hidden: int, rtol: float, atol: float) -> Table:
+    title = f"runs compared (numbers equal within --rtol {rtol:g}, --atol {atol:g})" + (
+        f": {hidden} equal quantities hidden (--all shows them)" if hidden else ""
+    )
     table = Table(title=title)
     table.add_column("quantity")
     for label in labels:
@@ -122,25 +124,41 @@ def compare(
     ),
     fmt: Annotated[str, typer.Option("--format", "-f", metavar="FORMAT", help="png, svg or pdf")] = "png",
     show_all: Annotated[bool, typer.Option("--all", help="also list the quantities equal in every run")] = False,
+    rtol: Annotated[
+        float | None,
+        typer.Option("--rtol", min=0.0, metavar="R", help="numbers within R times the larger are equal (default 1e-9)"),
+    ] = None,
+    atol: Annotated[
+        float | None,
+        typer.Option(
+            "--atol", min=0.0, metavar="A", help="numbers within A are equal: the floor near zero (default 1e-12)"
+        ),
+    ] = None,
     json_: Annotated[
         bool, typer.Option("--json", help="print one JSON document (every quantity, the figures), nothing else")
     ] = False,
 ) -> None:
-    """Compare runs: their summaries and final values side by side, and overlay figures of chosen columns."""
-    from uvms_mission.compare import compare_runs
+    """Compare runs: their summaries and final values side by side, and overlay figures of chosen columns.
+
+    Numbers count as equal when ``|a - b| <= max(R * max(|a|, |b|), A)`` (--rtol R, --atol A), so
+    rounding noise is not listed as a difference.
+    """
+    from uvms_mission.compare import DEFAULT_ATOL, DEFAULT_RTOL, compare_runs
     from uvms_mission.viz.overlay_figures import overlay_figures
     from uvms_mission.viz.run_figures import FORMATS, save_figures
 
     if fmt not in FORMATS:
         errors.print(f"--format: unknown format {fmt!r}; valid choices: {', '.join(FORMATS)}", markup=False)
         raise typer.Exit(EXIT_INPUT)
+    rtol = DEFAULT_RTOL if rtol is None else rtol
+    atol = DEFAULT_ATOL if atol is None else atol
     names = [name.strip() for name in (columns or "").split(",") if name.strip()]
     labels = [str(path) for path in run_dirs]
     try:
-        comparison = compare_runs(run_dirs)
+        comparison = compare_runs(run_dirs, rtol=rtol, atol=atol)
         if not json_:
             shown = comparison.values if show_all else comparison.differing()
-            console.print(_compare_table(labels, shown, len(comparison.values) - len(shown)))
+            console.print(_compare_table(labels, shown, len(comparison.values) - len(shown), rtol, atol))
         # The legends name the overrides that set the runs apart; the table's columns name the folders given.
         paths = save_figures(overlay_figures(comparison.runs, names), output, fmt) if names else []
     except UvmsMissionError as error:
@@ -149,6 +167,7 @@ def compare(
         raise fail(error) from None
     if json_:
         values = [{"name": v.name, "values": v.values, "differs": v.differs} for v in comparison.values]
-        print_json({"ok": True, "runs": labels, "values": values, "figures": [str(path) for path in paths]})
+        figures = [str(path) for path in paths]
+        print_json({"ok": True, "runs": labels, "rtol": rtol, "atol": atol, "values": values, "figures": figures})
     for path in [] if json_ else paths:
         console.print(f"wrote {path}", highlight=False)

@@ -19,6 +19,23 @@ def test_validate_ok_and_broken():
     assert "Traceback" not in bad.output
 
 
+def test_a_mistyped_task_id_in_set_is_named_unknown_with_the_closest_id(tmp_path):
+    mission = Path(__file__).parent.parent / "missions" / "ex3.yaml"
+    for command in (
+        ["run", str(mission), "-o", str(tmp_path / "out")],
+        ["sweep", str(mission), "-o", str(tmp_path / "s")],
+    ):
+        extra = ["--param", "tasks.alignment.gain=0.1,0.2"] if command[0] == "sweep" else []
+        result = runner.invoke(app, [*command, *extra, "--set", "tasks.alignmnt.gain=0.1"])
+        assert result.exit_code == 2 and "Traceback" not in result.output
+        assert result.output.splitlines() == [
+            "--set: tasks.alignmnt: unknown task id 'alignmnt'; did you mean 'alignment'? valid choices: "
+            "alignment, horizontal, landing, min_altitude, orientation, position "
+            "(a new task needs tasks.alignmnt.type)"
+        ]
+    assert not (tmp_path / "out").exists()
+
+
 def test_run_writes_results_and_prints_tables(tmp_path):
     out = tmp_path / "out"
     result = runner.invoke(app, ["run", str(ASSETS / "small.yaml"), "-o", str(out), "--set", "simulation.duration=3"])

@@ -55,12 +55,116 @@ def test_overrides_are_typed_and_validated():
     problems = _problems(ASSETS / "small.yaml", ["simulation.dt=-1", "tasks.position.gainx=1"])
     assert problems == [
         "--set: simulation.dt: Input should be greater than 0",
-        "--set: tasks.position.gainx: unknown field",
+        "--set: tasks.position.gainx: unknown field; did you mean 'gain'? "
+        "valid fields: type, description, gain, max_speed, kind, minimum, maximum, buffer, target",
     ]
     with pytest.raises(InputError, match=r"dotted\.path=value"):
         load_mission(ASSETS / "small.yaml", ["simulation.duration"])
     with pytest.raises(InputError, match="out of range"):
         load_mission(ASSETS / "small.yaml", ["hierarchy.9=position"])
+
+
+SMALL_TASKS = "hold, horizontal, orientation, position"
+
+
+@pytest.mark.parametrize(
+    ("overrides", "expected"),
+    [
+        (
+            ["tasks.positon.gain=0.1"],
+            [
+                "--set: tasks.positon: unknown task id 'positon'; did you mean 'position'? "
+                f"valid choices: {SMALL_TASKS} (a new task needs tasks.positon.type)"
+            ],
+        ),
+        (  # nothing close: no guess; a whole mapping without a type is the same mistake
+            ["tasks.zz={gain: 1}"],
+            [f"--set: tasks.zz: unknown task id 'zz'; valid choices: {SMALL_TASKS} (a new task needs tasks.zz.type)"],
+        ),
+        (  # one line per unknown id, whatever else its overrides set; other problems still reported
+            ["tasks.hld.gain=1", "tasks.hld.max_speed=2", "simulation.dt=-1"],
+            [
+                "--set: tasks.hld: unknown task id 'hld'; did you mean 'hold'? "
+                f"valid choices: {SMALL_TASKS} (a new task needs tasks.hld.type)",
+                "--set: simulation.dt: Input should be greater than 0",
+            ],
+        ),
+        (["hierarchy.1=hodl"], None),  # a reference: checked below
+    ],
+)
+def test_an_override_into_a_task_the_mission_lacks_names_the_id_as_unknown(overrides, expected):
+    problems = _problems(ASSETS / "small.yaml", overrides)
+    if expected is not None:
+        assert problems == expected
+    else:
+        assert (
+            problems[0]
+            == f"--set: hierarchy[1]: unknown task 'hodl'; did you mean 'hold'? valid choices: {SMALL_TASKS}"
+        )
+
+
+def test_an_override_may_still_define_a_new_task_with_its_type():
+    loaded = load_mission(ASSETS / "small.yaml", ["tasks.extra.target=0.5", "tasks.extra.type=altitude"])
+    assert loaded.spec.tasks["extra"].type == "altitude" and loaded.spec.tasks["extra"].target == 0.5
+    # A task defined in the file without a type is the file's mistake: its missing type is named.
+    problems = _problems(ASSETS / "small.yaml", ["tasks.hold={}"])
+    assert problems == ["--set: tasks.hold.type: Field required"]
+
+
+@pytest.mark.parametrize(
+    ("override", "expected"),
+    [
+        (
+            "simulation.dtt=0.1",
+            "simulation.dtt: unknown field; did you mean 'dt'? valid fields: dt, duration, log_every, integrator",
+        ),
+        (
+            "initial_state.poze=[0, 0, -35, 0, 0, 0]",
+            "initial_state.poze: unknown field; did you mean 'pose'? valid fields: pose, joints",
+        ),
+        (
+            "phases.0.untill=1",
+            "phases[0].untill: unknown field; did you mean 'until'? valid fields: name, action, until",
+        ),
+        (
+            "phases.0.until.all.0.error_below.tsk=position",
+            "phases[0].until.all[0].error_below.tsk: unknown field; did you mean 'task'? valid fields: task, value",
+        ),
+        (
+            "hierarchy.0={tasks: [horizontal], wieght: 1}",
+            "hierarchy[0].wieght: unknown field; did you mean 'weight'? valid fields: tasks, lambda, threshold, weight",
+        ),
+        (
+            "tasks.hold.xyz=1",
+            "tasks.hold.xyz: unknown field; valid fields: type, description, kind",
+        ),
+    ],
+)
+def test_an_unknown_field_is_named_with_the_closest_valid_one(override, expected):
+    assert _problems(ASSETS / "small.yaml", [override]) == [f"--set: {expected}"]
+
+
+def test_an_unknown_field_or_id_in_a_file_is_named_with_the_closest_valid_one(tmp_path):
+    text = (ASSETS / "small.yaml").read_text()
+    mission = tmp_path / "typos.yaml"
+    mission.write_text(
+        text.replace("simulation: {dt: 0.01,", "simulation: {dtt: 0.01, dt: 0.01,")
+        .replace("  - hold\n", "  - hodl\n")
+        .replace("action: stop", "action: stp")
+    )
+    problems = _problems(mission)
+    fields = "dt, duration, log_every, integrator"
+    assert problems == [f"{mission}:5:14: simulation.dtt: unknown field; did you mean 'dt'? valid fields: {fields}"]
+    mission.write_text(text.replace("  - hold\n", "  - hodl\n").replace("action: stop", "action: stp"))
+    problems = _problems(mission)
+    assert (
+        f"{mission}:15:5: hierarchy[1]: unknown task 'hodl'; did you mean 'hold'? valid choices: {SMALL_TASKS}"
+        in problems
+    )
+    assert any(
+        p.endswith("phases[1].action: unknown action 'stp'; did you mean 'stop'? valid choices: go, stop")
+        for p in problems
+    )
 
 
 def test_unknown_robot_and_site_list_choices(tmp_path):

@@ -422,6 +422,9 @@ def problems_from_validation(
     ]
 
 
+UNKNOWN_FIELD = "unknown field"  # the message of a field the schema does not have
+
+
 def validation_messages(
     error: pydantic.ValidationError, data: Any, prefix: FieldPath = ()
 ) -> list[tuple[FieldPath, str]]:
@@ -434,7 +437,7 @@ def validation_messages(
         if message.startswith("Value error, "):
             message = message[len("Value error, ") :]
         if item["type"] == "extra_forbidden":
-            message = "unknown field"
+            message = UNKNOWN_FIELD
         collected.append((path, item["type"], message))
     # A union reports every member; when one member got further into the data, the others'
     # "wrong type" complaints at the shallower path are noise.

@@ -3,14 +3,20 @@
 Every problem is reported as ``FILE:LINE:COLUMN: field.path: message``, all at once. A problem in
 a value an override set (or created) is reported against ``--set``, and so is one that only the
 overrides bring about (``--set hierarchy.2=landing`` repeating a task), naming the override.
+An unknown field, task id or action id is named with the closest valid name ("did you mean") and
+the valid choices; an override into a task the mission does not define (``--set
+tasks.alignmnt.gain=0.1``) names the task id as unknown rather than the ``type`` such a new task lacks.
 """
 
 from __future__ import annotations
 
+import difflib
+import types
+import typing
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Union, get_args, get_origin
 
 import pydantic
 
@@ -24,8 +30,11 @@ from uvms_mission.mission.schema import (
     MissionSpec,
     level_task_ids,
 )
+from uvms_mission.mission.task_specs import TaskDefinition, task_spec_model
+from uvms_mission.tasks.registry import task_types
 from uvms_mission.yamlfile import (
     MAX_DEPTH,
+    UNKNOWN_FIELD,
     FieldPath,
     Positions,
     dotted,
@@ -36,6 +45,9 @@ from uvms_mission.yamlfile import (
 )
 
 OVERRIDES = "--set"  # where override problems are reported
+# How alike a valid name must be to be suggested (difflib's ratio): a swapped or missing letter
+# (gian, alignmnt, lnd: 0.75 and up), not a word sharing a few letters (orientation, position: 0.63).
+SIMILAR = 0.7
 
 
 @dataclass(frozen=True)
@@ -192,6 +204,18 @@ def _choices(names: Iterable[str]) -> str:
     return ", ".join(listed) if listed else "(none defined)"
 
 
+def did_you_mean(name: object, choices: Iterable[str]) -> str:
+    """``did you mean 'alignment'? `` for the valid choice closest to a mistyped ``name``; empty when none is close."""
+    close = difflib.get_close_matches(str(name), list(choices), n=1, cutoff=SIMILAR)
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
+def unknown_message(what: str, name: object, choices: Iterable[str]) -> str:
+    """``unknown task 'alignmnt'; did you mean 'alignment'? valid choices: ...`` (no guess when none is close)."""
+    listed = list(choices)
+    return f"unknown {what} {name!r}; {did_you_mean(name, listed)}valid choices: {_choices(listed)}"
+
+
 def reference_problems(spec: MissionSpec) -> list[tuple[FieldPath, str]]:
     """Cross-reference checks pydantic cannot do field by field.
 
@@ -206,7 +230,7 @@ def reference_problems(spec: MissionSpec) -> list[tuple[FieldPath, str]]:
         for task_id in level_task_ids(entry):
             where: FieldPath = (*("hierarchy", level_index),)
             if task_id not in defined:
-                problems.append((where, f"unknown task {task_id!r}; valid choices: {_choices(defined)}"))
+                problems.append((where, unknown_message("task", task_id, defined)))
             elif task_id in in_hierarchy:
                 problems.append((where, f"task {task_id!r} is already at {dotted(in_hierarchy[task_id])}"))
             else:
@@ -215,7 +239,7 @@ def reference_problems(spec: MissionSpec) -> list[tuple[FieldPath, str]]:
         for index, task_id in enumerate(task_ids):
             where = ("actions", action_id, index)
             if task_id not in defined:
-                problems.append((where, f"unknown task {task_id!r}; valid choices: {_choices(defined)}"))
+                problems.append((where, unknown_message("task", task_id, defined)))
             elif task_id not in in_hierarchy:
                 problems.append((where, f"task {task_id!r} is not in the hierarchy"))
     seen_phases: set[str] = set()
@@ -227,12 +251,12 @@ def reference_problems(spec: MissionSpec) -> list[tuple[FieldPath, str]]:
             problems.append(
                 (
                     ("phases", index, "action"),
-                    f"unknown action {phase.action!r}; valid choices: {_choices(spec.actions)}",
+                    unknown_message("action", phase.action, spec.actions),
                 )
             )
         for where, task_id in _condition_task_refs(phase.until, ("phases", index, "until")):
             if task_id not in in_hierarchy:
-                problems.append((where, f"unknown task {task_id!r}; valid choices: {_choices(in_hierarchy)}"))
+                problems.append((where, unknown_message("task", task_id, in_hierarchy)))
     if spec.actions and not spec.phases:
         problems.append((("phases",), "actions are defined but no phase runs them"))
     return problems
@@ -262,12 +286,78 @@ def work_problems(spec: MissionSpec, max_steps: int = DEFAULT_MAX_STEPS) -> list
     return []
 
 
+def _task_model(node: Any) -> type[pydantic.BaseModel] | None:
+    """The model of a task definition, by its ``type`` (built-in types first: no plug-in scan for them)."""
+    type_name = node.get("type") if isinstance(node, dict) else None
+    if not isinstance(type_name, str):
+        return None
+    declaration = task_types(include_plugins=False).get(type_name) or task_types().get(type_name)
+    return task_spec_model(declaration) if declaration is not None else None
+
+
+def _model_of(annotation: Any, node: Any) -> type[pydantic.BaseModel] | None:
+    """The model that validates ``node`` under ``annotation``: unwrapped, a union's member that fits it best."""
+    if annotation == TaskDefinition:  # validated by the model of its type, looked up when validated
+        return _task_model(node)
+    if get_origin(annotation) is typing.Annotated:
+        return _model_of(get_args(annotation)[0], node)
+    if isinstance(annotation, type) and issubclass(annotation, pydantic.BaseModel):
+        return annotation
+    if get_origin(annotation) in (Union, types.UnionType):
+        models = [model for model in (_model_of(member, node) for member in get_args(annotation)) if model]
+        keys = set(node) if isinstance(node, dict) else set()
+        return max(models, key=lambda model: len(keys & set(_field_names(model))), default=None)
+    return None
+
+
+def _field_names(model: type[pydantic.BaseModel]) -> list[str]:
+    return [info.alias or name for name, info in model.model_fields.items()]
+
+
+def valid_fields(data: Any, where: FieldPath) -> list[str] | None:
+    """The fields a mission may have in the mapping at ``where`` (None when that is not known).
+
+    Follows the schema along the path, with the data: a task's fields are its ``type``'s, a
+    union's are those of the member the data fits best (a condition's, a level's).
+    """
+    annotation: Any = MissionSpec
+    node = data
+    for part in where:
+        model = _model_of(annotation, node)
+        if model is not None:
+            info = next((info for name, info in model.model_fields.items() if part in (name, info.alias)), None)
+            if info is None:
+                return None
+            annotation = info.annotation
+        elif get_origin(annotation) in (dict, list):
+            annotation = get_args(annotation)[-1]
+        else:
+            return None
+        try:
+            node = node[part]
+        except (KeyError, IndexError, TypeError):
+            node = None
+    model = _model_of(annotation, node)
+    return _field_names(model) if model is not None else None
+
+
+def _named_unknown_fields(found: list[tuple[FieldPath, str]], data: Any) -> list[tuple[FieldPath, str]]:
+    """Each ``unknown field`` with the closest valid field and the valid fields there."""
+    named = []
+    for where, message in found:
+        choices = valid_fields(data, where[:-1]) if message == UNKNOWN_FIELD and where else None
+        if choices is not None:
+            message = f"{UNKNOWN_FIELD}; {did_you_mean(where[-1], choices)}valid fields: {', '.join(choices)}"
+        named.append((where, message))
+    return named
+
+
 def _validate(data: Any, max_steps: int) -> tuple[MissionSpec | None, list[tuple[FieldPath, str]]]:
     """The validated mission (None when invalid) and every schema, reference and work problem."""
     try:
         spec = MissionSpec.model_validate(data)
     except pydantic.ValidationError as error:
-        return None, validation_messages(error, data)
+        return None, _named_unknown_fields(validation_messages(error, data), data)
     problems = reference_problems(spec) + work_problems(spec, max_steps)
     return (None if problems else spec), problems
 
@@ -300,6 +390,11 @@ def mission_from_data(
     except InputError as error:
         raise InputError(problems + error.problems) from None
     spec, found = _validate(changed, max_steps)
+    unknown = _unknown_task_ids(data, changed, parsed)
+    if unknown:
+        # Into a task the mission lacks: a mistyped id, reported as such, not as the new task's missing type.
+        problems += unknown.values()
+        found = [(where, message) for where, message in found if where[:2] not in {("tasks", id) for id in unknown}]
     if spec is None:
         problems += _blame(found, data, parsed, overridden, str(path), positions, max_steps)
     if problems:
@@ -307,6 +402,35 @@ def mission_from_data(
         raise InputError(problems)
     assert spec is not None
     return LoadedMission(spec, path, positions, tuple(overrides), overridden)
+
+
+def _unknown_task_ids(data: dict[str, Any], changed: Any, overrides: list[Override]) -> dict[str, Problem]:
+    """The task ids overrides set fields of that no task has: a mistyped id (``tasks.alignmnt.gain``).
+
+    An override may define a new task: it then gives its ``type`` (``--set tasks.extra.type=altitude``);
+    a new id without one is taken for a mistake, named with the closest defined id.
+    """
+    before: dict[str, Any] = data["tasks"] if isinstance(data.get("tasks"), dict) else {}
+    after = changed.get("tasks") if isinstance(changed, dict) else None
+    if not isinstance(after, dict):
+        return {}
+    unknown: dict[str, None] = {}  # in the order the overrides name them
+    for override in overrides:
+        task_id = override.keys[1] if len(override.keys) >= 2 and override.keys[0] == "tasks" else None
+        task = after.get(task_id) if task_id is not None else None
+        if task_id is not None and task_id not in before and isinstance(task, dict) and "type" not in task:
+            unknown[task_id] = None
+    defined = [task_id for task_id in after if task_id not in unknown]
+    return {
+        task_id: Problem(
+            OVERRIDES,
+            0,
+            0,
+            f"tasks.{task_id}",
+            f"{unknown_message('task id', task_id, defined)} (a new task needs tasks.{task_id}.type)",
+        )
+        for task_id in unknown
+    }
 
 
 def _blame(

@@ -1,4 +1,4 @@
-# expect: 10:5: tasks.position.gian: unknown field
+# expect: 10:5: tasks.position.gian: unknown field; did you mean 'gain'? valid fields: type, description, gain, max_speed, kind, minimum, maximum, buffer, target
 name: unknown_field
 robot: robust
 environment: robust_site

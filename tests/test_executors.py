@@ -1,4 +1,6 @@
 import json
+import multiprocessing
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -9,7 +11,7 @@ from typer.testing import CliRunner
 from uvms_mission.cli import app
 from uvms_mission.mission.compile import compile_mission
 from uvms_mission.mission.loader import load_mission
-from uvms_mission.sweep import InProcessExecutor
+from uvms_mission.sweep import InProcessExecutor, executors
 from uvms_mission.sweep.executors import WorkerPool
 
 from .processes import exit_with, kill_myself, sleep_then_pid
@@ -23,6 +25,24 @@ def outcomes(pool: WorkerPool, jobs) -> dict:
         return {key: (value, error) for key, value, error in pool.map(jobs)}
     finally:
         pool.close()
+
+
+@pytest.mark.parametrize("when", ["while it runs a job", "before it says it is ready"])
+def test_a_worker_whose_pool_is_gone_exits_quietly(capfd, when):
+    # The pool's end closes, as when the sweep is killed: the worker's answer has nowhere to go.
+    context = multiprocessing.get_context("spawn")
+    pool_end, worker_end = context.Pipe()
+    worker = context.Process(target=executors._serve, args=(worker_end, os.getpid(), sleep_then_pid), daemon=True)
+    worker.start()
+    worker_end.close()
+    if when == "while it runs a job":
+        assert pool_end.recv() == "ready"
+        pool_end.send((0, 0.5))
+    pool_end.close()
+    worker.join(timeout=60)
+    assert worker.exitcode == 0
+    stderr = capfd.readouterr().err
+    assert "Traceback" not in stderr and "BrokenPipeError" not in stderr, stderr
 
 
 def test_a_job_over_the_time_limit_is_killed_and_the_others_go_on():

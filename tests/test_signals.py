@@ -138,7 +138,8 @@ def test_kill_9_of_a_sweep_takes_its_workers_and_resume_finishes_it(tmp_path, un
         members = group_members(sweep.pid)
         assert len(members) >= 3  # the workers and the resource tracker are in the command's group
         sweep.kill()
-        sweep.communicate()
+        _, stderr = sweep.communicate()  # read to the end: until the workers, which share it, are gone
+        assert "Traceback" not in stderr, stderr  # a worker whose answer has nowhere to go exits quietly
         # Workers notice that their parent is gone (they poll for it) and exit; the tracker follows.
         assert wait_until(lambda: not group_members(sweep.pid), timeout=10), group_members(sweep.pid)
     finally:

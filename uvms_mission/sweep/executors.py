@@ -11,7 +11,8 @@ A per-point time limit (``point_timeout`` [s]) makes a run that takes longer a f
 ("timed out after N s") and the sweep goes on. Every executor checks it between simulation steps;
 the local pool also kills a worker that does not answer shortly after the limit (stuck inside
 one step) and starts another. Local pool workers are spawned in this process's group, ignore
-Ctrl-C (this process stops them) and exit by themselves when this process dies, even by kill -9.
+Ctrl-C (this process stops them) and exit by themselves, quietly, when this process dies, even by
+kill -9 (a worker whose answer has nowhere to go exits without a traceback).
 """
 
 from __future__ import annotations
@@ -180,10 +181,24 @@ def _exit_with_parent(parent_pid: int) -> None:
             os._exit(1)
 
 
+def _answered(connection: Connection, message: Any) -> bool:
+    """Send to the pool; False when its end is gone (the parent died or closed it): nobody is listening."""
+    try:
+        connection.send(message)
+    except OSError:  # BrokenPipeError, ConnectionResetError
+        return False
+    return True
+
+
 def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], Any]) -> None:
-    """A worker's life: tell the pool it is ready, then run jobs until told to stop or orphaned."""
+    """A worker's life: tell the pool it is ready, then run jobs until told to stop or orphaned.
+
+    A worker whose pool has gone (its parent killed, its pipe closed) exits quietly: there is no
+    one to tell, and a traceback on the terminal the sweep was started from would only be noise.
+    """
     threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
-    connection.send(_READY)
+    if not _answered(connection, _READY):
+        return
     while True:
         try:
             job = connection.recv()
@@ -193,9 +208,11 @@ def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], An
             return
         key, payload = job
         try:
-            connection.send((key, function(payload), None))
+            answer = (key, function(payload), None)
         except Exception as error:  # a point's failure is the point's, never the sweep's
-            connection.send((key, None, _one_line(error)))
+            answer = (key, None, _one_line(error))
+        if not _answered(connection, answer):
+            return
 
 
 @contextmanager

@@ -55,7 +55,10 @@ def test_summary_records_what_produced_the_run(recorded):
 
 def test_provenance_stays_apart_from_the_results(recorded):
     summary, _, _ = recorded
-    assert summary["completed"] in (True, False) and "uvms_mission" not in summary and "overrides" not in summary
+    # Two seconds at gain 0.5 do not reach the waypoint (1.1 m away at 0.5 m/s at most): the stop phase never runs.
+    assert (summary["completed"], summary["end_reason"], summary["end_time"]) == (False, "duration", 2.0)
+    assert [phase["entered_at"] for phase in summary["phases"]] == [0.0, None]
+    assert "uvms_mission" not in summary and "overrides" not in summary
 
 
 def test_the_hash_follows_the_effective_mission():

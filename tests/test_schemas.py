@@ -6,6 +6,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 
+from uvms_mission.errors import InputError
 from uvms_mission.mission.schema import mission_json_schema
 from uvms_mission.study import StudySpec
 from uvms_mission.sweep import SweepSpec
@@ -19,8 +20,8 @@ BROKEN = Path(__file__).parent / "assets" / "broken"
 MISSION_SCHEMA = json.loads((REPO / "schemas" / "mission.schema.json").read_text())
 SWEEP_SCHEMA = json.loads((REPO / "schemas" / "sweep.schema.json").read_text())
 STUDY_SCHEMA = json.loads((REPO / "schemas" / "study.schema.json").read_text())
-# The broken files whose mistake JSON Schema can express (the others need the YAML text, another
-# file, a cross-reference or arithmetic: duplicate keys, unknown ids and points, expressions...).
+# Every broken file, by whether JSON Schema can express its mistake. The others need the YAML text
+# (not YAML data), a cross-reference, another file, arithmetic, or a rule between two fields.
 SCHEMA_EXPRESSIBLE = {
     "bad_condition",
     "bad_name",
@@ -28,6 +29,17 @@ SCHEMA_EXPRESSIBLE = {
     "number_as_text",
     "unknown_field",
     "unknown_type",
+}
+NOT_YAML_DATA = {"duplicate_key", "python_tag", "syntax"}  # refused while reading the text
+SCHEMA_INEXPRESSIBLE = {
+    "action_not_in_hierarchy",  # a cross-reference
+    "unknown_id",  # a cross-reference
+    "unknown_point",  # the site file's points
+    "bad_expression",  # arithmetic text: any string is a number to the schema
+    "dt_longer_than_duration",  # two fields compared
+    "too_many_steps",  # arithmetic over two fields
+    "infinite_duration",  # ".inf" in YAML: a float to the schema
+    "upper_without_maximum",  # a rule between a task's kind and its fields
 }
 
 
@@ -101,8 +113,22 @@ def test_broken_files_the_schema_can_express_fail_it(stem):
     assert _errors(MISSION_SCHEMA, _data(BROKEN / f"{stem}.yaml"))
 
 
-def test_every_broken_file_is_classified():
-    assert {path.stem for path in BROKEN.glob("*.yaml")} >= SCHEMA_EXPRESSIBLE
+def test_every_broken_file_is_classified_once():
+    classes = [SCHEMA_EXPRESSIBLE, NOT_YAML_DATA, SCHEMA_INEXPRESSIBLE]
+    assert sum(len(names) for names in classes) == len(set().union(*classes))  # no file in two classes
+    assert {path.stem for path in BROKEN.glob("*.yaml")} == set().union(*classes)  # each file in one
+
+
+@pytest.mark.parametrize("stem", sorted(SCHEMA_INEXPRESSIBLE))
+def test_broken_files_the_schema_cannot_express_pass_it(stem):
+    # Caught only by our loader: if the schema starts catching one, it moves to SCHEMA_EXPRESSIBLE.
+    assert _errors(MISSION_SCHEMA, _data(BROKEN / f"{stem}.yaml")) == []
+
+
+@pytest.mark.parametrize("stem", sorted(NOT_YAML_DATA))
+def test_broken_files_that_are_not_yaml_data_are_refused_while_read(stem):
+    with pytest.raises(InputError):
+        _data(BROKEN / f"{stem}.yaml")
 
 
 @pytest.mark.parametrize(

@@ -7,6 +7,7 @@ constructor also rejects vectors of the wrong size.
 A plug-in type registered in a test gets the same checks (see tests/test_registry.py).
 """
 
+import ast
 import inspect
 
 import numpy as np
@@ -49,12 +50,29 @@ def _arguments(task):
 
 
 @pytest.mark.parametrize("name", TYPES)
-def test_constructor_checks_its_arguments_and_repr_shows_them(name):
+def test_repr_shows_every_argument_with_its_value(name):
+    task = example(name)
+    call = ast.parse(repr(task), mode="eval").body  # Python text: Class(argument=value, ...)
+    assert isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and not call.args
+    assert call.func.id == type(task).__name__
+    shown = {
+        keyword.arg: eval(compile(ast.Expression(keyword.value), "<repr>", "eval"), {"Activation": Activation})
+        for keyword in call.keywords
+    }
+    assert list(shown) == list(_arguments(task))
+    for argument, value in shown.items():
+        actual = getattr(task, argument)
+        if isinstance(actual, np.ndarray):
+            # Six decimals shown: within half a unit of the sixth (5e-7), with a margin of 2.
+            np.testing.assert_allclose(np.asarray(value, dtype=float), actual, rtol=0, atol=1e-6)
+        else:
+            assert value == actual, argument
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_constructor_checks_its_arguments(name):
     task = example(name)
     arguments = _arguments(task)
-    text = repr(task)
-    for argument in arguments:
-        assert f"{argument}=" in text
     rebuilt = type(task)(**arguments)
     np.testing.assert_array_equal(rebuilt.pack()[0], task.pack()[0])
     if "gain" in arguments:

@@ -57,7 +57,8 @@ def read_run(run_dir: str | Path) -> Any:
     """A run folder's ``results.csv`` as a DataFrame.
 
     Args:
-        run_dir: a folder written by ``uvms run`` (or a sweep point's).
+        run_dir: a folder written by ``uvms run`` (or a sweep point's), or a mission's folder of
+            runs (``runs/ex3``, where ``uvms run`` writes without ``-o``): its latest run.
 
     Returns:
         A ``pandas.DataFrame`` indexed by time ``t`` [s], with ``phase`` as a categorical column
@@ -66,7 +67,7 @@ def read_run(run_dir: str | Path) -> Any:
         absent) and ``path``.
 
     Raises:
-        InputError: not a run folder.
+        InputError: neither a run folder nor a mission's folder of runs (saying what it is).
         UvmsMissionError: pandas is missing.
     """
     pd = _pandas()

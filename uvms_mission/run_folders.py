@@ -127,7 +127,7 @@ def manifest_text(entries: Iterable[str]) -> str:
 
 
 def read_manifest(folder: Path) -> frozenset[str] | None:
-    """The entries a run folder's manifest lists; None when it has no manifest (written before 0.2).
+    """The entries a run folder's manifest lists; None when it has none (written by 0.1.x).
 
     A manifest that does not parse lists nothing: the folder's files are then not known to be ours.
     """

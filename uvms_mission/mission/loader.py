@@ -10,7 +10,6 @@ tasks.alignmnt.gain=0.1``) names the task id as unknown rather than the ``type``
 
 from __future__ import annotations
 
-import difflib
 import types
 import typing
 from collections.abc import Iterable, Sequence
@@ -206,6 +205,8 @@ def _choices(names: Iterable[str]) -> str:
 
 def did_you_mean(name: object, choices: Iterable[str]) -> str:
     """``did you mean 'alignment'? `` for the valid choice closest to a mistyped ``name``; empty when none is close."""
+    import difflib  # only for a mistake: validating a valid mission does not import it
+
     close = difflib.get_close_matches(str(name), list(choices), n=1, cutoff=SIMILAR)
     return f"did you mean {close[0]!r}? " if close else ""
 

@@ -65,7 +65,8 @@ def test_a_type_registered_in_code_runs_a_mission_and_passes_the_generated_check
     register(depth_module.Depth)
     assert task_class("depth") is depth_module.Depth
     check_task_type(depth_module.Depth)
-    test_tasks.test_constructor_checks_its_arguments_and_repr_shows_them("depth")
+    test_tasks.test_constructor_checks_its_arguments("depth")
+    test_tasks.test_repr_shows_every_argument_with_its_value("depth")
     mission = tmp_path / "depth.yaml"
     mission.write_text(MISSION, encoding="utf-8")
     result = api.run(mission)

@@ -207,6 +207,7 @@ def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], An
         if job is None:
             return
         key, payload = job
+        answer: Result
         try:
             answer = (key, function(payload), None)
         except Exception as error:  # a point's failure is the point's, never the sweep's

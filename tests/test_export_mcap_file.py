@@ -18,7 +18,7 @@ from uvms_mission.cli import app
 from uvms_mission.export import export_run, run_mcap_files
 from uvms_mission.export import mcap_file as mcap_module
 from uvms_mission.results import MCAP_FILE
-from uvms_mission.run_folders import read_manifest
+from uvms_mission.run_folders import NewRunFolder, read_manifest
 from uvms_mission.run_result import POSE_NAMES
 from uvms_mission.scene import robot_from_description
 
@@ -303,6 +303,17 @@ def test_a_run_folder_with_its_mcap_file_is_still_a_run_folder(tmp_path):
     api.run(REPO / "missions" / "ex3.yaml", short, output=folder, force=True)  # --force may replace it
     assert not (folder / MCAP_FILE).exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
+
+
+def test_export_of_a_missions_folder_of_runs_writes_into_its_latest_run(tmp_path):
+    base = tmp_path / "runs" / "ex3"
+    newest = NewRunFolder(base)
+    api.run(REPO / "missions" / "ex3.yaml", ["simulation.duration=1"], output=NewRunFolder(base))
+    api.run(REPO / "missions" / "ex3.yaml", ["simulation.duration=1"], output=newest)
+    result = CliRunner().invoke(app, ["export", str(base)])
+    assert result.exit_code == 0, result.output
+    assert (newest.path / MCAP_FILE).is_file() and MCAP_FILE in read_manifest(newest.path)
+    assert not (base / MCAP_FILE).exists() and str(newest.path / MCAP_FILE) in result.output
 
 
 def test_a_sweep_with_mcap_writes_one_file_per_run(tmp_path):

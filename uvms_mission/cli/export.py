@@ -19,7 +19,9 @@ FORMATS = ("mcap",)
 
 @commands.command()
 def export(
-    run_dir: Annotated[Path, typer.Argument(metavar="RUN_DIR", help="run directory")],
+    run_dir: Annotated[
+        Path, typer.Argument(metavar="RUN_DIR", help="run directory, or runs/<mission> (its latest run)")
+    ],
     fmt: Annotated[
         str, typer.Option("--format", "-f", metavar="FORMAT", help="mcap (Foxglove, ros2 bag, PlotJuggler)")
     ] = "mcap",

@@ -1,3 +1,4 @@
+import importlib
 import json
 import re
 import shutil
@@ -131,6 +132,22 @@ def test_overlay_labels_fall_back_to_the_folder_when_nothing_differs(tmp_path):
     assert run_labels(twins) == ["tasks.position.gain=1 (p)", "tasks.position.gain=1 (q)", "tasks.position.gain=2"]
     other = made_run(tmp_path / "other", None, mission="ex4")  # written before provenance, another mission
     assert run_labels([same[0], other]) == ["small, simulation.dt=0.01", "ex4, simulation.dt unset"]
+
+
+def test_compare_commands_legends_name_the_overrides_the_table_the_folders(two_runs, tmp_path, monkeypatch):
+    run_figures = importlib.import_module("uvms_mission.viz.run_figures")  # the package names a function so
+    saved = {}
+    original = run_figures.save_figures
+    monkeypatch.setattr(run_figures, "save_figures", lambda figures, *a: saved.update(figures) or original(figures, *a))
+    fast, slow = two_runs
+    result = runner.invoke(app, ["compare", str(fast), str(slow), "-c", "z", "-o", str(tmp_path / "f")])
+    assert result.exit_code == 0, result.output
+    axis = saved["overlay_z"].axes[0]
+    assert [text.get_text() for text in axis.get_legend().get_texts()] == [
+        "tasks.position.gain=0.8",
+        "tasks.position.gain=0.3",
+    ]
+    assert str(fast) in result.stdout and str(slow) in result.stdout  # the table's columns
 
 
 def test_compare_command_writes_overlay_figures(two_runs, tmp_path):

@@ -7,6 +7,9 @@ constructor also rejects vectors of the wrong size.
 A plug-in type registered in a test gets the same checks (see tests/test_registry.py).
 """
 
+import ast
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -42,24 +45,44 @@ def test_every_type_passes_the_public_checks(name, check):
 
 
 @pytest.mark.parametrize("name", TYPES)
-def test_constructor_checks_each_parameter_and_repr_shows_it(name):
+def test_repr_shows_every_argument_with_its_value(name):
+    task = example(name)
+    call = ast.parse(repr(task), mode="eval").body  # Python text: Class(argument=value, ...)
+    assert isinstance(call, ast.Call) and isinstance(call.func, ast.Name) and not call.args
+    assert call.func.id == type(task).__name__
+    names = {"Activation": Activation, "array": np.array}
+    shown = {
+        keyword.arg: eval(compile(ast.Expression(keyword.value), "<repr>", "eval"), names) for keyword in call.keywords
+    }
+    assert set(arguments_of(task)) <= set(shown) and {"gain", "max_speed", "activation"} <= set(shown)
+    for argument, value in shown.items():
+        actual = getattr(task, argument)
+        pairs = (
+            [(getattr(value, f.name), getattr(actual, f.name)) for f in dataclasses.fields(actual)]
+            if isinstance(actual, Activation)
+            else [(value, actual)]
+        )
+        for given, expected in pairs:
+            if isinstance(expected, np.ndarray):
+                # Six decimals shown: within half a unit of the sixth (5e-7), with a margin of 2.
+                np.testing.assert_allclose(np.asarray(given, dtype=float), expected, rtol=0, atol=1e-6)
+            else:
+                assert given == expected, argument
+
+
+@pytest.mark.parametrize("name", TYPES)
+def test_constructor_checks_each_parameter(name):
     task = example(name)
     arguments = arguments_of(task)
-    text = repr(task)
     if "gain" in task.common_fields:
         with pytest.raises(TaskArgumentError, match="gain"):
             type(task)(**{**arguments, "gain": -1.0})
-        assert repr(type(task)(**{**arguments, "gain": task.gain + 0.25})) != text
     for argument, value in arguments.items():
         if isinstance(value, np.ndarray) and value.ndim == 1 and value.size > 1 and value.dtype == np.float64:
             with pytest.raises(TaskArgumentError):
                 type(task)(**{**arguments, argument: value[:-1]})
             with pytest.raises(TaskArgumentError, match=argument):
                 type(task)(**{**arguments, argument: np.full(value.size, np.nan)})
-        if isinstance(value, np.ndarray) and value.dtype == np.float64 and value.ndim == 1:
-            # A changed parameter shows in the repr (it is the task's state, not a copy).
-            changed = type(task)(**{**arguments, argument: value + 0.0625 * (value >= value.max())})
-            assert repr(changed) != text and argument in text
     with pytest.raises(TaskArgumentError, match="unknown parameter 'no_such_parameter'"):
         type(task)(**arguments, no_such_parameter=1.0)
 

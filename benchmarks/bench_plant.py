@@ -8,15 +8,24 @@ already includes the kinematic plant). Warm: kernels loaded and one pass done be
 repetition times a block of steps (median, min, max per step). Cold: a fresh process that loads
 (or compiles) the plant kernel and makes its first call.
 
+``--compile``: only the cold compile of the plant unit (``advance`` and the kernels it calls),
+each repetition a fresh process with its own empty kernel cache (``XDG_CACHE_HOME`` and
+``NUMBA_CACHE_DIR`` in a temporary folder); with ``--baseline REV`` that revision (checked out
+into a temporary git worktree, run with ``PYTHONPATH``) alternates with this code, so both see
+the same machine.
+
     python benchmarks/bench_plant.py [--repeat 5] [--mission ex6] [--markdown]
+    python benchmarks/bench_plant.py --compile [--baseline REV] [--repeat 5]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -58,6 +67,40 @@ def _plant_block(plant, joints: int = 7) -> float:
     return (time.perf_counter() - started) / STEPS
 
 
+def _cold_compile(root: Path) -> float:
+    """Seconds from a fresh process with an empty kernel cache to the first ``advance`` call (code at ``root``)."""
+    with tempfile.TemporaryDirectory(prefix="bench-plant-cache-") as cache:
+        environment = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "UVMS_MISSION_"))}
+        environment.update(XDG_CACHE_HOME=cache, NUMBA_CACHE_DIR=str(Path(cache) / "numba"), PYTHONPATH=str(root))
+        done = subprocess.run(
+            [sys.executable, "-c", COLD], capture_output=True, text=True, check=True, cwd=root, env=environment
+        )
+    return float(done.stdout)
+
+
+def compile_side_by_side(baseline: str | None, repeat: int) -> None:
+    """Print the cold compile of the plant unit: median, min, max per implementation."""
+    roots = {"this code": REPO}
+    if baseline:
+        folder = Path(tempfile.mkdtemp(prefix="bench-plant-baseline-"))
+        subprocess.run(["git", "worktree", "add", "--detach", str(folder), baseline], cwd=REPO, check=True)
+        roots[f"baseline {baseline}"] = folder
+    samples: dict[str, list[float]] = {label: [] for label in roots}
+    try:
+        for _ in range(repeat):
+            for label, root in roots.items():  # alternate: both see the same machine
+                samples[label].append(_cold_compile(root))
+                print(f"{label}: {samples[label][-1]:.2f}", file=sys.stderr, flush=True)
+    finally:
+        for root in roots.values():
+            if root != REPO:
+                subprocess.run(["git", "worktree", "remove", "--force", str(root)], cwd=REPO, check=False)
+    print("| cold compile of the plant unit [s] | median | min | max |")
+    print("|---|---:|---:|---:|")
+    for label, values in samples.items():
+        print(f"| {label} | {statistics.median(values):.2f} | {min(values):.2f} | {max(values):.2f} |")
+
+
 def _stats(samples: list[float]) -> str:
     micro = [sample * 1e6 for sample in samples]
     return f"{statistics.median(micro):8.2f} | {min(micro):8.2f} | {max(micro):8.2f}"
@@ -68,7 +111,12 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--mission", default="ex6")
     parser.add_argument("--markdown", action="store_true")
+    parser.add_argument("--compile", action="store_true", help="only the cold compile of the plant unit")
+    parser.add_argument("--baseline", default=None, help="with --compile: a git revision to compare against")
     arguments = parser.parse_args()
+    if arguments.compile:
+        compile_side_by_side(arguments.baseline, arguments.repeat)
+        return
 
     from uvms_mission import api, jit
     from uvms_mission.dynamics.profile import DynamicPlant

@@ -39,7 +39,7 @@ from uvms_mission.dynamics.model import (
     hydrodynamic_load_into,
     pack_model,
 )
-from uvms_mission.dynamics.profile import DynamicPlant
+from uvms_mission.dynamics.profile import DynamicPlant, VehicleProfile
 from uvms_mission.dynamics.thrusters import allocate_into, allocation_matrix, lag_into
 from uvms_mission.geometry import rotation_from_rpy_into
 from uvms_mission.jit import kernel
@@ -124,6 +124,235 @@ def advance_signature() -> Any:
     )
 
 
+@kernel(inline=True)
+def _parameter_views(parameters: FloatArray, n: int, k: int) -> tuple[Any, ...]:
+    """The sections of ``parameters`` (the layout :func:`_packed_parameters` writes), as views."""
+    model = parameters[:MODEL_SIZE]
+    offset = MODEL_SIZE
+    kp = parameters[offset : offset + 6]
+    ki = parameters[offset + 6 : offset + 12]
+    controlled = parameters[offset + 12 : offset + 18]
+    offset += 18
+    B = parameters[offset : offset + 6 * k].reshape((6, k))
+    offset += 6 * k
+    A = parameters[offset : offset + 6 * k].reshape((k, 6))
+    offset += 6 * k
+    force_min = parameters[offset : offset + k]
+    force_max = parameters[offset + k : offset + 2 * k]
+    time_constants = parameters[offset + 2 * k : offset + 3 * k]
+    offset += 3 * k
+    servo_time_constant = parameters[offset]
+    speed_limits = parameters[offset + 1 : offset + 1 + n]
+    offset += 1 + n
+    bounds = parameters[offset : offset + 2]  # the divergence bounds on the linear and angular speed
+    return (
+        model,
+        kp,
+        ki,
+        controlled,
+        B,
+        A,
+        force_min,
+        force_max,
+        time_constants,
+        servo_time_constant,
+        speed_limits,
+        bounds,
+    )
+
+
+@kernel(inline=True)
+def _inputs_finite(command: FloatArray, current_world: FloatArray) -> bool:
+    """Whether the commanded velocity and the current are finite."""
+    finite = True
+    for i in range(command.size):
+        finite = finite and math.isfinite(command[i])
+    for i in range(3):
+        finite = finite and math.isfinite(current_world[i])
+    return finite
+
+
+@kernel(inline=True)
+def _current_over_step_into(
+    plant_state: FloatArray, current_world: FloatArray, dt: float, current_ned: FloatArray, current_rate: FloatArray
+) -> None:
+    """The current at the start of the step and its rate over it (NED), from the previous step's value.
+
+    The current is interpolated linearly from the previous step's value to this one's; the
+    first step has no earlier current to change from. ``plant_state`` keeps this step's value.
+    """
+    previous_current = plant_state[12:15]
+    current_end = np.empty(3)
+    flip_into(current_world, current_end)
+    if plant_state[15] == 0.0:
+        for i in range(3):
+            previous_current[i] = current_end[i]
+        plant_state[15] = 1.0
+    for i in range(3):
+        current_ned[i] = previous_current[i]
+        current_rate[i] = (current_end[i] - previous_current[i]) / dt
+        previous_current[i] = current_end[i]
+
+
+@kernel
+def _wrench_into(B: FloatArray, forces: FloatArray, wrench: FloatArray) -> None:
+    """The thrusters' wrench ``B f`` (FRD) [N, N m]."""
+    for i in range(6):
+        total = 0.0
+        for j in range(forces.size):
+            total += B[i, j] * forces[j]
+        wrench[i] = total
+
+
+@kernel(inline=True)
+def _divergence(eta: FloatArray, nu: FloatArray, q: FloatArray, rates: FloatArray, bounds: FloatArray) -> int:
+    """0, or the code of the first quantity that diverged over a sub-step (:func:`plant_failure`)."""
+    linear = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
+    angular = math.sqrt(nu[3] ** 2 + nu[4] ** 2 + nu[5] ** 2)
+    if not (math.isfinite(linear) and math.isfinite(angular)):
+        return VELOCITY_NOT_FINITE
+    for i in range(6):
+        if not math.isfinite(eta[i]):
+            return POSE_NOT_FINITE
+    if linear > bounds[0]:
+        return LINEAR_SPEED_BEYOND_BOUND
+    if angular > bounds[1]:
+        return ANGULAR_SPEED_BEYOND_BOUND
+    if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
+        return PITCH_AT_SINGULARITY
+    for i in range(q.size):
+        if not (math.isfinite(q[i]) and math.isfinite(rates[i])):
+            return JOINTS_NOT_FINITE
+    return OK
+
+
+@kernel(inline=True)
+def _controller_wrench_into(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    eta: FloatArray,
+    reference: FloatArray,
+    current_ned: FloatArray,
+    h: float,
+    saturated: FloatArray,
+    wrench: FloatArray,
+) -> None:
+    """One sub-step of the velocity controller and the thrusters: the mean wrench (FRD) over it.
+
+    The PI controller acts on the error of the body velocity; its feed-forward takes the
+    hydrodynamic load at the velocity relative to the water. The allocation saturates (a thruster
+    that did is flagged in ``saturated``); the integral stops while it does; the thrusters lag.
+    """
+    n, k = integers[0], integers[1]
+    model, kp, ki, controlled, B, A, force_min, force_max, time_constants, _, _, _ = _parameter_views(parameters, n, k)
+    nu = plant_state[0:6]
+    integral = plant_state[6:12]
+    forces = plant_state[STATE_HEAD : STATE_HEAD + k]
+    roll, pitch = eta[3], eta[4]
+    R = np.empty((3, 3))
+    rotation_from_rpy_into(R, roll, pitch, eta[5])
+    error = np.empty(6)
+    relative_reference = np.empty(6)
+    for i in range(6):
+        error[i] = reference[i] - nu[i]
+        relative_reference[i] = reference[i]
+    # The current in the body frame is R^T current.
+    for i in range(3):
+        relative_reference[i] -= R[0, i] * current_ned[0] + R[1, i] * current_ned[1] + R[2, i] * current_ned[2]
+    load = np.zeros(6)
+    if integers[3] != 0:  # feed-forward
+        hydrodynamic_load_into(model, relative_reference, roll, pitch, load)
+    tau = np.empty(6)
+    pi_command_into(kp, ki, integral, error, load, controlled, tau)
+    thrust_commands = np.empty(k)
+    flags = np.empty(k)
+    scale = allocate_into(A, tau, force_min, force_max, thrust_commands, flags)
+    for i in range(k):
+        saturated[i] = max(saturated[i], flags[i])
+    if scale >= 1.0:
+        integrate_error_into(integral, error, controlled, h)
+    mean = np.empty(k)
+    lag_into(forces, thrust_commands, time_constants, h, mean)
+    _wrench_into(B, mean, wrench)
+
+
+@kernel(inline=True)
+def _sub_steps(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    eta: FloatArray,
+    reference: FloatArray,
+    joint_commands: FloatArray,
+    current_ned: FloatArray,
+    current_rate: FloatArray,
+    dt: float,
+    q_out: FloatArray,
+    saturated: FloatArray,
+) -> int:
+    """The step's sub-steps: controller and thrusters, the vehicle's motion, the arm's servo.
+
+    Returns:
+        0, or the failure code of the first divergence (the state is then not to be used).
+    """
+    n, k, sub_steps = integers[0], integers[1], integers[2]
+    model, _, _, _, _, _, _, _, _, servo_time_constant, speed_limits, bounds = _parameter_views(parameters, n, k)
+    nu = plant_state[0:6]
+    rates = plant_state[STATE_HEAD + k : STATE_HEAD + k + n]
+    h = dt / sub_steps
+    wrench = np.empty(6)
+    for _ in range(sub_steps):
+        _controller_wrench_into(parameters, integers, plant_state, eta, reference, current_ned, h, saturated, wrench)
+        if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
+            return PITCH_AT_SINGULARITY
+        _runge_kutta_into(model, eta, nu, current_ned, current_rate, wrench, h)
+        servo_into(rates, joint_commands, speed_limits, servo_time_constant, h, q_out)
+        for i in range(3):
+            current_ned[i] += h * current_rate[i]
+        code = _divergence(eta, nu, q_out, rates, bounds)
+        if code != OK:
+            return code
+    return OK
+
+
+@kernel(inline=True)
+def _outputs_into(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    eta: FloatArray,
+    command: FloatArray,
+    saturated: FloatArray,
+    pose_out: FloatArray,
+    velocity_out: FloatArray,
+    log_out: FloatArray,
+) -> None:
+    """The step's results in the product's frames: pose, actual velocities and the log row."""
+    n, k = integers[0], integers[1]
+    B = _parameter_views(parameters, n, k)[4]
+    forces = plant_state[STATE_HEAD : STATE_HEAD + k]
+    rates = plant_state[STATE_HEAD + k : STATE_HEAD + k + n]
+    pose_from_eta_into(eta, pose_out)
+    actual = np.empty(6)
+    flip_into(plant_state[0:6], actual)
+    for i in range(n):
+        velocity_out[i] = rates[i]
+    for i in range(6):
+        velocity_out[n + i] = actual[i]
+        log_out[i] = actual[i]
+        log_out[6 + i] = command[n + i] - actual[i]
+    for j in range(k):
+        log_out[12 + j] = forces[j]
+        log_out[18 + k + j] = saturated[j]
+    wrench = np.empty(6)
+    _wrench_into(B, forces, wrench)
+    final_wrench = np.empty(6)
+    flip_into(wrench, final_wrench)
+    for i in range(6):
+        log_out[12 + k + i] = final_wrench[i]
+
+
 @kernel(signature=advance_signature)
 def advance(
     parameters: FloatArray,
@@ -159,139 +388,24 @@ def advance(
         0, or a failure code (:func:`plant_failure`).
     """
     n = integers[0]
-    k = integers[1]
-    sub_steps = integers[2]
-    feed_forward = integers[3] != 0
-    model = parameters[:MODEL_SIZE]
-    offset = MODEL_SIZE
-    kp = parameters[offset : offset + 6]
-    ki = parameters[offset + 6 : offset + 12]
-    controlled = parameters[offset + 12 : offset + 18]
-    offset += 18
-    B = parameters[offset : offset + 6 * k].reshape((6, k))
-    offset += 6 * k
-    A = parameters[offset : offset + 6 * k].reshape((k, 6))
-    offset += 6 * k
-    force_min = parameters[offset : offset + k]
-    force_max = parameters[offset + k : offset + 2 * k]
-    time_constants = parameters[offset + 2 * k : offset + 3 * k]
-    offset += 3 * k
-    servo_time_constant = parameters[offset]
-    speed_limits = parameters[offset + 1 : offset + 1 + n]
-    offset += 1 + n
-    max_linear = parameters[offset]
-    max_angular = parameters[offset + 1]
-
-    nu = plant_state[0:6]
-    integral = plant_state[6:12]
-    previous_current = plant_state[12:15]
-    forces = plant_state[STATE_HEAD : STATE_HEAD + k]
-    rates = plant_state[STATE_HEAD + k : STATE_HEAD + k + n]
-
-    for i in range(command.size):
-        if not math.isfinite(command[i]):
-            return COMMAND_NOT_FINITE
-    for i in range(3):
-        if not math.isfinite(current_world[i]):
-            return COMMAND_NOT_FINITE
+    if not _inputs_finite(command, current_world):
+        return COMMAND_NOT_FINITE
     eta = np.empty(6)
     eta_from_pose_into(pose, eta)
-    current_end = np.empty(3)
-    flip_into(current_world, current_end)
-    if plant_state[15] == 0.0:  # the first step: no earlier current to change from
-        for i in range(3):
-            previous_current[i] = current_end[i]
-        plant_state[15] = 1.0
-    current_ned = previous_current.copy()
+    current_ned = np.empty(3)
     current_rate = np.empty(3)
-    for i in range(3):
-        current_rate[i] = (current_end[i] - previous_current[i]) / dt
-        previous_current[i] = current_end[i]
+    _current_over_step_into(plant_state, current_world, dt, current_ned, current_rate)
     reference = np.empty(6)
     flip_into(command[n : n + 6], reference)
-    joint_commands = command[:n]
     for i in range(n):
         q_out[i] = q[i]
-
-    h = dt / sub_steps
-    R = np.empty((3, 3))
-    error = np.empty(6)
-    relative_reference = np.empty(6)
-    load = np.zeros(6)
-    tau = np.empty(6)
-    thrust_commands = np.empty(k)
-    flags = np.empty(k)
-    saturated = np.zeros(k)
-    mean = np.empty(k)
-    wrench = np.empty(6)
-    for _ in range(sub_steps):
-        roll, pitch = eta[3], eta[4]
-        rotation_from_rpy_into(R, roll, pitch, eta[5])
-        for i in range(6):
-            error[i] = reference[i] - nu[i]
-            relative_reference[i] = reference[i]
-        # The current in the body frame is R^T current.
-        for i in range(3):
-            relative_reference[i] -= R[0, i] * current_ned[0] + R[1, i] * current_ned[1] + R[2, i] * current_ned[2]
-        if feed_forward:
-            hydrodynamic_load_into(model, relative_reference, roll, pitch, load)
-        pi_command_into(kp, ki, integral, error, load, controlled, tau)
-        scale = allocate_into(A, tau, force_min, force_max, thrust_commands, flags)
-        for i in range(k):
-            saturated[i] = max(saturated[i], flags[i])
-        if scale >= 1.0:
-            integrate_error_into(integral, error, controlled, h)
-        lag_into(forces, thrust_commands, time_constants, h, mean)
-        for i in range(6):
-            total = 0.0
-            for j in range(k):
-                total += B[i, j] * mean[j]
-            wrench[i] = total
-        if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
-            return PITCH_AT_SINGULARITY
-        _runge_kutta_into(model, eta, nu, current_ned, current_rate, wrench, h)
-        servo_into(rates, joint_commands, speed_limits, servo_time_constant, h, q_out)
-        for i in range(3):
-            current_ned[i] += h * current_rate[i]
-
-        linear = math.sqrt(nu[0] ** 2 + nu[1] ** 2 + nu[2] ** 2)
-        angular = math.sqrt(nu[3] ** 2 + nu[4] ** 2 + nu[5] ** 2)
-        if not (math.isfinite(linear) and math.isfinite(angular)):
-            return VELOCITY_NOT_FINITE
-        for i in range(6):
-            if not math.isfinite(eta[i]):
-                return POSE_NOT_FINITE
-        if linear > max_linear:
-            return LINEAR_SPEED_BEYOND_BOUND
-        if angular > max_angular:
-            return ANGULAR_SPEED_BEYOND_BOUND
-        if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
-            return PITCH_AT_SINGULARITY
-        for i in range(n):
-            if not (math.isfinite(q_out[i]) and math.isfinite(rates[i])):
-                return JOINTS_NOT_FINITE
-
-    pose_from_eta_into(eta, pose_out)
-    actual = np.empty(6)
-    flip_into(nu, actual)
-    for i in range(n):
-        velocity_out[i] = rates[i]
-    for i in range(6):
-        velocity_out[n + i] = actual[i]
-        log_out[i] = actual[i]
-        log_out[6 + i] = command[n + i] - actual[i]
-    for j in range(k):
-        log_out[12 + j] = forces[j]
-        log_out[18 + k + j] = saturated[j]
-    for i in range(6):
-        total = 0.0
-        for j in range(k):
-            total += B[i, j] * forces[j]
-        wrench[i] = total
-    final_wrench = np.empty(6)
-    flip_into(wrench, final_wrench)
-    for i in range(6):
-        log_out[12 + k + i] = final_wrench[i]
+    saturated = np.zeros(integers[1])
+    code = _sub_steps(
+        parameters, integers, plant_state, eta, reference, command[:n], current_ned, current_rate, dt, q_out, saturated
+    )
+    if code != OK:
+        return code
+    _outputs_into(parameters, integers, plant_state, eta, command, saturated, pose_out, velocity_out, log_out)
     return OK
 
 
@@ -325,9 +439,6 @@ def pack_plant(
         pose: initial product pose ``[x, y, z, roll, pitch, yaw]``.
     """
     profile = plant.profile
-    controller = profile.controller
-    thrusters = profile.thrusters
-    k = len(thrusters)
     model = pack_model(
         profile.rigid_body_mass_matrix,
         profile.added_mass,
@@ -338,19 +449,37 @@ def pack_plant(
         profile.center_of_gravity,
         profile.center_of_buoyancy,
     )
-    B = profile.configuration_matrix
-    A = allocation_matrix(B, [thruster.weight for thruster in thrusters], controller.controlled_axes)
+    controller = profile.controller
+    A = allocation_matrix(
+        profile.configuration_matrix, [thruster.weight for thruster in profile.thrusters], controller.controlled_axes
+    )
+    integers = np.array(
+        [joint_count, len(profile.thrusters), plant.sub_steps, int(controller.feed_forward)], dtype=np.int64
+    )
+    state = _trimmed_state(profile, joint_count, model, A, np.zeros(6) if pose is None else pose)
+    return _packed_parameters(plant, joint_count, model, A), integers, state
+
+
+def _controlled_mask(profile: VehicleProfile) -> FloatArray:
+    """1 on the axes the velocity controller controls, else 0."""
     controlled = np.zeros(6)
-    controlled[list(controller.controlled_axes)] = 1.0
+    controlled[list(profile.controller.controlled_axes)] = 1.0
+    return controlled
+
+
+def _packed_parameters(plant: DynamicPlant, joint_count: int, model: FloatArray, A: FloatArray) -> FloatArray:
+    """The ``parameters`` of :func:`advance`, in the order :func:`_parameter_views` reads them."""
+    profile = plant.profile
+    thrusters = profile.thrusters
     limits = plant.arm_servo.speed_limits
     speed_limits = np.full(joint_count, np.inf) if limits is None else np.broadcast_to(limits, (joint_count,))
-    parameters = np.concatenate(
+    return np.concatenate(
         (
             model,
-            controller.kp,
-            controller.ki,
-            controlled,
-            B.ravel(),
+            profile.controller.kp,
+            profile.controller.ki,
+            _controlled_mask(profile),
+            profile.configuration_matrix.ravel(),
             A.ravel(),
             [thruster.force_min for thruster in thrusters],
             [thruster.force_max for thruster in thrusters],
@@ -360,13 +489,19 @@ def pack_plant(
             [DIVERGED_LINEAR_SPEED, DIVERGED_ANGULAR_SPEED],
         )
     ).astype(np.float64)
-    integers = np.array([joint_count, k, plant.sub_steps, int(controller.feed_forward)], dtype=np.int64)
 
+
+def _trimmed_state(
+    profile: VehicleProfile, joint_count: int, model: FloatArray, A: FloatArray, pose: ArrayLike
+) -> FloatArray:
+    """The initial ``plant_state``: at rest, the restoring load at ``pose`` held (see :func:`pack_plant`)."""
+    thrusters = profile.thrusters
+    k = len(thrusters)
     state = np.zeros(STATE_HEAD + k + joint_count)
-    eta = eta_from_pose(np.zeros(6) if pose is None else pose)
+    eta = eta_from_pose(pose)
     restoring = np.empty(6)
     hydrodynamic_load_into(model, np.zeros(6), float(eta[3]), float(eta[4]), restoring)
-    restoring *= controlled
+    restoring *= _controlled_mask(profile)
     forces = np.empty(k)
     allocate_into(
         A,
@@ -377,10 +512,11 @@ def pack_plant(
         np.empty(k),
     )
     state[STATE_HEAD : STATE_HEAD + k] = forces
+    controller = profile.controller
     if not controller.feed_forward:
         with np.errstate(divide="ignore", invalid="ignore"):
             state[6:12] = np.where(controller.ki > 0, restoring / controller.ki, 0.0)
-    return parameters, integers, state
+    return state
 
 
 def plant_columns(plant: DynamicPlant) -> list[str]:

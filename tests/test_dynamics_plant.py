@@ -166,7 +166,7 @@ def test_the_current_comes_from_the_disturbances_in_the_world():
     wRv = rotation_from_rpy(0.1, -0.2, 0.7)
     packed = pack_disturbances(
         [
-            Disturbance(np.array([0.5, 0.0, 0.0, 0, 0, 0]), 0.5, 0.0, True, True),  # world, sinusoidal
+            Disturbance(np.array([0.5, 0.0, 0.0, 0, 0, 0]), 0.5, 0.0, "sinusoidal", True),  # world
             Disturbance(np.array([0.0, 0.2, 0.0, 0, 0, 0]), in_world=False),  # body, constant
         ]
     )

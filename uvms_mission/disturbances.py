@@ -2,24 +2,58 @@
 
 A disturbance gives a 6-vector ``[v, omega]``: constant, or ``amplitude sin(2 pi f t + phase)``;
 amplitudes given in the world frame are rotated into ``<v>`` (``blkdiag(vRw, vRw)``) because the
-commanded velocity is a body velocity.
+commanded velocity is a body velocity. Each shape is declared once in :data:`DISTURBANCE_SHAPES`
+(its name in mission files, ``disturbances[].type``, its summary, its code in the packed rows
+and its Python form); the schema's choices and the checks every shape must pass are read from there.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.jit import kernel
+from uvms_mission.kinds import Kinds
 
 FloatArray = NDArray[np.float64]
 
-# Columns of a packed disturbance: amplitude (6), frequency, phase, sinusoidal, in_world.
+# Columns of a packed disturbance: amplitude (6), frequency, phase, shape code, in_world.
 PACKED_WIDTH = 10
+
+
+@dataclass(frozen=True)
+class DisturbanceShape:
+    """The declaration of a disturbance shape: how the amplitude is modulated in time.
+
+    Attributes:
+        name: its name in mission files (``disturbances[].type``).
+        summary: one line for the schema and the docs.
+        code: its number in the packed rows, which :func:`total_disturbance` branches on.
+        modulation: the Python form of the factor on the amplitude, ``(t [s], frequency [Hz],
+            phase [rad]) -> factor``: what the kernel must reproduce.
+    """
+
+    name: str
+    summary: str
+    code: float
+    modulation: Callable[[float, float, float], float]
+
+
+# Every disturbance shape, the default first.
+DISTURBANCE_SHAPES: Kinds[DisturbanceShape] = Kinds(
+    "disturbance type",
+    DisturbanceShape("constant", "the amplitude at all times", 0.0, lambda t, frequency, phase: 1.0),
+    DisturbanceShape(
+        "sinusoidal",
+        "amplitude sin(2 pi frequency t + phase)",
+        1.0,
+        lambda t, frequency, phase: math.sin(2.0 * math.pi * frequency * t + phase),
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -28,17 +62,23 @@ class Disturbance:
 
     Attributes:
         amplitude: ``[vx, vy, vz, wx, wy, wz]`` [m/s, rad/s].
-        frequency: [Hz]; 0 with ``sinusoidal=False`` is a constant.
-        phase: [rad].
-        sinusoidal: whether the amplitude is modulated by ``sin(2 pi f t + phase)``.
+        frequency: [Hz] (sinusoidal).
+        phase: [rad] (sinusoidal).
+        shape: the name of a :data:`DISTURBANCE_SHAPES` entry: how the amplitude is modulated.
         in_world: whether the amplitude is expressed in the world frame (else in ``<v>``).
+
+    Raises:
+        UnknownNameError: an unknown shape; the message lists the valid ones.
     """
 
     amplitude: FloatArray
     frequency: float = 0.0
     phase: float = 0.0
-    sinusoidal: bool = False
+    shape: str = DISTURBANCE_SHAPES.default
     in_world: bool = True
+
+    def __post_init__(self) -> None:
+        DISTURBANCE_SHAPES[self.shape]  # refused here, not as a wrong number in a packed row
 
     def body_velocity(self, t: float, vRw: FloatArray) -> FloatArray:
         """The disturbance at time ``t`` [s], as a body velocity in ``<v>``."""
@@ -50,7 +90,8 @@ def pack_disturbances(disturbances: Sequence[Disturbance]) -> FloatArray:
     packed = np.zeros((len(disturbances), PACKED_WIDTH))
     for row, disturbance in zip(packed, disturbances, strict=True):
         row[:6] = disturbance.amplitude
-        row[6:] = disturbance.frequency, disturbance.phase, float(disturbance.sinusoidal), float(disturbance.in_world)
+        code = DISTURBANCE_SHAPES[disturbance.shape].code
+        row[6:] = disturbance.frequency, disturbance.phase, code, float(disturbance.in_world)
     return packed
 
 

@@ -1,5 +1,9 @@
 """Vehicle pose integrators: one explicit step of ``p`` under body velocities ``nu = [v, omega]``.
 
+Each is declared once in :data:`INTEGRATORS` (its name in mission files, ``simulation.integrator``,
+its summary, its kernel and its order of accuracy); the schema's choices and the checks every
+integrator must pass are read from there.
+
 - ``euler_rpy`` (the default, the course's scheme): position ``+= dt wRv v``; roll-pitch-yaw rates
   from the body rates ``(p, q, r) = omega``::
 
@@ -16,14 +20,15 @@
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from uvms_mission.errors import UnknownNameError
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation
 from uvms_mission.jit import Kernel, kernel
+from uvms_mission.kinds import Kinds
 
 FloatArray = NDArray[np.float64]
 
@@ -72,18 +77,46 @@ def integrate_exp(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
     return np.concatenate((p[:3] + dt * (wRv @ np.ascontiguousarray(nu[:3])), rpy_from_rotation(wRv_next)))
 
 
-# Every integrator by its name in mission files (``simulation.integrator``): a unit each, with
-# the signature ``(pose, body velocity, dt) -> next pose``.
-INTEGRATORS: dict[str, Kernel] = {"euler_rpy": integrate_euler_rpy, "exp": integrate_exp}
+@dataclass(frozen=True)
+class Integrator:
+    """The declaration of a vehicle pose integrator.
+
+    Attributes:
+        name: its name in mission files (``simulation.integrator``).
+        summary: one line for the schema and the docs.
+        step: the kernel, a unit of the signature ``(pose, body velocity, dt) -> next pose``.
+        order: its order of accuracy: under a constant body velocity the pose after a fixed time
+            is off by ``O(dt ** order)``.
+    """
+
+    name: str
+    summary: str
+    step: Kernel
+    order: int
+
+
+# Every integrator, the default first.
+INTEGRATORS: Kinds[Integrator] = Kinds(
+    "integrator",
+    Integrator(
+        "euler_rpy",
+        "explicit Euler on the roll-pitch-yaw rates (the course's scheme; singular at pitch +-90 deg)",
+        integrate_euler_rpy,
+        order=1,
+    ),
+    Integrator(
+        "exp",
+        "the exact rotation for a constant body rate over the step (no gimbal lock in the update)",
+        integrate_exp,
+        order=1,
+    ),
+)
 
 
 def integrator(name: str) -> Kernel:
-    """The integrator registered under ``name``.
+    """The kernel of the integrator declared as ``name``.
 
     Raises:
         UnknownNameError: an unknown name; the message lists the valid ones.
     """
-    try:
-        return INTEGRATORS[name]
-    except KeyError:
-        raise UnknownNameError("integrator", name, list(INTEGRATORS)) from None
+    return INTEGRATORS[name].step

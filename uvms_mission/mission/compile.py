@@ -24,6 +24,7 @@ from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.mission.task_specs import TaskSpec
 from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
 from uvms_mission.plan import MAX_TASK_TYPES, LevelPlan, Plan
+from uvms_mission.plants import PLANTS
 from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
@@ -222,7 +223,7 @@ def _stability_problems(profile: VehicleProfile, spec: schema.PlantSpec, dt: flo
 def _plant(loaded: LoadedMission, robot: Robot, ctx: _Context) -> DynamicPlant | None:
     """The dynamic plant of the mission (None for the kinematic one); problems go to ``ctx``."""
     spec = loaded.spec
-    if spec.plant == "kinematic":
+    if isinstance(spec.plant, str) and not PLANTS[spec.plant].dynamic:
         return None
     from uvms_mission.dynamics.profile import ArmServo, DynamicPlant
     from uvms_mission.robot_file import robot_dynamics_profile
@@ -333,9 +334,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         raise InputError(ctx.problems)
 
     disturbances = tuple(
-        Disturbance(
-            np.array(d.amplitude, dtype=np.float64), d.frequency, d.phase, d.type == "sinusoidal", d.frame == "world"
-        )
+        Disturbance(np.array(d.amplitude, dtype=np.float64), d.frequency, d.phase, d.type, d.frame == "world")
         for d in spec.disturbances
     )
     return Plan(

@@ -2,23 +2,37 @@
 
 Units are SI and radians everywhere; any number may be written as arithmetic with ``pi``
 (``pi/2``). Positions and goals may name a point or frame of the site (``rock``, ``rock_goal``).
+The names of integrators, disturbance shapes and plants, their default and their descriptions
+are read from their registries (:mod:`uvms_mission.kinds`).
 """
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, SerializerFunctionWrapHandler, Tag, model_serializer
 
+from uvms_mission.disturbances import DISTURBANCE_SHAPES
 from uvms_mission.expressions import Number
+from uvms_mission.integrators import INTEGRATORS
 from uvms_mission.mission.task_specs import TaskDefinition, json_schema_with
 from uvms_mission.names import PlainName
+from uvms_mission.plants import PLANTS
 from uvms_mission.site_file import SiteFile
 from uvms_mission.yamlfile import key_tag
 
 Vector6 = Annotated[list[Number], Field(min_length=6, max_length=6)]
 PositiveNumber = Annotated[Number, Field(gt=0)]
 NonNegativeNumber = Annotated[Number, Field(ge=0)]
+
+if TYPE_CHECKING:  # a Literal built at run time is no type to a type checker
+    IntegratorName: TypeAlias = str
+    DisturbanceShapeName: TypeAlias = str
+    PlantName: TypeAlias = str
+else:
+    IntegratorName = INTEGRATORS.literal()
+    DisturbanceShapeName = DISTURBANCE_SHAPES.literal()
+    PlantName = PLANTS.literal()
 
 
 class _Strict(BaseModel):
@@ -123,7 +137,9 @@ class SimulationSpec(_Strict):
     log_every: Annotated[int, Field(ge=1, le=1_000_000_000)] = Field(
         default=10, description="log one step in this many"
     )
-    integrator: Literal["euler_rpy", "exp"] = Field(default="euler_rpy", description="vehicle pose integrator")
+    integrator: IntegratorName = Field(
+        default=INTEGRATORS.default, description=INTEGRATORS.described("vehicle pose integrator (kinematic plant)")
+    )
 
 
 class InitialStateSpec(_Strict):
@@ -136,7 +152,7 @@ class InitialStateSpec(_Strict):
 class DisturbanceSpec(_Strict):
     """A velocity disturbance (a current) added to the commanded vehicle velocity."""
 
-    type: Literal["constant", "sinusoidal"]
+    type: DisturbanceShapeName = Field(description=DISTURBANCE_SHAPES.described("how the amplitude varies in time"))
     amplitude: Vector6 = Field(description="[vx, vy, vz, wx, wy, wz] [m/s, rad/s]")
     frequency: NonNegativeNumber = Field(default=0.0, description="[Hz], sinusoidal only")
     phase: Number = Field(default=0.0, description="[rad], sinusoidal only")
@@ -198,7 +214,7 @@ def _plant_tag(value: Any) -> str:
 
 
 PlantField = Annotated[
-    Annotated[Literal["kinematic", "dynamic"], Tag("plant-name")] | Annotated[PlantSpec, Tag("plant-overrides")],
+    Annotated[PlantName, Tag("plant-name")] | Annotated[PlantSpec, Tag("plant-overrides")],
     Discriminator(_plant_tag),
 ]
 
@@ -226,16 +242,15 @@ class MissionSpec(_Strict):
     )
     disturbances: list[DisturbanceSpec] = Field(default_factory=list)
     plant: PlantField = Field(
-        default="kinematic",
-        description="kinematic: the command is the motion; dynamic (or a mapping of overrides): "
-        "the vehicle's dynamics, thrusters and velocity controller turn it into motion",
+        default=PLANTS.default,
+        description=PLANTS.described("the plant, or a mapping of the dynamic plant's overrides"),
     )
 
     @model_serializer(mode="wrap")
     def _without_default_plant(self, handler: SerializerFunctionWrapHandler) -> dict[str, Any]:
         # The default plant is left out, so that a kinematic mission dumps (and hashes) as before.
         data: dict[str, Any] = handler(self)
-        if data.get("plant") == "kinematic":
+        if data.get("plant") == PLANTS.default:
             del data["plant"]
         return data
 

@@ -9,12 +9,14 @@ temporary git worktree and run with ``PYTHONPATH``.
 - ``first run``: ``uvms run missions/ex3.yaml`` with an empty cache (wall time to exit);
 - ``new kind``: after ex3 ran (cache warm), ex3 with another seafloor (a heightmap), another
   integrator (``exp``) and a current (a disturbance): the extra wall time over a warm ex3 run;
+- ``first dynamic run``: ``uvms run missions/variants/ex6_dynamic.yaml`` (the dynamic plant,
+  parallel coordination, a current) for 1 s with an empty cache (wall time to exit);
 - ``all kernels``: every shipped mission run once, in order, from an empty cache (the sum of the
   ``startup_s`` in their summaries: what CI spends compiling);
 - ``edit elsewhere``: a copy of the package with a help text of the command line edited, after the
   original ran: the start-up of a run (``startup_s``).
 
-    python benchmarks/bench_cold.py [--baseline REV] [--repeat 3] [--only first,new,all,edit]
+    python benchmarks/bench_cold.py [--baseline REV] [--repeat 3] [--only first,dynamic,new,all,edit]
 """
 
 from __future__ import annotations
@@ -77,6 +79,12 @@ def first_run(root: Path) -> float:
         return _uvms(root, Path(cache), "run", "missions/ex3.yaml")[0]
 
 
+def first_dynamic_run(root: Path) -> float:
+    with tempfile.TemporaryDirectory(prefix="bench-cold-cache-") as cache:
+        arguments = ["run", "missions/variants/ex6_dynamic.yaml", "--set", "simulation.duration=1"]
+        return _uvms(root, Path(cache), *arguments)[0]
+
+
 def new_kind(root: Path) -> float:
     with tempfile.TemporaryDirectory(prefix="bench-cold-cache-") as cache:
         _uvms(root, Path(cache), "run", "missions/ex3.yaml")
@@ -108,9 +116,16 @@ def edit_elsewhere(root: Path) -> float:
         return float(_uvms(edited, Path(cache), "run", "missions/ex3.yaml")[1].get("startup_s", float("nan")))
 
 
-MEASURES = {"first": first_run, "new": new_kind, "all": all_kernels, "edit": edit_elsewhere}
+MEASURES = {
+    "first": first_run,
+    "dynamic": first_dynamic_run,
+    "new": new_kind,
+    "all": all_kernels,
+    "edit": edit_elsewhere,
+}
 LABELS = {
     "first": "first `uvms run missions/ex3.yaml`, empty cache, whole command [s]",
+    "dynamic": "first `uvms run missions/variants/ex6_dynamic.yaml` (1 s), empty cache, whole command [s]",
     "new": "a new seafloor, integrator and disturbance after ex3 ran, extra [s]",
     "all": "every shipped mission from an empty cache, kernel start-up summed [s]",
     "edit": "start-up after an edit to a module without kernels [s]",

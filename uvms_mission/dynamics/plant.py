@@ -228,7 +228,7 @@ def _divergence(eta: FloatArray, nu: FloatArray, q: FloatArray, rates: FloatArra
 
 @kernel(inline=True)
 def _controller_wrench_into(
-    parameters: FloatArray,
+    views: tuple[Any, ...],
     integers: IntArray,
     plant_state: FloatArray,
     eta: FloatArray,
@@ -244,8 +244,8 @@ def _controller_wrench_into(
     hydrodynamic load at the velocity relative to the water. The allocation saturates (a thruster
     that did is flagged in ``saturated``); the integral stops while it does; the thrusters lag.
     """
-    n, k = integers[0], integers[1]
-    model, kp, ki, controlled, B, A, force_min, force_max, time_constants, _, _, _ = _parameter_views(parameters, n, k)
+    k = integers[1]
+    model, kp, ki, controlled, B, A, force_min, force_max, time_constants, _, _, _ = views
     nu = plant_state[0:6]
     integral = plant_state[6:12]
     forces = plant_state[STATE_HEAD : STATE_HEAD + k]
@@ -279,7 +279,7 @@ def _controller_wrench_into(
 
 @kernel(inline=True)
 def _sub_steps(
-    parameters: FloatArray,
+    views: tuple[Any, ...],
     integers: IntArray,
     plant_state: FloatArray,
     eta: FloatArray,
@@ -297,13 +297,13 @@ def _sub_steps(
         0, or the failure code of the first divergence (the state is then not to be used).
     """
     n, k, sub_steps = integers[0], integers[1], integers[2]
-    model, _, _, _, _, _, _, _, _, servo_time_constant, speed_limits, bounds = _parameter_views(parameters, n, k)
+    model, _, _, _, _, _, _, _, _, servo_time_constant, speed_limits, bounds = views
     nu = plant_state[0:6]
     rates = plant_state[STATE_HEAD + k : STATE_HEAD + k + n]
     h = dt / sub_steps
     wrench = np.empty(6)
     for _ in range(sub_steps):
-        _controller_wrench_into(parameters, integers, plant_state, eta, reference, current_ned, h, saturated, wrench)
+        _controller_wrench_into(views, integers, plant_state, eta, reference, current_ned, h, saturated, wrench)
         if abs(math.cos(eta[4])) < PITCH_SINGULARITY_COS:
             return PITCH_AT_SINGULARITY
         _runge_kutta_into(model, eta, nu, current_ned, current_rate, wrench, h)
@@ -318,7 +318,7 @@ def _sub_steps(
 
 @kernel(inline=True)
 def _outputs_into(
-    parameters: FloatArray,
+    views: tuple[Any, ...],
     integers: IntArray,
     plant_state: FloatArray,
     eta: FloatArray,
@@ -330,7 +330,7 @@ def _outputs_into(
 ) -> None:
     """The step's results in the product's frames: pose, actual velocities and the log row."""
     n, k = integers[0], integers[1]
-    B = _parameter_views(parameters, n, k)[4]
+    B = views[4]
     forces = plant_state[STATE_HEAD : STATE_HEAD + k]
     rates = plant_state[STATE_HEAD + k : STATE_HEAD + k + n]
     pose_from_eta_into(eta, pose_out)
@@ -388,6 +388,7 @@ def advance(
         0, or a failure code (:func:`plant_failure`).
     """
     n = integers[0]
+    views = _parameter_views(parameters, n, integers[1])
     if not _inputs_finite(command, current_world):
         return COMMAND_NOT_FINITE
     eta = np.empty(6)
@@ -401,11 +402,11 @@ def advance(
         q_out[i] = q[i]
     saturated = np.zeros(integers[1])
     code = _sub_steps(
-        parameters, integers, plant_state, eta, reference, command[:n], current_ned, current_rate, dt, q_out, saturated
+        views, integers, plant_state, eta, reference, command[:n], current_ned, current_rate, dt, q_out, saturated
     )
     if code != OK:
         return code
-    _outputs_into(parameters, integers, plant_state, eta, command, saturated, pose_out, velocity_out, log_out)
+    _outputs_into(views, integers, plant_state, eta, command, saturated, pose_out, velocity_out, log_out)
     return OK
 
 

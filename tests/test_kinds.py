@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
+from uvms_mission import api
 from uvms_mission.disturbances import DISTURBANCE_SHAPES
-from uvms_mission.errors import UnknownNameError
+from uvms_mission.errors import InputError, UnknownNameError
 from uvms_mission.integrators import INTEGRATORS
 from uvms_mission.kinds import Kinds
 from uvms_mission.plants import PLANTS
@@ -18,6 +19,16 @@ LISTINGS = {
     "integrators": (INTEGRATORS, "missions.md"),
     "disturbance shapes": (DISTURBANCE_SHAPES, "missions.md"),
     "plants": (PLANTS, "dynamics.md"),
+}
+# A mission field naming a kind, set to an unknown name: (override, where the problem is, registry).
+UNKNOWN_NAMES = {
+    "integrators": ("simulation.integrator=rk4", "simulation.integrator", INTEGRATORS),
+    "disturbance shapes": (
+        "disturbances=[{type: square, amplitude: [0, 0, 0, 0, 0, 0]}]",
+        "disturbances[0].type",
+        DISTURBANCE_SHAPES,
+    ),
+    "plants": ("plant=fancy", "plant", PLANTS),
 }
 
 
@@ -54,3 +65,14 @@ def test_the_docs_list_every_declared_kind(listing):
     match = re.search(rf"<!-- listing: {listing} -->\n(.*?)<!-- end listing -->", text, re.S)
     assert match, f"docs/{page} has no listing of {listing}"
     assert match.group(1) == kinds.markdown(), f"docs/{page}: the listing of {listing} should read:\n{kinds.markdown()}"
+
+
+@pytest.mark.parametrize("registry", list(UNKNOWN_NAMES))
+def test_validating_an_unknown_kind_names_the_field_and_every_declared_kind(registry):
+    override, where, kinds = UNKNOWN_NAMES[registry]
+    with pytest.raises(InputError) as raised:
+        api.load("missions/ex3.yaml", overrides=[override])
+    [problem] = [str(problem) for problem in raised.value.problems]
+    assert f"{where}: " in problem
+    for name in kinds.names:
+        assert f"'{name}'" in problem

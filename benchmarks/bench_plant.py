@@ -35,7 +35,7 @@ REPO = Path(__file__).parent.parent
 STEPS = 2000
 COLD = r"""
 import time
-started = time.perf_counter()
+started, cpu = time.perf_counter(), time.process_time()
 import numpy as np
 from uvms_mission import jit
 jit.activate()
@@ -46,7 +46,7 @@ plant = DynamicPlant(load_vehicle_profile("rexrov"))
 parameters, integers, state = pack_plant(plant, 7)
 advance(parameters, integers, state, np.zeros(6), np.zeros(7), np.zeros(13), np.zeros(3), 0.005,
         np.empty(6), np.empty(7), np.empty(13), np.empty(len(plant_columns(plant))))
-print(time.perf_counter() - started)
+print(time.perf_counter() - started, time.process_time() - cpu)
 """
 
 
@@ -67,38 +67,46 @@ def _plant_block(plant, joints: int = 7) -> float:
     return (time.perf_counter() - started) / STEPS
 
 
-def _cold_compile(root: Path) -> float:
-    """Seconds from a fresh process with an empty kernel cache to the first ``advance`` call (code at ``root``)."""
+def _cold_compile(root: Path) -> tuple[float, float]:
+    """Wall and CPU seconds from a fresh process with an empty kernel cache to the first ``advance`` call."""
     with tempfile.TemporaryDirectory(prefix="bench-plant-cache-") as cache:
         environment = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "UVMS_MISSION_"))}
         environment.update(XDG_CACHE_HOME=cache, NUMBA_CACHE_DIR=str(Path(cache) / "numba"), PYTHONPATH=str(root))
         done = subprocess.run(
             [sys.executable, "-c", COLD], capture_output=True, text=True, check=True, cwd=root, env=environment
         )
-    return float(done.stdout)
+    wall, cpu = done.stdout.split()
+    return float(wall), float(cpu)
 
 
 def compile_side_by_side(baseline: str | None, repeat: int) -> None:
-    """Print the cold compile of the plant unit: median, min, max per implementation."""
+    """Print the cold compile of the plant unit, wall and CPU time: median, min, max per implementation.
+
+    The CPU time of the process is the steadier figure on a shared machine (compiling is single-threaded).
+    """
     roots = {"this code": REPO}
     if baseline:
         folder = Path(tempfile.mkdtemp(prefix="bench-plant-baseline-"))
         subprocess.run(["git", "worktree", "add", "--detach", str(folder), baseline], cwd=REPO, check=True)
         roots[f"baseline {baseline}"] = folder
-    samples: dict[str, list[float]] = {label: [] for label in roots}
+    samples: dict[str, list[tuple[float, float]]] = {label: [] for label in roots}
     try:
         for _ in range(repeat):
             for label, root in roots.items():  # alternate: both see the same machine
                 samples[label].append(_cold_compile(root))
-                print(f"{label}: {samples[label][-1]:.2f}", file=sys.stderr, flush=True)
+                print(f"{label}: wall, CPU {samples[label][-1]}", file=sys.stderr, flush=True)
     finally:
         for root in roots.values():
             if root != REPO:
                 subprocess.run(["git", "worktree", "remove", "--force", str(root)], cwd=REPO, check=False)
-    print("| cold compile of the plant unit [s] | median | min | max |")
-    print("|---|---:|---:|---:|")
-    for label, values in samples.items():
-        print(f"| {label} | {statistics.median(values):.2f} | {min(values):.2f} | {max(values):.2f} |")
+    print("| cold compile of the plant unit [s] | wall median | min | max | CPU median | min | max |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for label, pairs in samples.items():
+        cells = [
+            f"{statistics.median(values):.2f} | {min(values):.2f} | {max(values):.2f}"
+            for values in ([wall for wall, _ in pairs], [cpu for _, cpu in pairs])
+        ]
+        print(f"| {label} | " + " | ".join(cells) + " |")
 
 
 def _stats(samples: list[float]) -> str:
@@ -142,7 +150,11 @@ def main() -> None:
         for label, plant in cases.items():
             rows[label].append(_plant_block(plant))
     cold = [
-        float(subprocess.run([sys.executable, "-c", COLD], capture_output=True, text=True, check=True, cwd=REPO).stdout)
+        float(
+            subprocess.run(
+                [sys.executable, "-c", COLD], capture_output=True, text=True, check=True, cwd=REPO
+            ).stdout.split()[0]
+        )
         for _ in range(max(1, arguments.repeat // 2))
     ]
     separator = "|" if arguments.markdown else " "

@@ -100,13 +100,14 @@ INTEGRATORS: Kinds[Integrator] = Kinds(
     "integrator",
     Integrator(
         "euler_rpy",
-        "explicit Euler on the roll-pitch-yaw rates (the course's scheme; singular at pitch +-90 deg)",
+        "the course's scheme: explicit Euler on the roll-pitch-yaw rates, singular at pitch = +-pi/2",
         integrate_euler_rpy,
         order=1,
     ),
     Integrator(
         "exp",
-        "the exact rotation for a constant body rate over the step (no gimbal lock in the update)",
+        "the exact rotation update wRv expm(dt [omega]x) for a constant body rate over the step, "
+        "stored back as roll-pitch-yaw",
         integrate_exp,
         order=1,
     ),

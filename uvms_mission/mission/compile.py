@@ -29,7 +29,7 @@ from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef
-from uvms_mission.tasks.task import Task, TaskArgumentError
+from uvms_mission.tasks.task import Task
 from uvms_mission.tasks.vehicle_velocity import VehicleVelocity
 from uvms_mission.yamlfile import FieldPath, is_regular_file
 
@@ -88,23 +88,18 @@ class _TaskContext:
         return self._context.frame(goal, (*self._path, field))
 
     def problem(self, field: str, message: str) -> None:
-        self._context.problem((*self._path, field), message)
+        self._context.problem((*self._path, field) if field else self._path, message)
 
 
-def _build_task(spec: TaskSpec, ctx: _Context, task_id: str) -> Task:
-    """The task object of one validated definition (problems are recorded in ``ctx``)."""
-    declaration = spec.declaration
-    try:
-        return declaration.build(spec.parameters(), spec.common(), _TaskContext(ctx, task_id))
-    except TaskArgumentError as error:
-        ctx.problem(("tasks", task_id), str(error))
-        return declaration.example(ctx.robot)
+def _build_task(spec: TaskSpec, ctx: _Context, task_id: str) -> Task | None:
+    """The task object of one validated definition; None after a problem (recorded in ``ctx``)."""
+    return spec.declaration.build(spec.parameters(), spec.common(), _TaskContext(ctx, task_id))
 
 
-def _level(entry: schema.LevelEntry, tasks: list[Task], indices: list[int]) -> LevelPlan:
+def _level(entry: schema.LevelEntry, tasks: list[Task | None], indices: list[int]) -> LevelPlan:
     """A level's iCAT parameters: as given, else the defaults of its task type, else the defaults."""
     given = entry if isinstance(entry, schema.LevelSpec) else schema.LevelSpec(tasks=[])
-    kinds = {type(tasks[index]) for index in indices}
+    kinds = {type(task) for task in (tasks[index] for index in indices) if task is not None}
     type_defaults = next(iter(kinds)).level_parameters if len(kinds) == 1 else {}
     return LevelPlan(
         tuple(indices),
@@ -286,63 +281,25 @@ def compile_mission(loaded: LoadedMission) -> Plan:
             fit the robot; every problem at once, located in the file.
     """
     spec = loaded.spec
-    problems: list[Problem] = []
-    robot = _load_named(loaded, "robot", load_robot, problems)
-    if isinstance(spec.environment, schema.SiteFile):
-        environment: Environment | None = environment_from_spec(
-            spec.environment, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",)
-        )
-    else:
-        environment = _load_named(loaded, "environment", load_site, problems)
-    if robot is None or environment is None:
-        raise InputError(problems)
-    ctx = _Context(loaded, robot, environment)
-
-    task_ids: list[str] = []
-    tasks: list[Task] = []
-    levels: list[LevelPlan] = []
-    for entry in spec.hierarchy:
-        indices = []
-        for task_id in schema.level_task_ids(entry):
-            indices.append(len(tasks))
-            task_ids.append(task_id)
-            tasks.append(_build_task(spec.tasks[task_id], ctx, task_id))
-        levels.append(_level(entry, tasks, indices))
-
-    index_of = {task_id: index for index, task_id in enumerate(task_ids)}
-    if spec.phases:
-        phases = tuple(
-            Phase(
-                phase.name,
-                phase.action,
-                np.array([task_id in spec.actions[phase.action] for task_id in task_ids]),
-                _condition(phase.until, index_of),
-            )
-            for phase in spec.phases
-        )
-    else:
-        phases = (Phase("main", "all", np.ones(len(task_ids), dtype=bool), None),)
-
+    ctx = _robot_and_site(loaded)
+    robot = ctx.robot
+    task_ids, tasks, levels = _hierarchy(spec, ctx)
+    phases = _phases(spec, task_ids)
     joints = robot.q0 if spec.initial_state.joints is None else np.array(spec.initial_state.joints, dtype=np.float64)
     if joints.size != robot.joint_count:
         ctx.problem(("initial_state", "joints"), f"has {joints.size} entries, the robot has {robot.joint_count} joints")
     plant = _plant(loaded, robot, ctx)
-    used_types = {type(task).name for task in tasks}
+    used_types = {type(task).name for task in tasks if task is not None}
     if len(used_types) > MAX_TASK_TYPES:
         ctx.problem(("tasks",), f"uses {len(used_types)} task types; a mission may use at most {MAX_TASK_TYPES}")
     if ctx.problems:
         raise InputError(ctx.problems)
-
-    disturbances = tuple(
-        Disturbance(np.array(d.amplitude, dtype=np.float64), d.frequency, d.phase, d.type, d.frame == "world")
-        for d in spec.disturbances
-    )
     return Plan(
         name=spec.name,
         robot=robot,
-        environment=environment,
+        environment=ctx.environment,
         task_ids=tuple(task_ids),
-        tasks=tuple(tasks),
+        tasks=tuple(task for task in tasks if task is not None),  # all built: no problems
         levels=tuple(levels),
         phases=phases,
         transition_time=spec.transition_time,
@@ -353,7 +310,66 @@ def compile_mission(loaded: LoadedMission) -> Plan:
         initial_pose=np.array(spec.initial_state.pose, dtype=np.float64),
         initial_joints=joints,
         coordination=spec.coordination,
-        disturbances=disturbances,
-        tpik2_top=VehicleVelocity(measured=True) if spec.coordination == "parallel" else None,
+        disturbances=_disturbances(spec),
+        tpik2_top=VehicleVelocity(velocity="measured") if spec.coordination == "parallel" else None,
         plant=plant,
+    )
+
+
+def _robot_and_site(loaded: LoadedMission) -> _Context:
+    """The mission's robot and environment, loaded (from the files named or written inline).
+
+    Raises:
+        InputError: a robot or site that cannot be loaded (both reported at once).
+    """
+    spec = loaded.spec
+    problems: list[Problem] = []
+    robot = _load_named(loaded, "robot", load_robot, problems)
+    if isinstance(spec.environment, schema.SiteFile):
+        environment: Environment | None = environment_from_spec(
+            spec.environment, loaded.path.parent, str(loaded.path), loaded.positions, ("environment",)
+        )
+    else:
+        environment = _load_named(loaded, "environment", load_site, problems)
+    if robot is None or environment is None:
+        raise InputError(problems)
+    return _Context(loaded, robot, environment)
+
+
+def _hierarchy(spec: schema.MissionSpec, ctx: _Context) -> tuple[list[str], list[Task | None], list[LevelPlan]]:
+    """The task ids and task objects (None where one could not be built) in hierarchy order, and the levels."""
+    task_ids: list[str] = []
+    tasks: list[Task | None] = []
+    levels: list[LevelPlan] = []
+    for entry in spec.hierarchy:
+        indices = []
+        for task_id in schema.level_task_ids(entry):
+            indices.append(len(tasks))
+            task_ids.append(task_id)
+            tasks.append(_build_task(spec.tasks[task_id], ctx, task_id))
+        levels.append(_level(entry, tasks, indices))
+    return task_ids, tasks, levels
+
+
+def _phases(spec: schema.MissionSpec, task_ids: list[str]) -> tuple[Phase, ...]:
+    """The mission's phases, each with its active tasks and exit condition (one ``main`` phase without any)."""
+    if not spec.phases:
+        return (Phase("main", "all", np.ones(len(task_ids), dtype=bool), None),)
+    index_of = {task_id: index for index, task_id in enumerate(task_ids)}
+    return tuple(
+        Phase(
+            phase.name,
+            phase.action,
+            np.array([task_id in spec.actions[phase.action] for task_id in task_ids]),
+            _condition(phase.until, index_of),
+        )
+        for phase in spec.phases
+    )
+
+
+def _disturbances(spec: schema.MissionSpec) -> tuple[Disturbance, ...]:
+    """The mission's disturbances as the step loop applies them."""
+    return tuple(
+        Disturbance(np.array(d.amplitude, dtype=np.float64), d.frequency, d.phase, d.type, d.frame == "world")
+        for d in spec.disturbances
     )

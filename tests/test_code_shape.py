@@ -7,10 +7,6 @@ from pathlib import Path
 PACKAGE = Path(__file__).parent.parent / "uvms_mission"
 MAX_FUNCTION_LINES = 60  # from `def` to the function's last line, signature and docstring included
 
-# The dynamic plant's step and packing are being split on another branch (issue 22); this skip
-# goes when that branch is merged.
-NOT_YET = {"dynamics/plant.py"}
-
 
 def function_lengths(source: str) -> list[tuple[str, int, int]]:
     """Every function and method in ``source``: its qualified name, the line of its ``def``, its length in lines."""
@@ -54,7 +50,6 @@ def test_no_function_is_longer_than_sixty_lines():
     too_long = [
         f"{path.relative_to(PACKAGE)}:{line} {name} has {length} lines"
         for path in files
-        if path.relative_to(PACKAGE).as_posix() not in NOT_YET
         for name, line, length in function_lengths(path.read_text(encoding="utf-8"))
         if length > MAX_FUNCTION_LINES
     ]

@@ -38,7 +38,7 @@ COLD = r"""
 import time
 started, cpu = time.perf_counter(), time.process_time()
 import numpy as np
-from uvms_mission import jit
+from uvms_mission.base import jit
 jit.activate()
 from uvms_mission.dynamics.plant import advance, pack_plant, plant_columns
 from uvms_mission.dynamics.profile import DynamicPlant
@@ -127,7 +127,8 @@ def main() -> None:
         compile_side_by_side(arguments.baseline, arguments.repeat)
         return
 
-    from uvms_mission import api, jit
+    from uvms_mission import api
+    from uvms_mission.base import jit
     from uvms_mission.dynamics.profile import DynamicPlant
     from uvms_mission.simulate import simulate
     from uvms_mission.vehicle_file import load_vehicle_profile

@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from uvms_mission import jit
+from uvms_mission.base import jit
 from uvms_mission.dynamics.plant import (
     COMMAND_NOT_FINITE,
     OK,

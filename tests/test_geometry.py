@@ -29,7 +29,7 @@ def test_geometry_matches_reference(kinematics_reference):
 
 def test_kernels_compute_the_same_compiled_or_not():
     """A kernel runs as plain Python before the compiled core is active: the same arithmetic, to the bit."""
-    from uvms_mission import jit
+    from uvms_mission.base import jit
 
     jit.activate()
     rng = np.random.default_rng(3)

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from uvms_mission import jit
-from uvms_mission.interrupts import HOLD
+from uvms_mission.base import jit
+from uvms_mission.base.interrupts import HOLD
 
 
 @pytest.fixture
@@ -69,7 +69,7 @@ SECOND_PRESS = f"""
 import signal, sys
 sys.path.insert(0, {str(Path(__file__).parent)!r})
 from test_interrupts import fresh_function, press_ctrl_c_when_compiling
-from uvms_mission import jit
+from uvms_mission.base import jit
 jit.activate()
 signal.signal(signal.SIGINT, signal.SIG_IGN if sys.argv[1] == "ignored" else signal.default_int_handler)
 add_one = fresh_function()

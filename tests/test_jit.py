@@ -9,13 +9,13 @@ from pathlib import Path
 
 import pytest
 
-from uvms_mission import jit
+from uvms_mission.base import jit
 
 from .processes import unprivileged
 
 LATE_MODULE = textwrap.dedent(
     """
-    from uvms_mission.jit import kernel
+    from uvms_mission.base.jit import kernel
 
     SCALE = {scale}
 
@@ -97,7 +97,8 @@ def test_an_edit_to_a_module_without_kernels_changes_no_key():
     code = textwrap.dedent(
         """
         import sys
-        from uvms_mission import jit, step
+        from uvms_mission import step
+        from uvms_mission.base import jit
         before = jit.content_key(step.run_steps)
         import uvms_mission.cli.app as app
         app.HELP_TEXT_EDITED = "a help text"
@@ -133,7 +134,7 @@ def test_private_folder_refuses_links_files_and_foreign_folders(tmp_path):
 
 USE_A_KERNEL = """
 import numpy as np
-from uvms_mission import jit
+from uvms_mission.base import jit
 from uvms_mission.geometry import cross3
 jit.activate()
 print(cross3(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))[2], jit.cache_dir())

@@ -18,7 +18,7 @@ from .processes import unprivileged
 
 USE_A_KERNEL = """
 import os, numpy as np, uvms_mission
-from uvms_mission import jit
+from uvms_mission.base import jit
 from uvms_mission.geometry import cross3
 assert uvms_mission.__file__.startswith(os.environ["PYTHONPATH"]), uvms_mission.__file__
 jit.activate()

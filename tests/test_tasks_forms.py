@@ -6,7 +6,7 @@ from typing import Literal
 import numpy as np
 import pytest
 
-from uvms_mission import jit
+from uvms_mission.base import jit
 from uvms_mission.tasks import forms
 from uvms_mission.tasks.forms import (
     Choice,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from uvms_mission.exports import lazy_exports
+from uvms_mission.base.exports import lazy_exports
 from uvms_mission.version import __version__
 
 # name -> the module that defines it

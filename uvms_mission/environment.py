@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.arrays import FloatArray
-from uvms_mission.jit import kernel
+from uvms_mission.base.arrays import FloatArray
+from uvms_mission.base.jit import kernel
 
 _NO_GRID = np.zeros((1, 1))
 

@@ -7,7 +7,7 @@ Conventions (see ``docs/conventions.md``):
 - A *rotation vector* ``rho = theta * n`` holds the unit axis ``n`` scaled by the angle ``theta``
   [rad], so that ``exp([rho]x)`` is the rotation it describes.
 
-Every function here is a kernel (:mod:`uvms_mission.jit`): it takes float64 numpy arrays (not
+Every function here is a kernel (:mod:`uvms_mission.base.jit`): it takes float64 numpy arrays (not
 lists), runs as plain Python until the compiled core is active and compiled afterwards, with the
 same arithmetic in the same order.
 """
@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from uvms_mission.arrays import FloatArray
-from uvms_mission.jit import kernel
+from uvms_mission.base.arrays import FloatArray
+from uvms_mission.base.jit import kernel
 
 # The course code treats sin(theta) below these as degenerate (parallel or anti-parallel).
 _REDUCED_VERSOR_SIN_EPS = 1e-11

@@ -29,7 +29,7 @@ and ``M M^T = U diag(e) U^T``: an m x m problem instead of n x n. ``rho_new = rh
 A level whose activation is exactly zero leaves ``Q`` and ``rho`` unchanged and is skipped, and so
 is a row of zero activation inside a level. The closing task's ``X1`` is positive definite with
 eigenvalues of at least 10/11, so its regularized inverse is the plain one (Cholesky). The
-kernels are compiled with numba on first use (:mod:`uvms_mission.jit`; cached on disk, so only the
+kernels are compiled with numba on first use (:mod:`uvms_mission.base.jit`; cached on disk, so only the
 first run after install compiles).
 """
 
@@ -40,8 +40,8 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.arrays import FloatArray, IntArray
-from uvms_mission.jit import kernel
+from uvms_mission.base.arrays import FloatArray, IntArray
+from uvms_mission.base.jit import kernel
 
 # The closing minimum-velocity task and the default per-level parameters.
 DEFAULT_LAMBDA = 1e-4

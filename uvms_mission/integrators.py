@@ -26,8 +26,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from uvms_mission.base.jit import Kernel, kernel
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation
-from uvms_mission.jit import Kernel, kernel
 from uvms_mission.kinds import Kinds
 
 FloatArray = NDArray[np.float64]

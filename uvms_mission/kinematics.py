@@ -19,11 +19,11 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from uvms_mission import jit
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base import jit
+from uvms_mission.base.arrays import FloatArray
+from uvms_mission.base.jit import kernel
 from uvms_mission.environment import Environment, packed_ray_altitude
 from uvms_mission.geometry import rotation_from_rpy_into
-from uvms_mission.jit import kernel
 from uvms_mission.robot import (
     Robot,
     RobotArrays,

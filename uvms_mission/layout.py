@@ -20,7 +20,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from uvms_mission.arrays import FloatArray, IntArray
+from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.disturbances import pack_disturbances
 from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor

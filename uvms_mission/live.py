@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 
 
 class LiveLink(Protocol):

@@ -2,7 +2,7 @@
 
 The step loop (:mod:`uvms_mission.step`) is compiled once, whatever a mission holds. What varies
 between missions reaches it as data (the :class:`~uvms_mission.layout.Layout`) and as *units*:
-kernels compiled for one fixed signature (:func:`uvms_mission.jit.kernel` with ``signature``),
+kernels compiled for one fixed signature (:func:`uvms_mission.base.jit.kernel` with ``signature``),
 gathered here in one :class:`Parts` record of function pointers:
 
 ``measures``
@@ -46,7 +46,7 @@ import numpy as np
 from numba import types
 from numba.experimental import structref
 
-from uvms_mission import jit
+from uvms_mission.base import jit
 from uvms_mission.dynamics.plant import advance, advance_signature
 from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.icat import (

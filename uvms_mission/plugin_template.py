@@ -46,7 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 from uvms_mission.tasks import Task, parameter, slots, value_of
 
 

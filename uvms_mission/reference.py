@@ -14,8 +14,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uvms_mission import jit
-from uvms_mission.arrays import FloatArray, IntArray
+from uvms_mission.base import jit
+from uvms_mission.base.arrays import FloatArray, IntArray
+from uvms_mission.base.jit import kernel
 from uvms_mission.icat import (
     DEFAULT_LAMBDA,
     DEFAULT_THRESHOLD,
@@ -26,7 +27,6 @@ from uvms_mission.icat import (
 )
 from uvms_mission.icat import bell_decreasing as bell_decreasing_at
 from uvms_mission.icat import bell_increasing as bell_increasing_at
-from uvms_mission.jit import kernel
 
 
 @kernel

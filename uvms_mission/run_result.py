@@ -10,7 +10,7 @@ import enum
 from dataclasses import dataclass, field
 from typing import Any
 
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 from uvms_mission.plan import Plan
 
 VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")

@@ -20,10 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission import jit, step
+from uvms_mission import step
+from uvms_mission.base import jit
+from uvms_mission.base.interrupts import HOLD
 from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.errors import SimulationError
-from uvms_mission.interrupts import HOLD
 from uvms_mission.kinematics import Kinematics, Snapshot, State, manipulability_part, new_snapshot, snapshot_complete
 from uvms_mission.layout import Layout, RunState, lay_out, new_run_state
 from uvms_mission.live import LiveLink

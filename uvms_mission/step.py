@@ -34,10 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.base.jit import kernel
 from uvms_mission.disturbances import total_disturbance
 from uvms_mission.dynamics.plant import current_in_world_into
 from uvms_mission.geometry import rpy_from_rotation
-from uvms_mission.jit import kernel
 from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
 from uvms_mission.layout import Layout, RunState
 from uvms_mission.phases import condition_holds, phase_activations_into

@@ -16,7 +16,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 from uvms_mission.dynamics.controller import gains_from_bandwidth
 from uvms_mission.dynamics.frames import AXIS_SIGNS, matrix_between
 from uvms_mission.dynamics.model import rigid_body_mass

@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 
 FloatArray = NDArray[np.float64]
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 
 FloatArray = NDArray[np.float64]
 

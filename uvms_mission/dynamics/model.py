@@ -37,8 +37,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uvms_mission.base.jit import kernel
 from uvms_mission.geometry import rotation_from_rpy_into
-from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
 

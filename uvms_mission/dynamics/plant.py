@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uvms_mission.base.jit import kernel
 from uvms_mission.disturbances import total_disturbance
 from uvms_mission.dynamics.controller import integrate_error_into, pi_command_into, servo_into
 from uvms_mission.dynamics.frames import eta_from_pose, eta_from_pose_into, flip_into, pose_from_eta_into
@@ -42,7 +43,6 @@ from uvms_mission.dynamics.model import (
 from uvms_mission.dynamics.profile import DynamicPlant, VehicleProfile
 from uvms_mission.dynamics.thrusters import allocate_into, allocation_matrix, lag_into
 from uvms_mission.geometry import rotation_from_rpy_into
-from uvms_mission.jit import kernel
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -19,7 +19,7 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 
 FloatArray = NDArray[np.float64]
 

@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uvms_mission import robot as robot_model
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 from uvms_mission.geometry import rotation_from_rpy, transform
 
 WORLD = "world"

@@ -1,6 +1,6 @@
 """Parameter sweeps: many variants of one mission, one table.
 
-The names are imported on first use (:mod:`uvms_mission.exports`): validating a sweep file does
+The names are imported on first use (:mod:`uvms_mission.base.exports`): validating a sweep file does
 not import the executors.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from uvms_mission.exports import lazy_exports
+from uvms_mission.base.exports import lazy_exports
 
 _EXECUTORS = "uvms_mission.sweep.executors"
 _LOADER = "uvms_mission.sweep.loader"

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 from uvms_mission.kinematics import NEEDS_ALTITUDE
 from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.minimum_altitude import vertical_rows

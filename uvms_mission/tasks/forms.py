@@ -32,9 +32,9 @@ from annotated_types import Ge, Gt, Le, Len, Lt
 from numpy.typing import ArrayLike
 from typing_extensions import override
 
-from uvms_mission.arrays import FloatArray, IntArray
+from uvms_mission.base.arrays import FloatArray, IntArray
+from uvms_mission.base.jit import kernel
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.jit import kernel
 
 
 class TaskArgumentError(UvmsMissionError, ValueError):

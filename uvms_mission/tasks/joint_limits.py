@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 from uvms_mission.tasks.forms import FloatList, Unpacked, floats_of, slots
 from uvms_mission.tasks.parameters import NonNegative, parameter
 from uvms_mission.tasks.task import (

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 from uvms_mission.kinematics import NEEDS_MANIPULABILITY
 from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.parameters import parameter

@@ -19,8 +19,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields, is_dataclass
 from typing import Any
 
+from uvms_mission.base.jit import as_kernel
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
-from uvms_mission.jit import as_kernel
 from uvms_mission.kinematics import needs_read_by
 from uvms_mission.tasks.forms import TaskArgumentError, parameter_fields
 from uvms_mission.tasks.task import ALL_COMMON_FIELDS, Task, measure_signature

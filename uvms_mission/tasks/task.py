@@ -39,7 +39,7 @@ A task type is one class in one module. Its class attributes are its declaration
     of the control variable), ``"vehicle"`` (the same rate expressed in ``<v>``) or ``"velocity"``
     (``J ydot`` is the controlled velocity itself);
 ``compiled``
-    its measurement as a kernel (:mod:`uvms_mission.jit`) ``(snapshot, parameters, integers, J,
+    its measurement as a kernel (:mod:`uvms_mission.base.jit`) ``(snapshot, parameters, integers, J,
     out, bounded) -> (value, active)``, which the compiled step loop calls; ``None`` for a type
     written in Python only (its :meth:`Task.measure` runs on the Python path).
 
@@ -61,8 +61,8 @@ from typing import TYPE_CHECKING, Annotated, Any, ClassVar, Literal, NamedTuple,
 import numpy as np
 from annotated_types import Ge, Gt
 
+from uvms_mission.base.jit import kernel
 from uvms_mission.icat import bell_decreasing, bell_increasing
-from uvms_mission.jit import kernel
 from uvms_mission.tasks.forms import NOTHING, check_values, parameter_fields
 from uvms_mission.tasks.forms import FloatArray as FloatArray
 from uvms_mission.tasks.forms import IntArray as IntArray

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from uvms_mission.jit import kernel
+from uvms_mission.base.jit import kernel
 from uvms_mission.tasks.forms import floats_of
 from uvms_mission.tasks.task import FloatArray, IntArray
 from uvms_mission.tasks.tool_position import SLOTS, ToolGoalTask, measure_tool

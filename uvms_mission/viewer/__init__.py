@@ -1,6 +1,6 @@
 """The course's Unity viewer: packets, the UDP live link, real-time pacing, streaming a recorded run.
 
-The names are imported on first use (:mod:`uvms_mission.exports`): the command line reads the
+The names are imported on first use (:mod:`uvms_mission.base.exports`): the command line reads the
 defaults of :mod:`~uvms_mission.viewer.address` without importing the link.
 """
 
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from uvms_mission.exports import lazy_exports
+from uvms_mission.base.exports import lazy_exports
 
 _ADDRESS = "uvms_mission.viewer.address"
 _LINK = "uvms_mission.viewer.link"

@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from types import TracebackType
 
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.viewer.address import DEFAULT_TIMEOUT, ViewerAddress
 from uvms_mission.viewer.altitude import AltitudeReplies

@@ -31,7 +31,7 @@ import struct
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 from uvms_mission.geometry import rotation_from_rpy, rpy_from_rotation
 
 ARM_JOINTS = 7

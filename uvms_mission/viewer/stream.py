@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms_mission.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation, versor_lemma
 from uvms_mission.live import LiveLink

@@ -381,7 +381,7 @@ def activate() -> None:
     if note is not None:
         print(note, file=sys.stderr)
 
-    from uvms_mission.interrupts import hold_while_compiling
+    from uvms_mission.base.interrupts import hold_while_compiling
 
     hold_while_compiling()
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uvms_mission import reference
+from uvms_mission.math import reference
 
 REPO = Path(__file__).parent.parent
 N = 13

@@ -11,7 +11,7 @@ from uvms_mission.disturbances import (
     total_disturbance,
 )
 from uvms_mission.errors import UnknownNameError
-from uvms_mission.geometry import rotation_from_rpy
+from uvms_mission.math.geometry import rotation_from_rpy
 
 WORLD_FROM_VEHICLE = rotation_from_rpy(0.1, -0.2, 1.3)
 

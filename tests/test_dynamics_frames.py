@@ -3,7 +3,7 @@
 import numpy as np
 
 from uvms_mission.dynamics.frames import eta_from_pose, flu_from_frd, matrix_between, pose_from_eta
-from uvms_mission.geometry import rotation_from_rpy, rotation_from_rpy_into
+from uvms_mission.math.geometry import rotation_from_rpy, rotation_from_rpy_into
 
 F = np.diag([1.0, -1.0, -1.0])
 

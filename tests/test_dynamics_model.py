@@ -69,7 +69,7 @@ def _without_restoring(model: dict) -> dict:
 
 
 def _kinetic_energy(M, eta, nu, current):
-    from uvms_mission.geometry import rotation_from_rpy_into
+    from uvms_mission.math.geometry import rotation_from_rpy_into
 
     R = np.empty((3, 3))
     rotation_from_rpy_into(R, eta[3], eta[4], eta[5])
@@ -152,7 +152,7 @@ def test_cb_below_cg_capsizes():
 def test_current_carries_a_vehicle_without_thrust():
     # In a constant current the relative velocity decays: the vehicle ends moving with the water
     # (it may turn on the way: the Munk moment of the added mass).
-    from uvms_mission.geometry import rotation_from_rpy_into
+    from uvms_mission.math.geometry import rotation_from_rpy_into
 
     model = _neutral("bluerov2_heavy")
     packed = model_from_mapping({**model, "r_b": model["r_g"]})

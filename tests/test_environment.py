@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from uvms_mission.environment import CompositeSeafloor, Environment, HeightmapSeafloor, Hill, PlaneSeafloor
-from uvms_mission.geometry import rotation_from_rpy
+from uvms_mission.math.geometry import rotation_from_rpy
 from uvms_mission.site_file import load_site
 
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import relative_error
-from uvms_mission import geometry
+from uvms_mission.math import geometry
 
 TOLERANCE = 1e-9
 

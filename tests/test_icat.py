@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from tests.conftest import relative_error
-from uvms_mission import reference
+from uvms_mission.math import reference
 
 TOLERANCE = 1e-9
 

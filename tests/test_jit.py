@@ -135,7 +135,7 @@ def test_private_folder_refuses_links_files_and_foreign_folders(tmp_path):
 USE_A_KERNEL = """
 import numpy as np
 from uvms_mission.base import jit
-from uvms_mission.geometry import cross3
+from uvms_mission.math.geometry import cross3
 jit.activate()
 print(cross3(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))[2], jit.cache_dir())
 """

@@ -19,7 +19,7 @@ from .processes import unprivileged
 USE_A_KERNEL = """
 import os, numpy as np, uvms_mission
 from uvms_mission.base import jit
-from uvms_mission.geometry import cross3
+from uvms_mission.math.geometry import cross3
 assert uvms_mission.__file__.startswith(os.environ["PYTHONPATH"]), uvms_mission.__file__
 jit.activate()
 print(cross3(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))[2], jit.cache_dir())

@@ -13,7 +13,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from uvms_mission.geometry import rotation_from_rpy
+from uvms_mission.math.geometry import rotation_from_rpy
 from uvms_mission.robot_file import load_robot
 from uvms_mission.tasks import Activation, TaskArgumentError, task_class, task_types
 from uvms_mission.testing import CHECKS, arguments_of

@@ -23,7 +23,7 @@ from typer.testing import CliRunner
 from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.cli.viewer import with_default_host
-from uvms_mission.geometry import rotation_from_rpy, rpy_from_rotation
+from uvms_mission.math.geometry import rotation_from_rpy, rpy_from_rotation
 from uvms_mission.viewer import (
     AltitudeReplies,
     Pacer,

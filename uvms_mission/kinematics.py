@@ -23,7 +23,7 @@ from uvms_mission.base import jit
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.base.jit import kernel
 from uvms_mission.environment import Environment, packed_ray_altitude
-from uvms_mission.geometry import rotation_from_rpy_into
+from uvms_mission.math.geometry import rotation_from_rpy_into
 from uvms_mission.robot import (
     Robot,
     RobotArrays,

@@ -22,8 +22,8 @@ from numpy.typing import NDArray
 
 from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.disturbances import pack_disturbances
-from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
+from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.phases import ConditionProgram, pack_conditions
 from uvms_mission.plan import Plan
 from uvms_mission.robot import RobotArrays

@@ -25,7 +25,7 @@ import numpy as np
 
 from uvms_mission.base.arrays import BoolArray, FloatArray, IntArray
 from uvms_mission.base.jit import kernel
-from uvms_mission.icat import bell_increasing
+from uvms_mission.math.icat import bell_increasing
 
 # Half a nanosecond of slack on time_in_phase: time is accumulated in steps of dt.
 TIME_SLACK = 5e-10

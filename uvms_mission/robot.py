@@ -21,11 +21,11 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uvms_mission import icat
 from uvms_mission.base import jit
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import rotation_from_rpy, transform
+from uvms_mission.math import icat
+from uvms_mission.math.geometry import rotation_from_rpy, transform
 
 # Manipulability gradient uses the course's regularized pseudo-inverse of bJe at these values.
 _MANIPULABILITY_PINV_LAMBDA = 1e-4

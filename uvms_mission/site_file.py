@@ -23,7 +23,7 @@ from uvms_mission.environment import (
 )
 from uvms_mission.errors import InputError
 from uvms_mission.expressions import Number
-from uvms_mission.geometry import rotation_from_rpy, transform
+from uvms_mission.math.geometry import rotation_from_rpy, transform
 from uvms_mission.yamlfile import (
     FieldPath,
     Positions,

@@ -12,7 +12,7 @@ One step at time ``t = k dt`` (:func:`begin_step`, then the tasks measured in Py
    condition ends the mission;
 4. total activation = internal x phase; the iCAT chain gives ``ydot``. With parallel coordination
    a second chain puts ``vehicle_velocity = measured`` on top and the command is
-   ``[qdot of chain 2, nu of chain 1]`` (:func:`~uvms_mission.icat.second_chain`);
+   ``[qdot of chain 2, nu of chain 1]`` (:func:`~uvms_mission.math.icat.second_chain`);
 5. uniform scaling into the robot's velocity limits;
 6. the logged row (on every ``log_every``-th step, a phase switch and the last step);
 7. the kinematic plant: the disturbance is added to the vehicle velocity, the state is
@@ -37,9 +37,9 @@ import numpy as np
 from uvms_mission.base.jit import kernel
 from uvms_mission.disturbances import total_disturbance
 from uvms_mission.dynamics.plant import current_in_world_into
-from uvms_mission.geometry import rpy_from_rotation
 from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
 from uvms_mission.layout import Layout, RunState
+from uvms_mission.math.geometry import rpy_from_rotation
 from uvms_mission.phases import condition_holds, phase_activations_into
 from uvms_mission.run_result import ColumnSource
 from uvms_mission.tasks.joint_limits import joint_margin

@@ -38,7 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import rotation_from_rpy_into
+from uvms_mission.math.geometry import rotation_from_rpy_into
 
 FloatArray = NDArray[np.float64]
 

@@ -42,7 +42,7 @@ from uvms_mission.dynamics.model import (
 )
 from uvms_mission.dynamics.profile import DynamicPlant, VehicleProfile
 from uvms_mission.dynamics.thrusters import allocate_into, allocation_matrix, lag_into
-from uvms_mission.geometry import rotation_from_rpy_into
+from uvms_mission.math.geometry import rotation_from_rpy_into
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 from uvms_mission.export.frame_tree import TOOL, Edge, FrameTree, compose, goal_frames, quaternions_from_rotations
 from uvms_mission.export.scene_update import AltitudeRay, site_scene
 from uvms_mission.export.sdk import foxglove_sdk
-from uvms_mission.geometry import rpy_from_rotation
+from uvms_mission.math.geometry import rpy_from_rotation
 from uvms_mission.run_result import POSE_NAMES, VELOCITY_NAMES
 from uvms_mission.scene import robot_from_description
 

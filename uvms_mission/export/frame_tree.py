@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from uvms_mission import robot as robot_model
 from uvms_mission.base.arrays import FloatArray
-from uvms_mission.geometry import rotation_from_rpy, transform
+from uvms_mission.math.geometry import rotation_from_rpy, transform
 
 WORLD = "world"
 VEHICLE = "vehicle"

@@ -17,8 +17,8 @@ import numpy as np
 from uvms_mission.disturbances import Disturbance
 from uvms_mission.environment import Environment, resolve_point
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.geometry import rotation_from_rpy, transform
-from uvms_mission.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
+from uvms_mission.math.geometry import rotation_from_rpy, transform
+from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.mission import schema
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.mission.task_specs import TaskSpec

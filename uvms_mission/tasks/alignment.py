@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import norm3, reduced_versor_lemma, skew
+from uvms_mission.math.geometry import norm3, reduced_versor_lemma, skew
 from uvms_mission.tasks.forms import choice_of, floats_of, slots
 from uvms_mission.tasks.parameters import PointRef, parameter
 from uvms_mission.tasks.task import FloatArray, IntArray, Task

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import norm3
+from uvms_mission.math.geometry import norm3
 from uvms_mission.tasks.forms import floats_of, integers_of, slots
 from uvms_mission.tasks.parameters import JointNumbers, parameter
 from uvms_mission.tasks.task import (

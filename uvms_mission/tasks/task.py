@@ -62,7 +62,7 @@ import numpy as np
 from annotated_types import Ge, Gt
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.icat import bell_decreasing, bell_increasing
+from uvms_mission.math.icat import bell_decreasing, bell_increasing
 from uvms_mission.tasks.forms import NOTHING, check_values, parameter_fields
 from uvms_mission.tasks.forms import FloatArray as FloatArray
 from uvms_mission.tasks.forms import IntArray as IntArray

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import norm3
+from uvms_mission.math.geometry import norm3
 from uvms_mission.tasks.parameters import NoParameters
 from uvms_mission.tasks.task import (
     FloatArray,

@@ -15,7 +15,7 @@ import numpy as np
 from typing_extensions import override
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import norm3, rotation_from_rpy, rpy_from_rotation, versor_lemma
+from uvms_mission.math.geometry import norm3, rotation_from_rpy, rpy_from_rotation, versor_lemma
 from uvms_mission.tasks.forms import FloatVector, Size, floats_of, slots
 from uvms_mission.tasks.parameters import Vector3, parameter
 from uvms_mission.tasks.task import (

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import norm3
+from uvms_mission.math.geometry import norm3
 from uvms_mission.tasks.forms import floats_of, slots
 from uvms_mission.tasks.parameters import PointRef, parameter
 from uvms_mission.tasks.task import (

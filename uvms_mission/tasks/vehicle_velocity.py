@@ -16,7 +16,7 @@ import numpy as np
 from typing_extensions import override
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.geometry import norm3
+from uvms_mission.math.geometry import norm3
 from uvms_mission.tasks.forms import Form, Size, floats_of, slots
 from uvms_mission.tasks.parameters import Vector6, parameter
 from uvms_mission.tasks.task import (

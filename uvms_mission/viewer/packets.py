@@ -11,7 +11,7 @@ The viewer listens for two packets per control step and may answer with one:
      Unity's world axes) and ``vRvu = rotation(-pi/2, 0, -pi/2)`` (Unity's vehicle axes to our
      vehicle frame), ``rotation(r, p, y) = Rz(y) Ry(p) Rx(r)``;
   2. its roll, pitch and yaw ``(r_u, p_u, y_u)`` by the course's decomposition
-     (:func:`~uvms_mission.geometry.rpy_from_rotation`, the same formulas and the same
+     (:func:`~uvms_mission.math.geometry.rpy_from_rotation`, the same formulas and the same
      pitch = +-pi/2 branch);
   3. ``t_unity = wuRw @ o_v``, the vehicle origin in Unity's world axes;
   4. the packet ``[t_unity[0], -t_unity[1], t_unity[2], -r_u, p_u, -y_u]``: the sign flips turn
@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uvms_mission.base.arrays import FloatArray
-from uvms_mission.geometry import rotation_from_rpy, rpy_from_rotation
+from uvms_mission.math.geometry import rotation_from_rpy, rpy_from_rotation
 
 ARM_JOINTS = 7
 ARM_FORMAT = "<7f"  # q1..q7 [rad]
@@ -83,7 +83,7 @@ def pose_from_vehicle_packet(data: bytes | ArrayLike) -> FloatArray:
         data: the 24-byte datagram, or its six values.
 
     Returns:
-        ``[x, y, z, roll, pitch, yaw]`` [m, rad], angles by :func:`~uvms_mission.geometry.rpy_from_rotation`
+        ``[x, y, z, roll, pitch, yaw]`` [m, rad], angles by :func:`~uvms_mission.math.geometry.rpy_from_rotation`
         (at pitch = +-pi/2 only their combination is defined, as for any roll-pitch-yaw triple).
     """
     values = np.array(struct.unpack(VEHICLE_FORMAT, data)) if isinstance(data, bytes) else np.asarray(data, float)

@@ -1,7 +1,7 @@
 """The kernels' Python entry points, for tests, benchmarks and exploring the math.
 
 Each function here takes plain Python or numpy values, checks and converts them, and calls the
-compiled kernels of :mod:`uvms_mission.icat` (compiling them on first use): the bells over
+compiled kernels of :mod:`uvms_mission.math.icat` (compiling them on first use): the bells over
 arrays, the regularized pseudo-inverse, one iCAT level, and a whole chain. The step loop does not
 use them; it calls the kernels themselves.
 """
@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from uvms_mission.base import jit
 from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.base.jit import kernel
-from uvms_mission.icat import (
+from uvms_mission.math.icat import (
     DEFAULT_LAMBDA,
     DEFAULT_THRESHOLD,
     DEFAULT_WEIGHT,
@@ -25,8 +25,8 @@ from uvms_mission.icat import (
     icat_level,
     regularized_pinv,
 )
-from uvms_mission.icat import bell_decreasing as bell_decreasing_at
-from uvms_mission.icat import bell_increasing as bell_increasing_at
+from uvms_mission.math.icat import bell_decreasing as bell_decreasing_at
+from uvms_mission.math.icat import bell_increasing as bell_increasing_at
 
 
 @kernel

@@ -3,15 +3,15 @@ import math
 import numpy as np
 import pytest
 
-from uvms_mission.disturbances import (
+from uvms_mission.errors import UnknownNameError
+from uvms_mission.math.geometry import rotation_from_rpy
+from uvms_mission.models.disturbances import (
     DISTURBANCE_SHAPES,
     Disturbance,
     DisturbanceShape,
     pack_disturbances,
     total_disturbance,
 )
-from uvms_mission.errors import UnknownNameError
-from uvms_mission.math.geometry import rotation_from_rpy
 
 WORLD_FROM_VEHICLE = rotation_from_rpy(0.1, -0.2, 1.3)
 

@@ -159,9 +159,9 @@ def test_the_compiled_plant_computes_what_the_python_one_does():
 
 
 def test_the_current_comes_from_the_disturbances_in_the_world():
-    from uvms_mission.disturbances import Disturbance, pack_disturbances
     from uvms_mission.dynamics.plant import current_in_world_into
     from uvms_mission.math.geometry import rotation_from_rpy
+    from uvms_mission.models.disturbances import Disturbance, pack_disturbances
 
     wRv = rotation_from_rpy(0.1, -0.2, 0.7)
     packed = pack_disturbances(

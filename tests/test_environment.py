@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from uvms_mission.environment import CompositeSeafloor, Environment, HeightmapSeafloor, Hill, PlaneSeafloor
 from uvms_mission.math.geometry import rotation_from_rpy
+from uvms_mission.models.environment import CompositeSeafloor, Environment, HeightmapSeafloor, Hill, PlaneSeafloor
 from uvms_mission.site_file import load_site
 
 
@@ -51,7 +51,7 @@ def test_robust_site_matches_the_course_altitudes():
 
 
 def test_points_resolve_by_coordinates_name_or_frame_origin():
-    from uvms_mission.environment import resolve_point
+    from uvms_mission.models.environment import resolve_point
 
     points = {"rock": np.array([1.0, 2.0, 3.0])}
     frames = {"goal": np.array([[1, 0, 0, 4.0], [0, 1, 0, 5.0], [0, 0, 1, 6.0], [0, 0, 0, 1.0]])}

@@ -8,8 +8,8 @@ import pytest
 
 from tests.conftest import relative_error
 from uvms_mission.errors import UnknownNameError
-from uvms_mission.integrators import INTEGRATORS, Integrator, integrate_euler_rpy, integrate_exp, integrator
 from uvms_mission.math.geometry import rotation_from_rpy, skew
+from uvms_mission.models.integrators import INTEGRATORS, Integrator, integrate_euler_rpy, integrate_exp, integrator
 
 DECLARED = pytest.mark.parametrize("declared", list(INTEGRATORS), ids=INTEGRATORS.names)
 

@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 
 from uvms_mission import api
-from uvms_mission.disturbances import DISTURBANCE_SHAPES
 from uvms_mission.errors import InputError, UnknownNameError
-from uvms_mission.integrators import INTEGRATORS
-from uvms_mission.kinds import Kinds
-from uvms_mission.plants import PLANTS
+from uvms_mission.models.disturbances import DISTURBANCE_SHAPES
+from uvms_mission.models.integrators import INTEGRATORS
+from uvms_mission.models.kinds import Kinds
+from uvms_mission.models.plants import PLANTS
 
 DOCS = Path(__file__).parent.parent / "docs"
 # Where each registry is listed in the docs: (page, listing name).

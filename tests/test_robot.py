@@ -101,7 +101,7 @@ def test_tool_jacobian_against_finite_difference_tool_velocity(robots):
             p = np.concatenate([rng.normal(size=3) * 5, rng.uniform(-1, 1, size=3)])
             ydot = rng.normal(size=13)
             # Move the state along ydot: joints directly, the vehicle with the exact body-velocity motion.
-            from uvms_mission.integrators import integrate_exp
+            from uvms_mission.models.integrators import integrate_exp
 
             def tool(step, q=q, p=p, ydot=ydot, robot=robot):
                 return robot.wTt(q + step * ydot[:7], integrate_exp(p, ydot[7:], step))

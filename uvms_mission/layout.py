@@ -21,12 +21,12 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.base.arrays import FloatArray, IntArray
-from uvms_mission.disturbances import pack_disturbances
-from uvms_mission.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
 from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
+from uvms_mission.models.disturbances import pack_disturbances
+from uvms_mission.models.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
+from uvms_mission.models.robot import RobotArrays
 from uvms_mission.phases import ConditionProgram, pack_conditions
 from uvms_mission.plan import Plan
-from uvms_mission.robot import RobotArrays
 from uvms_mission.run_result import column_layout
 from uvms_mission.tasks.task import Task
 
@@ -83,7 +83,7 @@ class Layout(NamedTuple):
     dt: float  # [s]
     steps: int  # the last step index (duration / dt)
     log_every: int
-    disturbances: FloatArray  # (count, 10), see uvms_mission.disturbances
+    disturbances: FloatArray  # (count, 10), see uvms_mission.models.disturbances
     column_source: IntArray  # (columns,) see uvms_mission.run_result
     column_index: IntArray
     always_needs: int  # snapshot parts every step needs (the altitude of a robot with a sensor)

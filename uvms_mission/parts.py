@@ -48,9 +48,6 @@ from numba.experimental import structref
 
 from uvms_mission.base import jit
 from uvms_mission.dynamics.plant import advance, advance_signature
-from uvms_mission.environment import packed_ray_altitude
-from uvms_mission.integrators import integrator
-from uvms_mission.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
 from uvms_mission.layout import compiled_types
 from uvms_mission.math.icat import (
     chain,
@@ -60,6 +57,9 @@ from uvms_mission.math.icat import (
     second_chain,
     second_chain_signature,
 )
+from uvms_mission.models.environment import packed_ray_altitude
+from uvms_mission.models.integrators import integrator
+from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
 from uvms_mission.plan import MAX_TASK_TYPES, Plan
 from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
 

@@ -11,10 +11,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from uvms_mission.disturbances import Disturbance
-from uvms_mission.environment import Environment
+from uvms_mission.models.disturbances import Disturbance
+from uvms_mission.models.environment import Environment
+from uvms_mission.models.robot import Robot
 from uvms_mission.phases import Phase
-from uvms_mission.robot import Robot
 from uvms_mission.tasks.task import Task
 
 if TYPE_CHECKING:

@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.models.robot import Robot
 from uvms_mission.plan import Plan
-from uvms_mission.robot import Robot
 from uvms_mission.run_result import RunResult
 from uvms_mission.tasks.task import Task
 

@@ -3,7 +3,7 @@
 The whole mission runs in compiled code, in stretches between progress calls. Two things make
 it go step by step instead, still through the same compiled halves of the step: a task type
 without a compiled measurement (a plug-in written in Python: its :meth:`Task.measure` runs
-between the two halves, on a :class:`~uvms_mission.kinematics.Kinematics` view of the snapshot),
+between the two halves, on a :class:`~uvms_mission.models.kinematics.Kinematics` view of the snapshot),
 and a live link (a viewer, a real-time pacer) that sees every step and may give the altitude.
 The summary says which path a run took (``engine``: ``compiled`` or ``python``).
 
@@ -23,11 +23,18 @@ import numpy as np
 from uvms_mission import step
 from uvms_mission.base import jit
 from uvms_mission.base.interrupts import HOLD
-from uvms_mission.environment import packed_ray_altitude
 from uvms_mission.errors import SimulationError
-from uvms_mission.kinematics import Kinematics, Snapshot, State, manipulability_part, new_snapshot, snapshot_complete
 from uvms_mission.layout import Layout, RunState, lay_out, new_run_state
 from uvms_mission.live import LiveLink
+from uvms_mission.models.environment import packed_ray_altitude
+from uvms_mission.models.kinematics import (
+    Kinematics,
+    Snapshot,
+    State,
+    manipulability_part,
+    new_snapshot,
+    snapshot_complete,
+)
 from uvms_mission.plan import Plan
 from uvms_mission.run_result import RunResult, column_layout
 

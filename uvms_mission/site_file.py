@@ -10,7 +10,10 @@ import numpy as np
 import pydantic
 from pydantic import BaseModel, ConfigDict, Field
 
-from uvms_mission.environment import (
+from uvms_mission.errors import InputError
+from uvms_mission.expressions import Number
+from uvms_mission.math.geometry import rotation_from_rpy, transform
+from uvms_mission.models.environment import (
     CompositeSeafloor,
     Environment,
     HeightmapSeafloor,
@@ -21,9 +24,6 @@ from uvms_mission.environment import (
     Slope,
     resolve_point,
 )
-from uvms_mission.errors import InputError
-from uvms_mission.expressions import Number
-from uvms_mission.math.geometry import rotation_from_rpy, transform
 from uvms_mission.yamlfile import (
     FieldPath,
     Positions,

@@ -3,7 +3,7 @@
 One step at time ``t = k dt`` (:func:`begin_step`, then the tasks measured in Python if any, then
 :func:`end_step`):
 
-1. the kinematics snapshot of the state (:mod:`uvms_mission.kinematics`);
+1. the kinematics snapshot of the state (:mod:`uvms_mission.models.kinematics`);
 2. the phase activations at ``t``; every task that something reads this step is measured: the
    tasks of the running (or fading) action, those the exit condition reads, and all of them on a
    logged step. A task whose phase activation is zero and whose value nobody reads is skipped:
@@ -35,11 +35,11 @@ from typing import Any
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.disturbances import total_disturbance
 from uvms_mission.dynamics.plant import current_in_world_into
-from uvms_mission.kinematics import Snapshot, snapshot_complete, snapshot_frames
 from uvms_mission.layout import Layout, RunState
 from uvms_mission.math.geometry import rpy_from_rotation
+from uvms_mission.models.disturbances import total_disturbance
+from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames
 from uvms_mission.phases import condition_holds, phase_activations_into
 from uvms_mission.run_result import ColumnSource
 from uvms_mission.tasks.joint_limits import joint_margin

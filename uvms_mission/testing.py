@@ -36,10 +36,10 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.environment import Environment, PlaneSeafloor
-from uvms_mission.integrators import integrate_exp
-from uvms_mission.kinematics import NEEDS_OF_ATTRIBUTE, Kinematics, State
-from uvms_mission.robot import Robot
+from uvms_mission.models.environment import Environment, PlaneSeafloor
+from uvms_mission.models.integrators import integrate_exp
+from uvms_mission.models.kinematics import NEEDS_OF_ATTRIBUTE, Kinematics, State
+from uvms_mission.models.robot import Robot
 from uvms_mission.tasks.forms import NOTHING, packed_size, parameter_fields, slots
 from uvms_mission.tasks.registry import check_declaration
 from uvms_mission.tasks.task import Task, TaskArgumentError

@@ -31,7 +31,6 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.disturbances import total_disturbance
 from uvms_mission.dynamics.controller import integrate_error_into, pi_command_into, servo_into
 from uvms_mission.dynamics.frames import eta_from_pose, eta_from_pose_into, flip_into, pose_from_eta_into
 from uvms_mission.dynamics.model import (
@@ -43,6 +42,7 @@ from uvms_mission.dynamics.model import (
 from uvms_mission.dynamics.profile import DynamicPlant, VehicleProfile
 from uvms_mission.dynamics.thrusters import allocate_into, allocation_matrix, lag_into
 from uvms_mission.math.geometry import rotation_from_rpy_into
+from uvms_mission.models.disturbances import total_disturbance
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]

@@ -11,7 +11,7 @@ Every edge is the pose of a child frame in its parent (``parentTchild``, see doc
   mission's tasks (fixed).
 
 Each link is ``Rz(q_i)`` times the robot model's own DH link at ``q_i = 0``
-(:meth:`uvms_mission.robot.Robot.arm_kinematics` of that link alone), so the product of the chain
+(:meth:`uvms_mission.models.robot.Robot.arm_kinematics` of that link alone), so the product of the chain
 is the model's ``wTt``; many states are computed at once (a recorded run's every row).
 """
 
@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from uvms_mission import robot as robot_model
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.math.geometry import rotation_from_rpy, transform
+from uvms_mission.models import robot as robot_model
 
 WORLD = "world"
 VEHICLE = "vehicle"

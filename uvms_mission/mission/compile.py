@@ -14,18 +14,18 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
-from uvms_mission.disturbances import Disturbance
-from uvms_mission.environment import Environment, resolve_point
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
 from uvms_mission.math.geometry import rotation_from_rpy, transform
 from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.mission import schema
 from uvms_mission.mission.loader import LoadedMission
 from uvms_mission.mission.task_specs import TaskSpec
+from uvms_mission.models.disturbances import Disturbance
+from uvms_mission.models.environment import Environment, resolve_point
+from uvms_mission.models.plants import PLANTS
+from uvms_mission.models.robot import Robot
 from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
 from uvms_mission.plan import MAX_TASK_TYPES, LevelPlan, Plan
-from uvms_mission.plants import PLANTS
-from uvms_mission.robot import Robot
 from uvms_mission.robot_file import load_robot
 from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef

@@ -3,7 +3,7 @@
 Units are SI and radians everywhere; any number may be written as arithmetic with ``pi``
 (``pi/2``). Positions and goals may name a point or frame of the site (``rock``, ``rock_goal``).
 The names of integrators, disturbance shapes and plants, their default and their descriptions
-are read from their registries (:mod:`uvms_mission.kinds`).
+are read from their registries (:mod:`uvms_mission.models.kinds`).
 """
 
 from __future__ import annotations
@@ -12,12 +12,12 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, SerializerFunctionWrapHandler, Tag, model_serializer
 
-from uvms_mission.disturbances import DISTURBANCE_SHAPES
 from uvms_mission.expressions import Number
-from uvms_mission.integrators import INTEGRATORS
 from uvms_mission.mission.task_specs import TaskDefinition, json_schema_with
+from uvms_mission.models.disturbances import DISTURBANCE_SHAPES
+from uvms_mission.models.integrators import INTEGRATORS
+from uvms_mission.models.plants import PLANTS
 from uvms_mission.names import PlainName
-from uvms_mission.plants import PLANTS
 from uvms_mission.site_file import SiteFile
 from uvms_mission.yamlfile import key_tag
 

@@ -23,8 +23,8 @@ from uvms_mission.tasks.parameters import PointRef, parameter
 from uvms_mission.tasks.task import FloatArray, IntArray, Task
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.robot import Robot
 
 Dofs = Literal["both", "rotation", "translation"]  # packed as 0, 1, 2
 _X_AXIS = np.array([1.0, 0.0, 0.0])

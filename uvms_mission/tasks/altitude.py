@@ -15,14 +15,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.kinematics import NEEDS_ALTITUDE
+from uvms_mission.models.kinematics import NEEDS_ALTITUDE
 from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.minimum_altitude import vertical_rows
 from uvms_mission.tasks.parameters import NonNegative, parameter
 from uvms_mission.tasks.task import FloatArray, IntArray, Task
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from uvms_mission.tasks.task import (
 )
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
 
 _UP = np.array([0.0, 0.0, 1.0])
 

@@ -28,8 +28,8 @@ from uvms_mission.tasks.task import (
 )
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.robot import Robot
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.kinematics import NEEDS_ALTITUDE
+from uvms_mission.models.kinematics import NEEDS_ALTITUDE
 from uvms_mission.tasks.forms import slots, value_of
 from uvms_mission.tasks.parameters import NoParameters
 from uvms_mission.tasks.task import (
@@ -28,8 +28,8 @@ from uvms_mission.tasks.task import (
 )
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.robot import Robot
 
 
 SLOTS = slots(NoParameters)

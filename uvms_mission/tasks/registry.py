@@ -21,7 +21,7 @@ from typing import Any
 
 from uvms_mission.base.jit import as_kernel
 from uvms_mission.errors import UnknownNameError, UvmsMissionError
-from uvms_mission.kinematics import needs_read_by
+from uvms_mission.models.kinematics import needs_read_by
 from uvms_mission.tasks.forms import TaskArgumentError, parameter_fields
 from uvms_mission.tasks.task import ALL_COMMON_FIELDS, Task, measure_signature
 

@@ -33,7 +33,7 @@ A task type is one class in one module. Its class attributes are its declaration
 ``uses_gain``
     ``False`` when :meth:`Task.measure` gives the reference itself;
 ``needs``
-    the parts of the snapshot it reads beyond the frames (``NEEDS_*`` of :mod:`uvms_mission.kinematics`);
+    the parts of the snapshot it reads beyond the frames (``NEEDS_*`` of :mod:`uvms_mission.models.kinematics`);
 ``rate_frame``
     how its Jacobian relates to :meth:`Task.control_variable`: ``"world"`` (``J ydot`` is the rate
     of the control variable), ``"vehicle"`` (the same rate expressed in ``<v>``) or ``"velocity"``
@@ -72,8 +72,8 @@ from uvms_mission.tasks.forms import vector as vector
 from uvms_mission.tasks.parameters import ActivationKind, GoalRef, NoParameters, PointRef, parameter
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics
-    from uvms_mission.robot import Robot
+    from uvms_mission.models.kinematics import Kinematics
+    from uvms_mission.models.robot import Robot
 
 NO_INTEGERS = np.zeros(0, dtype=np.int64)
 
@@ -98,7 +98,7 @@ def measure_signature() -> Any:
     """
     from numba import types
 
-    from uvms_mission.kinematics import snapshot_type
+    from uvms_mission.models.kinematics import snapshot_type
 
     vector = types.float64[::1]
     result = types.Tuple((types.float64, types.boolean))

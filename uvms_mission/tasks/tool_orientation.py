@@ -18,7 +18,7 @@ from uvms_mission.tasks.task import FloatArray, IntArray
 from uvms_mission.tasks.tool_position import SLOTS, ToolGoalTask, measure_tool
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
 
 
 @kernel

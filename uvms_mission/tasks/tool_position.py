@@ -15,8 +15,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.kinematics import NEEDS_TOOL_JACOBIAN
 from uvms_mission.math.geometry import norm3, rpy_from_rotation, versor_lemma
+from uvms_mission.models.kinematics import NEEDS_TOOL_JACOBIAN
 from uvms_mission.tasks.forms import floats_of, slots
 from uvms_mission.tasks.parameters import GoalRef, parameter
 from uvms_mission.tasks.task import (
@@ -26,8 +26,8 @@ from uvms_mission.tasks.task import (
 )
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.robot import Robot
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,7 @@ from uvms_mission.tasks.task import (
 )
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
 
 
 @kernel

@@ -29,8 +29,8 @@ from uvms_mission.tasks.task import (
 from uvms_mission.tasks.vehicle_null_velocity import vehicle_rows
 
 if TYPE_CHECKING:
-    from uvms_mission.kinematics import Kinematics, Snapshot
-    from uvms_mission.robot import Robot
+    from uvms_mission.models.kinematics import Kinematics, Snapshot
+    from uvms_mission.models.robot import Robot
 
 
 class VelocityOrMeasured(Form):

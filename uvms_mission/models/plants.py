@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from uvms_mission.kinds import Kinds
+from uvms_mission.models.kinds import Kinds
 
 
 @dataclass(frozen=True)

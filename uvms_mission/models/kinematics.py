@@ -22,9 +22,9 @@ from numpy.typing import NDArray
 from uvms_mission.base import jit
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.base.jit import kernel
-from uvms_mission.environment import Environment, packed_ray_altitude
 from uvms_mission.math.geometry import rotation_from_rpy_into
-from uvms_mission.robot import (
+from uvms_mission.models.environment import Environment, packed_ray_altitude
+from uvms_mission.models.robot import (
     Robot,
     RobotArrays,
     dh_arm_derivatives_into,
@@ -56,7 +56,7 @@ class State:
 
 
 class SeafloorArrays(NamedTuple):
-    """A packed seafloor (:meth:`uvms_mission.environment.Seafloor.pack`)."""
+    """A packed seafloor (:meth:`uvms_mission.models.environment.Seafloor.pack`)."""
 
     kind: int
     parameters: FloatArray
@@ -188,7 +188,7 @@ def snapshot_complete(
     """Fill the parts in ``needs`` (bits ``NEEDS_*``) not yet computed this step.
 
     ``manipulability`` and ``altitude`` compute those parts (:func:`manipulability_part`,
-    :func:`~uvms_mission.environment.packed_ray_altitude`; compiled code passes them as function
+    :func:`~uvms_mission.models.environment.packed_ray_altitude`; compiled code passes them as function
     pointers, so that it does not carry their code). With ``reading_given``, ``altitude_reading``
     (NaN: no reading) comes from outside (a live link) and replaces the ray, for a robot with an
     altitude sensor.

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.kinds import Kinds
+from uvms_mission.models.kinds import Kinds
 
 FloatArray = NDArray[np.float64]
 

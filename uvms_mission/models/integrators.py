@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.base.jit import Kernel, kernel
-from uvms_mission.kinds import Kinds
 from uvms_mission.math.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation
+from uvms_mission.models.kinds import Kinds
 
 FloatArray = NDArray[np.float64]
 

@@ -42,7 +42,7 @@ from uvms_mission.base import jit
 jit.activate()
 from uvms_mission.dynamics.plant import advance, pack_plant, plant_columns
 from uvms_mission.dynamics.profile import DynamicPlant
-from uvms_mission.vehicle_file import load_vehicle_profile
+from uvms_mission.formats.vehicle_file import load_vehicle_profile
 plant = DynamicPlant(load_vehicle_profile("rexrov"))
 parameters, integers, state = pack_plant(plant, 7)
 advance(parameters, integers, state, np.zeros(6), np.zeros(7), np.zeros(13), np.zeros(3), 0.005,
@@ -130,8 +130,8 @@ def main() -> None:
     from uvms_mission import api
     from uvms_mission.base import jit
     from uvms_mission.dynamics.profile import DynamicPlant
+    from uvms_mission.formats.vehicle_file import load_vehicle_profile
     from uvms_mission.simulate import simulate
-    from uvms_mission.vehicle_file import load_vehicle_profile
 
     jit.activate()
     plan = api.compile(api.load(REPO / "missions" / f"{arguments.mission}.yaml"))

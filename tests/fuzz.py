@@ -516,8 +516,8 @@ def validate(entry: Path, what: str, overrides: list[str]) -> tuple[str, str]:
     ``error`` (any other exception: what would be a traceback).
     """
     from uvms_mission.errors import InputError
-    from uvms_mission.mission.compile import compile_mission
-    from uvms_mission.mission.loader import load_mission
+    from uvms_mission.formats.mission.compile import compile_mission
+    from uvms_mission.formats.mission.loader import load_mission
     from uvms_mission.sweep import load_sweep, validate_sweep
 
     if what == "crash":  # the harness's own test: a worker that dies
@@ -557,7 +557,7 @@ def _worker() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
     sys.setrecursionlimit(3000)
     # Import once, before the first case's clock starts.
-    import uvms_mission.mission.compile
+    import uvms_mission.formats.mission.compile
     import uvms_mission.sweep  # noqa: F401
 
     out = sys.stdout
@@ -762,8 +762,8 @@ def _run_one(seed: int, index: int, keep: Path | None) -> int:
     outcome, detail = validate(entry, case.what, case.overrides)
     print(ascii(f"{outcome}: {detail}")[1:-1])
     if outcome == "error":  # again, without catching, for the whole traceback
-        from uvms_mission.mission.compile import compile_mission
-        from uvms_mission.mission.loader import load_mission
+        from uvms_mission.formats.mission.compile import compile_mission
+        from uvms_mission.formats.mission.loader import load_mission
         from uvms_mission.sweep import load_sweep, validate_sweep
 
         if case.what == "sweep":

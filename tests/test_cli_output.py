@@ -15,7 +15,7 @@ from uvms_mission.cli import app
 from uvms_mission.cli.consoles import PipeConsole
 from uvms_mission.cli.output import Reporter, error_document, finite
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.examples import examples
+from uvms_mission.formats.examples import examples
 
 ASSETS = Path(__file__).parent / "assets"
 UVMS = shutil.which("uvms", path=str(Path(sys.executable).parent)) or "uvms"

@@ -92,7 +92,7 @@ def test_an_unknown_shape_is_refused_with_the_valid_ones():
 
 
 def test_the_schema_offers_the_declared_shapes():
-    from uvms_mission.mission.schema import DisturbanceSpec
+    from uvms_mission.formats.mission.schema import DisturbanceSpec
 
     field = DisturbanceSpec.model_json_schema()["properties"]["type"]
     assert field["enum"] == list(DISTURBANCE_SHAPES.names)

@@ -15,7 +15,7 @@ from uvms_mission.dynamics.model import (
     vehicle_acceleration,
 )
 from uvms_mission.dynamics.plant import _runge_kutta_into
-from uvms_mission.vehicle_file import load_vehicle_profile
+from uvms_mission.formats.vehicle_file import load_vehicle_profile
 
 
 @pytest.fixture(scope="module")

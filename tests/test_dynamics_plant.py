@@ -16,7 +16,7 @@ from uvms_mission.dynamics.plant import (
     plant_failure,
 )
 from uvms_mission.dynamics.profile import ArmServo, DynamicPlant
-from uvms_mission.vehicle_file import load_vehicle_profile
+from uvms_mission.formats.vehicle_file import load_vehicle_profile
 
 JOINTS = 2
 

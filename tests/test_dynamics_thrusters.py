@@ -10,7 +10,7 @@ from uvms_mission.dynamics.thrusters import (
     lag_into,
     missing_axes,
 )
-from uvms_mission.vehicle_file import load_vehicle_profile
+from uvms_mission.formats.vehicle_file import load_vehicle_profile
 
 AXES = tuple(range(6))
 

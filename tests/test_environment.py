@@ -3,9 +3,9 @@ import math
 import numpy as np
 import pytest
 
+from uvms_mission.formats.site_file import load_site
 from uvms_mission.math.geometry import rotation_from_rpy
 from uvms_mission.models.environment import CompositeSeafloor, Environment, HeightmapSeafloor, Hill, PlaneSeafloor
-from uvms_mission.site_file import load_site
 
 
 def test_plane_altitude_is_the_vertical_component():

@@ -9,8 +9,8 @@ from typer.testing import CliRunner
 from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.errors import InputError, OutputExistsError, UnknownNameError
-from uvms_mission.examples import EXAMPLES_DIR, examples, find_example, header_description, resolve_input
-from uvms_mission.examples import write_new_mission as write_new
+from uvms_mission.formats.examples import EXAMPLES_DIR, examples, find_example, header_description, resolve_input
+from uvms_mission.formats.examples import write_new_mission as write_new
 
 REPO = Path(__file__).parent.parent
 runner = CliRunner()

@@ -9,8 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from uvms_mission.cli import app
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import load_mission
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.loader import load_mission
 from uvms_mission.sweep import InProcessExecutor, executors
 from uvms_mission.sweep.executors import WorkerPool
 

@@ -20,8 +20,8 @@ from uvms_mission.export.frame_tree import (
     pose_matrix,
     quaternions_from_rotations,
 )
+from uvms_mission.formats.robot_file import load_robot
 from uvms_mission.math.geometry import rotation_from_rpy, rotation_from_vector
-from uvms_mission.robot_file import load_robot
 
 
 class _Q:

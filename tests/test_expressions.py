@@ -3,7 +3,7 @@ import math
 import pytest
 from pydantic import BaseModel, ValidationError
 
-from uvms_mission.expressions import EXPRESSION_PATTERN, MAX_EXPRESSION_LENGTH, Number, evaluate_number
+from uvms_mission.formats.expressions import EXPRESSION_PATTERN, MAX_EXPRESSION_LENGTH, Number, evaluate_number
 
 
 def test_arithmetic_with_pi():

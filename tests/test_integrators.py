@@ -97,7 +97,7 @@ def test_every_integrator_compiles_to_its_python_form(declared: Integrator):
 
 
 def test_the_schema_offers_the_declared_integrators_the_first_by_default():
-    from uvms_mission.mission.schema import SimulationSpec
+    from uvms_mission.formats.mission.schema import SimulationSpec
 
     field = SimulationSpec.model_json_schema()["properties"]["integrator"]
     assert field["enum"] == list(INTEGRATORS.names)

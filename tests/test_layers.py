@@ -32,15 +32,17 @@ def test_the_step_loop_imports_no_file_format():
     modules = _imports_after("import uvms_mission.simulate")
     assert "uvms_mission.simulate" in modules
     assert not {"pydantic", "yaml"} & modules
-    assert not any(name.startswith(("uvms_mission.mission", "uvms_mission.site_file")) for name in modules)
+    assert not any(
+        name.startswith(("uvms_mission.formats.mission", "uvms_mission.formats.site_file")) for name in modules
+    )
 
 
 @pytest.mark.parametrize(
     "statement",
     [
         "from uvms_mission.cli import app",
-        "from uvms_mission.mission.compile import compile_mission",
-        "from uvms_mission.mission.schema import mission_json_schema; mission_json_schema()",
+        "from uvms_mission.formats.mission.compile import compile_mission",
+        "from uvms_mission.formats.mission.schema import mission_json_schema; mission_json_schema()",
     ],
 )
 def test_commands_that_do_not_simulate_import_no_numba(statement):
@@ -78,7 +80,7 @@ NOT_AT_START_UP = {
 
 def test_validating_a_mission_imports_what_validating_needs_only():
     modules = _imports_of_command("validate", "missions/ex3.yaml")
-    assert {"uvms_mission.mission.compile", "uvms_mission.cli.validate"} <= modules  # the command ran
+    assert {"uvms_mission.formats.mission.compile", "uvms_mission.cli.validate"} <= modules  # the command ran
     assert not (NOT_AT_START_UP | {"rich", "uvms_mission.sweep.loader", "uvms_mission.sweep.schema"}) & modules
     # Of the commands, only validate's module.
     assert {name for name in modules if name.startswith("uvms_mission.cli.")} == {
@@ -92,7 +94,7 @@ def test_validating_a_mission_imports_what_validating_needs_only():
 def test_help_imports_no_library_and_the_reference_commands_no_step_loop():
     help_modules = _imports_of_command("--help")
     assert "uvms_mission.cli.sweep" in help_modules  # every command listed
-    assert not {"numpy", "pydantic", "yaml", "uvms_mission.mission.schema"} & help_modules
+    assert not {"numpy", "pydantic", "yaml", "uvms_mission.formats.mission.schema"} & help_modules
     for arguments in (["tasks"], ["tasks", "alignment"], ["schema"]):
         assert not NOT_AT_START_UP & _imports_of_command(*arguments), arguments
     assert "rich" not in _imports_of_command("schema")

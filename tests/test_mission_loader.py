@@ -6,7 +6,7 @@ import pytest
 from tests.fuzz import ALIAS_BOMB
 from uvms_mission.api import compile as compile_mission
 from uvms_mission.errors import InputError
-from uvms_mission.mission.loader import load_mission
+from uvms_mission.formats.mission.loader import load_mission
 from uvms_mission.tasks import task_types
 
 ASSETS = Path(__file__).parent / "assets"
@@ -238,8 +238,8 @@ def test_every_override_problem_is_reported_at_once():
 
 
 def test_overrides_leave_the_file_data_alone():
-    from uvms_mission.mission.loader import mission_from_data
-    from uvms_mission.yamlfile import read_yaml
+    from uvms_mission.formats.mission.loader import mission_from_data
+    from uvms_mission.formats.yamlfile import read_yaml
 
     data, positions = read_yaml(ASSETS / "small.yaml")
     before = json.dumps(data)

@@ -5,7 +5,7 @@ import pytest
 
 from uvms_mission import api
 from uvms_mission.errors import UnknownNameError
-from uvms_mission.mission.schema import MissionSpec
+from uvms_mission.formats.mission.schema import MissionSpec
 from uvms_mission.models.plants import PLANTS, PlantKind
 
 DECLARED = pytest.mark.parametrize("kind", list(PLANTS), ids=PLANTS.names)

@@ -19,7 +19,7 @@ import pytest
 from tests import test_tasks
 from tests.doc_blocks import marked_block
 from uvms_mission import api
-from uvms_mission.mission.schema import mission_json_schema
+from uvms_mission.formats.mission.schema import mission_json_schema
 from uvms_mission.tasks import TaskDeclarationError, register, registered, task_class
 from uvms_mission.tasks.registry import unregister
 from uvms_mission.testing import check_task_type

@@ -3,7 +3,7 @@ import pytest
 
 from tests.conftest import relative_error
 from uvms_mission.errors import UnknownNameError
-from uvms_mission.robot_file import load_robot
+from uvms_mission.formats.robot_file import load_robot
 
 TOLERANCE = 1e-9
 
@@ -122,7 +122,7 @@ def test_unknown_robot_lists_choices():
 
 
 def test_arm_link_origins_end_at_the_forward_kinematics():
-    from uvms_mission.robot_file import load_robot
+    from uvms_mission.formats.robot_file import load_robot
 
     robot = load_robot("robust")
     q = np.random.default_rng(3).uniform(robot.joint_min, robot.joint_max)

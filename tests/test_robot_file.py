@@ -7,7 +7,7 @@ import yaml
 
 from tests.conftest import changed_copy
 from uvms_mission.errors import InputError
-from uvms_mission.robot_file import BUILTIN_ROBOTS_DIR, load_robot
+from uvms_mission.formats.robot_file import BUILTIN_ROBOTS_DIR, load_robot
 
 ROBUST = yaml.safe_load((BUILTIN_ROBOTS_DIR / "robust.yaml").read_text())
 

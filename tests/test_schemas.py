@@ -7,13 +7,13 @@ import jsonschema
 import pytest
 
 from uvms_mission.errors import InputError
-from uvms_mission.mission.schema import mission_json_schema
+from uvms_mission.formats.mission.schema import mission_json_schema
+from uvms_mission.formats.yamlfile import load_yaml
 from uvms_mission.study import StudySpec
 from uvms_mission.sweep import SweepSpec
 from uvms_mission.tasks import register
 from uvms_mission.tasks.registry import unregister
 from uvms_mission.tasks.vehicle_position import VehiclePosition
-from uvms_mission.yamlfile import load_yaml
 
 REPO = Path(__file__).parent.parent
 BROKEN = Path(__file__).parent / "assets" / "broken"

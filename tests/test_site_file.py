@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from uvms_mission.errors import InputError
-from uvms_mission.site_file import BUILTIN_SITES_DIR, MAX_HEIGHTMAP_CELLS, load_site
+from uvms_mission.formats.site_file import BUILTIN_SITES_DIR, MAX_HEIGHTMAP_CELLS, load_site
 
 
 def _site(tmp_path: Path, seafloor=None, **fields) -> Path:

@@ -14,8 +14,8 @@ from typer.testing import CliRunner
 
 from uvms_mission.cli import app
 from uvms_mission.errors import InputError
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import load_mission
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.loader import load_mission
 from uvms_mission.study import is_study_file, load_study, run_study, study_from_options
 from uvms_mission.study.runner import TRIALS_FILE
 from uvms_mission.sweep import InProcessExecutor, LocalPoolExecutor, multirun, run_sweep

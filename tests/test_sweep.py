@@ -8,8 +8,8 @@ from typer.testing import CliRunner
 
 from uvms_mission.cli import app
 from uvms_mission.errors import InputError, OutputExistsError, UvmsMissionError
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import load_mission
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.loader import load_mission
 from uvms_mission.sweep import (
     DaskExecutor,
     InProcessExecutor,

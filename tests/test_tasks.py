@@ -13,8 +13,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from uvms_mission.formats.robot_file import load_robot
 from uvms_mission.math.geometry import rotation_from_rpy
-from uvms_mission.robot_file import load_robot
 from uvms_mission.tasks import Activation, TaskArgumentError, task_class, task_types
 from uvms_mission.testing import CHECKS, arguments_of
 from uvms_mission.testing import kinematics as kinematics_of
@@ -171,7 +171,7 @@ def test_tool_goal_must_be_a_rigid_transform():
 def test_the_committed_task_catalogue_is_current():
     from pathlib import Path
 
-    from uvms_mission.mission.task_specs import catalogue_markdown
+    from uvms_mission.formats.mission.task_specs import catalogue_markdown
 
     committed = (Path(__file__).parent.parent / "docs" / "tasks.md").read_text(encoding="utf-8")
     assert committed == catalogue_markdown(include_plugins=False), (

@@ -10,8 +10,8 @@ import yaml
 
 from tests.conftest import changed_copy, reference_file
 from uvms_mission.errors import InputError, UnknownNameError
-from uvms_mission.robot_file import robot_dynamics_profile
-from uvms_mission.vehicle_file import BUILTIN_VEHICLES_DIR, load_vehicle_profile
+from uvms_mission.formats.robot_file import robot_dynamics_profile
+from uvms_mission.formats.vehicle_file import BUILTIN_VEHICLES_DIR, load_vehicle_profile
 
 
 def test_bluerov2_heavy_is_the_reference_files_model_zero():

@@ -5,7 +5,7 @@ import pytest
 
 from tests.fuzz import ALIAS_BOMB
 from uvms_mission.errors import InputError, UnknownNameError
-from uvms_mission.yamlfile import (
+from uvms_mission.formats.yamlfile import (
     MAX_DEPTH,
     MAX_FILE_BYTES,
     NotAFileError,

@@ -22,7 +22,7 @@ _EXPORTS = {
     "read_sweep": "uvms_mission.frames",
     "read_study": "uvms_mission.frames",
     "Robot": "uvms_mission.models.robot",
-    "load_robot": "uvms_mission.robot_file",
+    "load_robot": "uvms_mission.formats.robot_file",
     "RunResult": "uvms_mission.run_result",
 }
 
@@ -46,7 +46,7 @@ __getattr__ = lazy_exports(__name__, _EXPORTS)
 if TYPE_CHECKING:
     from uvms_mission.api import compile, load, run
     from uvms_mission.errors import InputError, UvmsMissionError
+    from uvms_mission.formats.robot_file import load_robot
     from uvms_mission.frames import read_run, read_study, read_sweep
     from uvms_mission.models.robot import Robot
-    from uvms_mission.robot_file import load_robot
     from uvms_mission.run_result import RunResult

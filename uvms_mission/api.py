@@ -13,8 +13,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from uvms_mission.base.exports import lazy_exports
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import LoadedMission, load_mission
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.loader import LoadedMission, load_mission
 from uvms_mission.plan import Plan
 
 if TYPE_CHECKING:

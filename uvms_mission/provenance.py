@@ -15,7 +15,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from uvms_mission.mission.loader import LoadedMission
+from uvms_mission.formats.mission.loader import LoadedMission
 from uvms_mission.version import __version__
 
 PROVENANCE_KEY = "provenance"

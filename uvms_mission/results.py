@@ -21,7 +21,7 @@ import numpy as np
 import yaml
 
 from uvms_mission.errors import InputError, OutputError, Problem
-from uvms_mission.mission.loader import LoadedMission
+from uvms_mission.formats.mission.loader import LoadedMission
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.run_folders import (

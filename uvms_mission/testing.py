@@ -50,7 +50,7 @@ RATE_TOLERANCE = 2e-7
 
 
 def _robot() -> Robot:
-    from uvms_mission.robot_file import load_robot
+    from uvms_mission.formats.robot_file import load_robot
 
     return load_robot("robust")
 
@@ -94,7 +94,7 @@ def rate_of(task: Task, q: Any, pose: Any, ydot: Any, robot: Robot) -> Any:
 
 def check_declaration_and_schema(cls: type[Task], robot: Robot) -> None:
     """The declaration is complete, the schema has a model, the example is an instance with rows."""
-    from uvms_mission.mission.task_specs import task_spec_model
+    from uvms_mission.formats.mission.task_specs import task_spec_model
 
     check_declaration(cls)
     assert task_spec_model(cls).model_fields["type"].is_required()

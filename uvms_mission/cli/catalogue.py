@@ -25,7 +25,7 @@ def report_plugin_failures(out: Reporter) -> None:
 def _list_types(out: Reporter) -> None:
     from rich.table import Table
 
-    from uvms_mission.mission.task_specs import parameter_rows, task_spec_model
+    from uvms_mission.formats.mission.task_specs import parameter_rows, task_spec_model
     from uvms_mission.tasks.registry import registered
 
     table = Table(title="task types (uvms tasks NAME: one type's math and parameters)")
@@ -44,7 +44,7 @@ def _list_types(out: Reporter) -> None:
 
 def _show_type(out: Reporter, name: str, markdown: bool) -> None:
     """One type: where it comes from, its unit and kinds, its math, its parameters; exit 2 if unknown."""
-    from uvms_mission.mission.task_specs import (
+    from uvms_mission.formats.mission.task_specs import (
         parameter_rows,
         task_spec_model,
         type_markdown,
@@ -103,7 +103,7 @@ def tasks(
     if name is not None:
         _show_type(out, name, markdown)
     elif markdown:
-        from uvms_mission.mission.task_specs import catalogue_markdown
+        from uvms_mission.formats.mission.task_specs import catalogue_markdown
 
         out.write(catalogue_markdown(include_plugins=True))
     else:
@@ -121,7 +121,7 @@ def schema(
     """Print the JSON Schema of mission files (task types of installed plug-ins included), sweep or study files."""
     out = Reporter()
     if kind == "mission":
-        from uvms_mission.mission.schema import mission_json_schema
+        from uvms_mission.formats.mission.schema import mission_json_schema
 
         out.write(json.dumps(mission_json_schema(include_plugins=not builtin), indent=2) + "\n")
         report_plugin_failures(out)

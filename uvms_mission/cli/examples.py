@@ -19,7 +19,7 @@ commands = command_set()
 @commands.command(name="examples")
 def list_examples() -> None:
     """List the example missions and sweeps shipped with the package (uvms run NAME runs one)."""
-    from uvms_mission.examples import examples
+    from uvms_mission.formats.examples import examples
 
     table = Table(title="shipped examples: uvms run NAME, uvms sweep NAME, uvms new FILE --from NAME")
     table.add_column("name")
@@ -43,7 +43,7 @@ def new(
     ] = False,
 ) -> None:
     """Write NAME.yaml, a commented mission copied from a shipped example; or, with --task, a plug-in package."""
-    from uvms_mission.examples import write_new_mission
+    from uvms_mission.formats.examples import write_new_mission
     from uvms_mission.plugin_template import write_task_package
 
     out = Reporter()
@@ -65,7 +65,7 @@ def new(
 
 def resolve_or_note(argument: Path, missions: bool = True, out: Reporter | None = None) -> Path:
     """The file ``argument`` names; says on stderr (through ``out``) when it is a shipped example rather than a path."""
-    from uvms_mission.examples import resolve_input
+    from uvms_mission.formats.examples import resolve_input
 
     path, example = resolve_input(argument, missions)
     if example is not None:

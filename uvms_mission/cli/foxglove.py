@@ -19,8 +19,8 @@ from uvms_mission.errors import InputError, Problem
 from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
 
 if TYPE_CHECKING:
+    from uvms_mission.formats.mission.loader import LoadedMission
     from uvms_mission.live import LiveLink
-    from uvms_mission.mission.loader import LoadedMission
     from uvms_mission.results import MoreFiles
     from uvms_mission.viewer import Pacer
 

@@ -35,7 +35,7 @@ from uvms_mission.cli.viewer import (
     summary_text,
 )
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 
 if TYPE_CHECKING:
     from uvms_mission.live import LiveLink
@@ -157,7 +157,7 @@ def _run(
 ) -> tuple[Path | None, RunResult, LiveLink | None]:
     """Load the mission, open its live link, run it under a progress bar: where it went, its result, the link."""
     from uvms_mission import api
-    from uvms_mission.mission.loader import load_mission
+    from uvms_mission.formats.mission.loader import load_mission
     from uvms_mission.run_folders import NewRunFolder, default_folder
 
     more_files = mcap_files(mcap)

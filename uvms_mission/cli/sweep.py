@@ -29,7 +29,7 @@ from uvms_mission.cli.options import (
 )
 from uvms_mission.cli.output import Mode, Reporter
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 from uvms_mission.sweep.intervals import DEFAULT_LEVEL
 
 if TYPE_CHECKING:

@@ -20,7 +20,7 @@ from uvms_mission.cli.options import (
 from uvms_mission.cli.output import Reporter
 from uvms_mission.cli.sweep import input_file, interrupt_acknowledged
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 
 if TYPE_CHECKING:
     from uvms_mission.study import LoadedStudy, StudyReport, TrialRow

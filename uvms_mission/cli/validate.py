@@ -10,7 +10,7 @@ import typer
 from uvms_mission.cli.app import EXIT_INPUT, MaxSteps, command_set
 from uvms_mission.cli.output import Reporter, error_document
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
-from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
+from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 
 commands = command_set()
 
@@ -26,9 +26,9 @@ def validate(
     """Check mission, sweep and study files (every point too); one line per problem: FILE:LINE:COLUMN: field: msg."""
     # Imported here, not when `uvms` starts (see uvms_mission.cli.app).
     from uvms_mission import api
-    from uvms_mission.mission.loader import mission_from_data
+    from uvms_mission.formats.mission.loader import mission_from_data
+    from uvms_mission.formats.yamlfile import read_yaml
     from uvms_mission.sweep.files import is_study_data, is_sweep_data
-    from uvms_mission.yamlfile import read_yaml
 
     out = Reporter(json_=json_)
     failed = 0

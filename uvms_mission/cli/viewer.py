@@ -22,8 +22,8 @@ from uvms_mission.errors import InputError, Problem
 from uvms_mission.viewer.address import DEFAULT_HOST, DEFAULT_PORTS, DEFAULT_TIMEOUT, ViewerAddress
 
 if TYPE_CHECKING:
+    from uvms_mission.formats.mission.loader import LoadedMission
     from uvms_mission.live import LiveLink
-    from uvms_mission.mission.loader import LoadedMission
     from uvms_mission.viewer.link import ViewerStatus
     from uvms_mission.viewer.pacing import Pacer
 

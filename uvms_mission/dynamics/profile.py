@@ -1,6 +1,6 @@
 """A vehicle's dynamic profile and the dynamic plant's settings: plain numeric data, in FRD.
 
-Built from a profile file by :mod:`uvms_mission.vehicle_file` (which converts FLU data and
+Built from a profile file by :mod:`uvms_mission.formats.vehicle_file` (which converts FLU data and
 checks it), or by hand. Everything here is in Fossen's body frame (x forward, y starboard,
 z down); :mod:`uvms_mission.dynamics.frames` says how it meets the product's frames.
 """

@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.errors import InputError, Problem, shorten
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import DEFAULT_MAX_STEPS, load_mission, mission_from_data
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.loader import DEFAULT_MAX_STEPS, load_mission, mission_from_data
+from uvms_mission.formats.yamlfile import Positions, load_yaml, read_text, read_yaml
 from uvms_mission.study.schema import Choices, Range, StudySpec
 from uvms_mission.sweep.loader import (
     SweepSource,
@@ -29,7 +30,6 @@ from uvms_mission.sweep.loader import (
 from uvms_mission.sweep.metrics import default_metric_names, resolve_metric
 from uvms_mission.sweep.point_run import PointRecipe, overrides_of
 from uvms_mission.sweep.success import Condition
-from uvms_mission.yamlfile import Positions, load_yaml, read_text, read_yaml
 
 PARAM_OPTION = "--param"
 _RANGE = re.compile(r"\s*([^:,\[\]{}]+):([^:,\[\]{}]+)((?::(?:log|int))*)\s*")

@@ -33,7 +33,7 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.errors import OutputError, UvmsMissionError
-from uvms_mission.mission.loader import DEFAULT_MAX_STEPS
+from uvms_mission.formats.mission.loader import DEFAULT_MAX_STEPS
 from uvms_mission.results import json_text, write_text_atomic
 from uvms_mission.run_folders import open_sweep_folder, remove_run_folder
 from uvms_mission.study.loader import LoadedStudy

@@ -14,10 +14,10 @@ from typing import Annotated, Literal
 import pydantic
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
-from uvms_mission.expressions import Number
-from uvms_mission.names import PlainName
+from uvms_mission.formats.expressions import Number
+from uvms_mission.formats.names import PlainName
+from uvms_mission.formats.yamlfile import key_tag
 from uvms_mission.sweep.schema import MAX_CONDITION_LENGTH, MissionPath, Value
-from uvms_mission.yamlfile import key_tag
 
 MAX_TRIALS = 10_000  # trials in one study
 MAX_BATCH = 256  # trials asked for at once

@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from uvms_mission.yamlfile import read_yaml
+from uvms_mission.formats.yamlfile import read_yaml
 
 
 def is_sweep_file(path: str | Path) -> bool:
@@ -28,7 +28,7 @@ def is_study_data(data: Any) -> bool:
 
 
 def is_sweep_data(data: Any) -> bool:
-    """Whether the data of a YAML file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) is a sweep's.
+    """Whether the data of a YAML file (as :func:`~uvms_mission.formats.yamlfile.read_yaml` gave it) is a sweep's.
 
     A study file (``uvms tune``) has ``mission`` and ``parameters`` too, and an objective.
     """

@@ -19,9 +19,9 @@ import pydantic
 import yaml
 
 from uvms_mission.errors import InputError, Problem, shorten
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.limits import DEFAULT_MAX_STEPS
-from uvms_mission.mission.loader import (
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
+from uvms_mission.formats.mission.loader import (
     OVERRIDES,
     LoadedMission,
     load_mission,
@@ -29,13 +29,7 @@ from uvms_mission.mission.loader import (
     parse_override,
     parse_path,
 )
-from uvms_mission.plan import Plan
-from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
-from uvms_mission.sweep.point_run import PointRecipe, overrides_of, point_mission
-from uvms_mission.sweep.points import Origin, Point, Points, parameter_values
-from uvms_mission.sweep.schema import GENERATORS, Choice, Linspace, Logspace, SweepSpec, Uniform
-from uvms_mission.sweep.success import Condition, parse_condition
-from uvms_mission.yamlfile import (
+from uvms_mission.formats.yamlfile import (
     FieldPath,
     Positions,
     dotted,
@@ -46,6 +40,12 @@ from uvms_mission.yamlfile import (
     read_yaml,
     validation_messages,
 )
+from uvms_mission.plan import Plan
+from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
+from uvms_mission.sweep.point_run import PointRecipe, overrides_of, point_mission
+from uvms_mission.sweep.points import Origin, Point, Points, parameter_values
+from uvms_mission.sweep.schema import GENERATORS, Choice, Linspace, Logspace, SweepSpec, Uniform
+from uvms_mission.sweep.success import Condition, parse_condition
 
 if TYPE_CHECKING:
     from uvms_mission.study.schema import StudySpec

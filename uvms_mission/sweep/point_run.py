@@ -18,8 +18,9 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.mission.compile import compile_mission
-from uvms_mission.mission.loader import LoadedMission, load_mission, mission_from_data
+from uvms_mission.formats.mission.compile import compile_mission
+from uvms_mission.formats.mission.loader import LoadedMission, load_mission, mission_from_data
+from uvms_mission.formats.yamlfile import Positions
 from uvms_mission.plan import Plan
 from uvms_mission.provenance import mission_hash
 from uvms_mission.results import MoreFiles, json_text, read_run, write_run_directory
@@ -28,7 +29,6 @@ from uvms_mission.run_result import RunResult
 from uvms_mission.sweep.executors import simulate_plan
 from uvms_mission.sweep.metrics import Columns, resolve_metric
 from uvms_mission.sweep.points import Point
-from uvms_mission.yamlfile import Positions
 
 POINT_FILE = "point.json"
 

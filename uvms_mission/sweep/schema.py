@@ -12,9 +12,9 @@ from typing import Annotated, Any, Literal
 import pydantic
 from pydantic import AfterValidator, BaseModel, ConfigDict, Discriminator, Field, Tag
 
-from uvms_mission.expressions import Number
-from uvms_mission.names import PlainName
-from uvms_mission.yamlfile import MAX_DEPTH, key_tag
+from uvms_mission.formats.expressions import Number
+from uvms_mission.formats.names import PlainName
+from uvms_mission.formats.yamlfile import MAX_DEPTH, key_tag
 
 MAX_POINTS = 100_000  # runs in one sweep; checked before any point is built
 MAX_CONDITION_LENGTH = 500  # characters of a success condition

@@ -16,7 +16,7 @@ from typing import Any
 import yaml
 
 from uvms_mission.errors import UvmsMissionError
-from uvms_mission.examples import header_description
+from uvms_mission.formats.examples import header_description
 from uvms_mission.provenance import PROVENANCE_KEY
 from uvms_mission.results import MISSION_FILE, write_text_atomic
 from uvms_mission.run_folders import record_output

@@ -18,8 +18,8 @@ import yaml
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UnknownNameError
 from uvms_mission.results import write_text_atomic
 
-EXAMPLES_DIR = Path(__file__).parent / "data" / "missions"
-SCHEMAS_DIR = Path(__file__).parent / "data" / "schemas"
+EXAMPLES_DIR = Path(__file__).parent.parent / "data" / "missions"
+SCHEMAS_DIR = Path(__file__).parent.parent / "data" / "schemas"
 
 MISSION = "mission"
 VARIANT = "variant"

@@ -8,10 +8,10 @@ from typing import Annotated
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from uvms_mission.formats.yamlfile import FieldPath, read_checked, resolve_named_file
 from uvms_mission.models.robot import Robot, VelocityLimits, mounting_transform
-from uvms_mission.yamlfile import FieldPath, read_checked, resolve_named_file
 
-BUILTIN_ROBOTS_DIR = Path(__file__).parent / "data" / "robots"
+BUILTIN_ROBOTS_DIR = Path(__file__).parent.parent / "data" / "robots"
 
 MAX_JOINTS = 64
 

@@ -12,14 +12,14 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, SerializerFunctionWrapHandler, Tag, model_serializer
 
-from uvms_mission.expressions import Number
-from uvms_mission.mission.task_specs import TaskDefinition, json_schema_with
+from uvms_mission.formats.expressions import Number
+from uvms_mission.formats.mission.task_specs import TaskDefinition, json_schema_with
+from uvms_mission.formats.names import PlainName
+from uvms_mission.formats.site_file import SiteFile
+from uvms_mission.formats.yamlfile import key_tag
 from uvms_mission.models.disturbances import DISTURBANCE_SHAPES
 from uvms_mission.models.integrators import INTEGRATORS
 from uvms_mission.models.plants import PLANTS
-from uvms_mission.names import PlainName
-from uvms_mission.site_file import SiteFile
-from uvms_mission.yamlfile import key_tag
 
 Vector6 = Annotated[list[Number], Field(min_length=6, max_length=6)]
 PositiveNumber = Annotated[Number, Field(gt=0)]
@@ -40,7 +40,7 @@ class _Strict(BaseModel):
 
 
 # ----------------------------------------------------------------------------------------- tasks
-# Task definitions are derived from the task types' declarations: see uvms_mission.mission.task_specs.
+# Task definitions are derived from the task types' declarations: see uvms_mission.formats.mission.task_specs.
 
 # ------------------------------------------------------------------------------------ hierarchy
 

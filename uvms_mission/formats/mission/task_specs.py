@@ -23,7 +23,7 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from pydantic_core import InitErrorDetails, PydanticCustomError, ValidationError, core_schema
 
-from uvms_mission.expressions import Number
+from uvms_mission.formats.expressions import Number
 from uvms_mission.tasks.registry import failed_plugins, task_types
 from uvms_mission.tasks.task import CommonParameters, Task, common_problems
 

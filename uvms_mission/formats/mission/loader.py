@@ -20,8 +20,8 @@ from typing import Any, Union, get_args, get_origin
 import pydantic
 
 from uvms_mission.errors import InputError, Problem, shorten
-from uvms_mission.mission.limits import DEFAULT_MAX_STEPS, MAX_LOGGED_ROWS
-from uvms_mission.mission.schema import (
+from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS, MAX_LOGGED_ROWS
+from uvms_mission.formats.mission.schema import (
     AllOf,
     AnyOf,
     Condition,
@@ -29,9 +29,8 @@ from uvms_mission.mission.schema import (
     MissionSpec,
     level_task_ids,
 )
-from uvms_mission.mission.task_specs import TaskDefinition, task_spec_model
-from uvms_mission.tasks.registry import task_types
-from uvms_mission.yamlfile import (
+from uvms_mission.formats.mission.task_specs import TaskDefinition, task_spec_model
+from uvms_mission.formats.yamlfile import (
     MAX_DEPTH,
     UNKNOWN_FIELD,
     FieldPath,
@@ -42,6 +41,7 @@ from uvms_mission.yamlfile import (
     read_yaml,
     validation_messages,
 )
+from uvms_mission.tasks.registry import task_types
 
 OVERRIDES = "--set"  # where override problems are reported
 # How alike a valid name must be to be suggested (difflib's ratio): a swapped or missing letter
@@ -370,7 +370,7 @@ def mission_from_data(
     overrides: Sequence[str] = (),
     max_steps: int = DEFAULT_MAX_STEPS,
 ) -> LoadedMission:
-    """Validate the data of a mission file (as :func:`~uvms_mission.yamlfile.read_yaml` gave it) with overrides.
+    """Validate the data of a mission file (as :func:`~uvms_mission.formats.yamlfile.read_yaml` gave it) with overrides.
 
     ``data`` itself is not changed, so one reading of a file serves many sets of overrides.
 

@@ -11,7 +11,17 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Field
 
 from uvms_mission.errors import InputError
-from uvms_mission.expressions import Number
+from uvms_mission.formats.expressions import Number
+from uvms_mission.formats.yamlfile import (
+    FieldPath,
+    Positions,
+    UnreadableFileError,
+    file_version,
+    located_problem,
+    read_text,
+    read_validated,
+    resolve_named_file,
+)
 from uvms_mission.math.geometry import rotation_from_rpy, transform
 from uvms_mission.models.environment import (
     CompositeSeafloor,
@@ -24,18 +34,8 @@ from uvms_mission.models.environment import (
     Slope,
     resolve_point,
 )
-from uvms_mission.yamlfile import (
-    FieldPath,
-    Positions,
-    UnreadableFileError,
-    file_version,
-    located_problem,
-    read_text,
-    read_validated,
-    resolve_named_file,
-)
 
-BUILTIN_SITES_DIR = Path(__file__).parent / "data" / "sites"
+BUILTIN_SITES_DIR = Path(__file__).parent.parent / "data" / "sites"
 MAX_HEIGHTMAP_BYTES = 16 << 20  # 16 MiB of CSV
 MAX_HEIGHTMAP_CELLS = 1_000_000  # a 1000 x 1000 grid: 8 MB of heights
 

@@ -15,23 +15,23 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import numpy as np
 
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
+from uvms_mission.formats.mission import schema
+from uvms_mission.formats.mission.loader import LoadedMission
+from uvms_mission.formats.mission.task_specs import TaskSpec
+from uvms_mission.formats.robot_file import load_robot
+from uvms_mission.formats.site_file import environment_from_spec, load_site
+from uvms_mission.formats.yamlfile import FieldPath, is_regular_file
 from uvms_mission.math.geometry import rotation_from_rpy, transform
 from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
-from uvms_mission.mission import schema
-from uvms_mission.mission.loader import LoadedMission
-from uvms_mission.mission.task_specs import TaskSpec
 from uvms_mission.models.disturbances import Disturbance
 from uvms_mission.models.environment import Environment, resolve_point
 from uvms_mission.models.plants import PLANTS
 from uvms_mission.models.robot import Robot
 from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
 from uvms_mission.plan import MAX_TASK_TYPES, LevelPlan, Plan
-from uvms_mission.robot_file import load_robot
-from uvms_mission.site_file import environment_from_spec, load_site
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef
 from uvms_mission.tasks.task import Task
 from uvms_mission.tasks.vehicle_velocity import VehicleVelocity
-from uvms_mission.yamlfile import FieldPath, is_regular_file
 
 if TYPE_CHECKING:
     from uvms_mission.dynamics.profile import DynamicPlant, VehicleProfile
@@ -221,8 +221,8 @@ def _plant(loaded: LoadedMission, robot: Robot, ctx: _Context) -> DynamicPlant |
     if isinstance(spec.plant, str) and not PLANTS[spec.plant].dynamic:
         return None
     from uvms_mission.dynamics.profile import ArmServo, DynamicPlant
-    from uvms_mission.robot_file import robot_dynamics_profile
-    from uvms_mission.vehicle_file import BUILTIN_VEHICLES_DIR, load_vehicle_profile
+    from uvms_mission.formats.robot_file import robot_dynamics_profile
+    from uvms_mission.formats.vehicle_file import BUILTIN_VEHICLES_DIR, load_vehicle_profile
 
     settings = spec.plant if isinstance(spec.plant, schema.PlantSpec) else schema.PlantSpec()
     where: FieldPath = ("plant", "profile") if settings.profile is not None else ("plant",)
@@ -271,7 +271,7 @@ def compile_mission(loaded: LoadedMission) -> Plan:
     """Turn a validated mission into numeric objects.
 
     Args:
-        loaded: the result of :func:`uvms_mission.mission.loader.load_mission`.
+        loaded: the result of :func:`uvms_mission.formats.mission.loader.load_mission`.
 
     Returns:
         The plan.

@@ -22,10 +22,10 @@ from uvms_mission.dynamics.frames import AXIS_SIGNS, matrix_between
 from uvms_mission.dynamics.model import rigid_body_mass
 from uvms_mission.dynamics.profile import Thruster, VehicleProfile, VelocityController
 from uvms_mission.dynamics.thrusters import AXIS_NAMES, configuration_matrix, missing_axes
-from uvms_mission.names import PlainName
-from uvms_mission.yamlfile import FieldPath, read_checked, resolve_named_file
+from uvms_mission.formats.names import PlainName
+from uvms_mission.formats.yamlfile import FieldPath, read_checked, resolve_named_file
 
-BUILTIN_VEHICLES_DIR = Path(__file__).parent / "data" / "vehicles"
+BUILTIN_VEHICLES_DIR = Path(__file__).parent.parent / "data" / "vehicles"
 
 Vector3 = Annotated[list[float], Field(min_length=3, max_length=3)]
 Vector6 = Annotated[list[float], Field(min_length=6, max_length=6)]

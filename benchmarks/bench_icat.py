@@ -76,10 +76,11 @@ def straightforward_step(levels):
 
 def recorded_chains(mission: str, every: int = 10) -> tuple[list[tuple[np.ndarray, ...]], tuple[np.ndarray, ...]]:
     """The chain inputs of TPIK 1 at every ``every``-th step of a run of ``mission``."""
-    from uvms_mission import api, step
-    from uvms_mission.layout import lay_out, new_run_state
+    from uvms_mission import api
     from uvms_mission.models.kinematics import new_snapshot
-    from uvms_mission.simulate import _bind_kernels
+    from uvms_mission.simulation import step
+    from uvms_mission.simulation.layout import lay_out, new_run_state
+    from uvms_mission.simulation.simulate import _bind_kernels
 
     plan = api.compile(api.load(REPO / "missions" / f"{mission}.yaml"))
     _bind_kernels(None)

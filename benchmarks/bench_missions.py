@@ -31,7 +31,7 @@ REPO = Path(__file__).parent.parent
 WORKER = r"""
 import json, sys, time
 from uvms_mission import api
-from uvms_mission.simulate import simulate
+from uvms_mission.simulation.simulate import simulate
 plans = {}
 for line in sys.stdin:
     name = line.strip()

@@ -131,7 +131,7 @@ def main() -> None:
     from uvms_mission.base import jit
     from uvms_mission.dynamics.profile import DynamicPlant
     from uvms_mission.formats.vehicle_file import load_vehicle_profile
-    from uvms_mission.simulate import simulate
+    from uvms_mission.simulation.simulate import simulate
 
     jit.activate()
     plan = api.compile(api.load(REPO / "missions" / f"{arguments.mission}.yaml"))

@@ -42,7 +42,7 @@ started = time.perf_counter()
 import numpy as np
 from uvms_mission import run_folders
 from uvms_mission.results import write_run
-from uvms_mission.run_result import RunResult
+from uvms_mission.simulation.run_result import RunResult
 if sys.argv[2] == "without":
     run_folders._write_manifest = lambda folder, entries: None
 data = np.random.default_rng(0).normal(size=({rows}, {columns}))
@@ -85,7 +85,7 @@ def warm(repeat: int, rows: int, scratch: Path) -> dict[str, dict[str, list[floa
 
     from uvms_mission.results import write_run
     from uvms_mission.run_folders import check_replaceable
-    from uvms_mission.run_result import RunResult
+    from uvms_mission.simulation.run_result import RunResult
 
     data = np.random.default_rng(0).normal(size=(rows, COLUMNS))
     data[:, 1] = 0.0

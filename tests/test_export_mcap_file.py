@@ -19,8 +19,8 @@ from uvms_mission.export import export_run, run_mcap_files
 from uvms_mission.export import mcap_file as mcap_module
 from uvms_mission.results import MCAP_FILE
 from uvms_mission.run_folders import NewRunFolder, read_manifest
-from uvms_mission.run_result import POSE_NAMES
 from uvms_mission.scene import robot_from_description
+from uvms_mission.simulation.run_result import POSE_NAMES
 
 REPO = Path(__file__).parent.parent
 RUNS = {"ex3": (), "ex6": ("simulation.duration=6",)}  # site with altitude / parallel TPIKs in a current

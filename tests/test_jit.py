@@ -97,7 +97,7 @@ def test_an_edit_to_a_module_without_kernels_changes_no_key():
     code = textwrap.dedent(
         """
         import sys
-        from uvms_mission import step
+        from uvms_mission.simulation import step
         from uvms_mission.base import jit
         before = jit.content_key(step.run_steps)
         import uvms_mission.cli.app as app

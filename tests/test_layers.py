@@ -29,8 +29,8 @@ def test_the_import_graph_keeps_the_layers():
 
 
 def test_the_step_loop_imports_no_file_format():
-    modules = _imports_after("import uvms_mission.simulate")
-    assert "uvms_mission.simulate" in modules
+    modules = _imports_after("import uvms_mission.simulation.simulate")
+    assert "uvms_mission.simulation.simulate" in modules
     assert not {"pydantic", "yaml"} & modules
     assert not any(
         name.startswith(("uvms_mission.formats.mission", "uvms_mission.formats.site_file")) for name in modules
@@ -69,8 +69,8 @@ def _imports_of_command(*arguments: str) -> set[str]:
 NOT_AT_START_UP = {
     "numba",
     "matplotlib",
-    "uvms_mission.simulate",
-    "uvms_mission.step",
+    "uvms_mission.simulation.simulate",
+    "uvms_mission.simulation.step",
     "uvms_mission.results",
     "uvms_mission.sweep.executors",
     "uvms_mission.viz",

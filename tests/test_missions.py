@@ -7,7 +7,7 @@ import pytest
 
 from tests.conftest import run_mission
 from uvms_mission import api
-from uvms_mission.run_result import RunResult
+from uvms_mission.simulation.run_result import RunResult
 
 MISSIONS = Path(__file__).parent.parent / "missions"
 VARIANTS = MISSIONS / "variants"

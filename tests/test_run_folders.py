@@ -14,7 +14,6 @@ import pytest
 from typer.testing import CliRunner
 
 from uvms_mission import api, results, run_folders
-from uvms_mission import simulate as simulate_module
 from uvms_mission.cli import app
 from uvms_mission.errors import OutputError, OutputExistsError
 from uvms_mission.results import read_run, write_run
@@ -31,7 +30,8 @@ from uvms_mission.run_folders import (
     record_output,
     stage_run,
 )
-from uvms_mission.run_result import RunResult
+from uvms_mission.simulation import simulate as simulate_module
+from uvms_mission.simulation.run_result import RunResult
 from uvms_mission.study import runner as study_runner
 from uvms_mission.sweep import InProcessExecutor, load_sweep, point_run, run_sweep
 from uvms_mission.sweep import runner as sweep_runner

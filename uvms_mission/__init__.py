@@ -23,7 +23,7 @@ _EXPORTS = {
     "read_study": "uvms_mission.frames",
     "Robot": "uvms_mission.models.robot",
     "load_robot": "uvms_mission.formats.robot_file",
-    "RunResult": "uvms_mission.run_result",
+    "RunResult": "uvms_mission.simulation.run_result",
 }
 
 __all__ = [
@@ -49,4 +49,4 @@ if TYPE_CHECKING:
     from uvms_mission.formats.robot_file import load_robot
     from uvms_mission.frames import read_run, read_study, read_sweep
     from uvms_mission.models.robot import Robot
-    from uvms_mission.run_result import RunResult
+    from uvms_mission.simulation.run_result import RunResult

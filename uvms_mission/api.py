@@ -15,14 +15,14 @@ from typing import TYPE_CHECKING
 from uvms_mission.base.exports import lazy_exports
 from uvms_mission.formats.mission.compile import compile_mission
 from uvms_mission.formats.mission.loader import LoadedMission, load_mission
-from uvms_mission.plan import Plan
+from uvms_mission.simulation.plan import Plan
 
 if TYPE_CHECKING:
-    from uvms_mission.live import LiveLink
     from uvms_mission.results import MoreFiles, effective_mission_text, write_run_directory
     from uvms_mission.run_folders import NewRunFolder, StagedRun
-    from uvms_mission.run_result import RunResult
-    from uvms_mission.simulate import NoticeCallback, ProgressCallback
+    from uvms_mission.simulation.live import LiveLink
+    from uvms_mission.simulation.run_result import RunResult
+    from uvms_mission.simulation.simulate import NoticeCallback, ProgressCallback
 
 __all__ = ["compile", "effective_mission_text", "load", "run", "write_run_directory"]
 
@@ -74,7 +74,7 @@ def run(
             says where the run went).
         force: replace an existing run folder (only one this program wrote).
         progress: ``progress(t, phase)`` callback.
-        link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.live`.
+        link: a live companion of the run (a viewer, a real-time pacer); see :mod:`uvms_mission.simulation.live`.
         notice: called with a one-line message when something slow happens once (compiling the kernels).
         more_files: with ``output``, more files of the run folder made from the finished run (e.g.
             :func:`uvms_mission.export.run_mcap_files`, the MCAP file).
@@ -93,7 +93,7 @@ def run(
     # (which `uvms validate` calls).
     from uvms_mission.provenance import utc_now
     from uvms_mission.results import add_provenance, checked_mission_text, run_folder_files, write_run_files
-    from uvms_mission.simulate import simulate
+    from uvms_mission.simulation.simulate import simulate
 
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
     with _staging(output, force) as staged:

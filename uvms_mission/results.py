@@ -22,7 +22,6 @@ import yaml
 
 from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.formats.mission.loader import LoadedMission
-from uvms_mission.plan import Plan
 from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.run_folders import (
     LATEST,
@@ -33,8 +32,9 @@ from uvms_mission.run_folders import (
     read_marker,
     stage_run,
 )
-from uvms_mission.run_result import RunResult, result_columns
 from uvms_mission.scene import scene_description
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import RunResult, result_columns
 
 RESULTS_FILE = "results.csv"
 SUMMARY_FILE = "summary.json"

@@ -12,8 +12,8 @@ from typing import Any
 import numpy as np
 
 from uvms_mission.models.robot import Robot
-from uvms_mission.plan import Plan
-from uvms_mission.run_result import RunResult
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import RunResult
 from uvms_mission.tasks.task import Task
 
 SCENE_FORMAT = 1

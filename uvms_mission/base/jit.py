@@ -9,7 +9,7 @@ own module or after a from-import) is typed as a call of that compiled form, so 
 are ever rebound.
 
 A kernel marked with a ``signature`` is a *unit*: compiled for that one signature, it can be
-handed to compiled code as a function pointer (:mod:`uvms_mission.parts`). Compiled code that
+handed to compiled code as a function pointer (:mod:`uvms_mission.simulation.parts`). Compiled code that
 calls a kernel directly carries a copy of it; a unit is compiled once and only called.
 
 Every kernel is cached on disk under a key of its own code and of everything it reads at compile

@@ -20,8 +20,8 @@ from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
 
 if TYPE_CHECKING:
     from uvms_mission.formats.mission.loader import LoadedMission
-    from uvms_mission.live import LiveLink
     from uvms_mission.results import MoreFiles
+    from uvms_mission.simulation.live import LiveLink
     from uvms_mission.viewer import Pacer
 
 PANEL = "Foxglove"

@@ -38,9 +38,9 @@ from uvms_mission.errors import UvmsMissionError
 from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 
 if TYPE_CHECKING:
-    from uvms_mission.live import LiveLink
     from uvms_mission.run_folders import NewRunFolder
-    from uvms_mission.run_result import RunResult
+    from uvms_mission.simulation.live import LiveLink
+    from uvms_mission.simulation.run_result import RunResult
 
 # The library is imported inside the command, when it runs (uvms_mission.cli.app).
 commands = command_set()

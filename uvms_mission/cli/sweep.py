@@ -323,7 +323,7 @@ def _run(
     more_files: MoreFiles | None,
 ) -> SweepReport:
     """Run the sweep on its executor under a progress bar; ``progress`` follows it."""
-    from uvms_mission.simulate import prepare_kernels
+    from uvms_mission.simulation.simulate import prepare_kernels
     from uvms_mission.sweep import run_sweep
 
     sweep_dir = runs.folder(loaded.spec.name)

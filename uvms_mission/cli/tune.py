@@ -169,7 +169,7 @@ def tune(
 
 def _run(out: Reporter, loaded: LoadedStudy, runs: RunsOptions, where: list[Path]) -> tuple[StudyReport, list[Path]]:
     """Run the study on its executor under a progress bar, then draw its figures (when matplotlib is there)."""
-    from uvms_mission.simulate import prepare_kernels
+    from uvms_mission.simulation.simulate import prepare_kernels
     from uvms_mission.study import run_study
     from uvms_mission.viz import save_figures, study_figures
     from uvms_mission.viz.report import figures_available

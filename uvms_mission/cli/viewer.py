@@ -23,7 +23,7 @@ from uvms_mission.viewer.address import DEFAULT_HOST, DEFAULT_PORTS, DEFAULT_TIM
 
 if TYPE_CHECKING:
     from uvms_mission.formats.mission.loader import LoadedMission
-    from uvms_mission.live import LiveLink
+    from uvms_mission.simulation.live import LiveLink
     from uvms_mission.viewer.link import ViewerStatus
     from uvms_mission.viewer.pacing import Pacer
 

@@ -3,7 +3,7 @@
 :class:`FoxgloveServer` runs Foxglove's own server (``foxglove-sdk``) on one port, bound to the
 loopback interface unless a host is given. Two things feed it:
 
-- :class:`FoxgloveLink`, a :class:`~uvms_mission.live.LiveLink` for ``uvms run --foxglove``: every
+- :class:`FoxgloveLink`, a :class:`~uvms_mission.simulation.live.LiveLink` for ``uvms run --foxglove``: every
   step it logs what the step's state gives (the transforms, the joint angles, the vehicle and tool
   poses) and each phase as it is entered, optionally paced to real time;
 - :func:`serve_recorded_run` for ``uvms replay RUN_DIR --foxglove``: every channel of the MCAP file,
@@ -30,7 +30,7 @@ from uvms_mission.export.channels import RunChannels
 from uvms_mission.export.recorded_run import open_channels, publish_run
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
-from uvms_mission.run_result import POSE_NAMES
+from uvms_mission.simulation.run_result import POSE_NAMES
 from uvms_mission.viewer.pacing import Pacer
 from uvms_mission.viz.run_data import RunData
 

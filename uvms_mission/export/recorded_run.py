@@ -15,7 +15,7 @@ import numpy as np
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.export.channels import RunChannels
 from uvms_mission.results import RESULTS_FILE
-from uvms_mission.run_result import POSE_NAMES, RunResult
+from uvms_mission.simulation.run_result import POSE_NAMES, RunResult
 from uvms_mission.viz.run_data import RunData
 
 

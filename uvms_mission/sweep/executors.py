@@ -34,9 +34,9 @@ from types import TracebackType
 from typing import Any
 
 from uvms_mission.errors import SimulationError, UvmsMissionError
-from uvms_mission.plan import Plan
-from uvms_mission.run_result import RunResult
-from uvms_mission.simulate import simulate
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import RunResult
+from uvms_mission.simulation.simulate import simulate
 
 DASK_MISSING = "Dask is not installed; install the extra: pip install 'uvms-mission[dask]'"
 PARENT_POLL_S = 0.25  # how often a worker checks that the process that started it is alive [s]

@@ -40,7 +40,7 @@ from uvms_mission.formats.yamlfile import (
     read_yaml,
     validation_messages,
 )
-from uvms_mission.plan import Plan
+from uvms_mission.simulation.plan import Plan
 from uvms_mission.sweep.metrics import Metric, default_metric_names, resolve_metric
 from uvms_mission.sweep.point_run import PointRecipe, overrides_of, point_mission
 from uvms_mission.sweep.points import Origin, Point, Points, parameter_values

@@ -21,8 +21,8 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.plan import Plan
-from uvms_mission.run_result import result_columns
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import result_columns
 
 Columns = Mapping[str, np.ndarray]
 Summary = Mapping[str, Any]

@@ -7,7 +7,7 @@ and one line here). Other packages add types through the entry-point group
 fails to load is recorded in :func:`plugin_failures` (one line each) and everything else works.
 
 The mission schema, ``uvms tasks``, the JSON Schema, units, scene entries, the compiled
-measurements the step loop is given (one unit per type, :mod:`uvms_mission.parts`) and the checks
+measurements the step loop is given (one unit per type, :mod:`uvms_mission.simulation.parts`) and the checks
 in the test suite are all derived from this registry.
 """
 

@@ -1,4 +1,4 @@
-"""The UDP link to the course's Unity viewer: a :class:`~uvms_mission.live.LiveLink`.
+"""The UDP link to the course's Unity viewer: a :class:`~uvms_mission.simulation.live.LiveLink`.
 
 Every step the link sends one arm packet and one vehicle packet (see
 :mod:`uvms_mission.viewer.packets`) to the viewer's host, optionally paced to real time. Sending is

@@ -6,7 +6,7 @@ time have passed since the first step, so a run of duration ``T`` takes at least
 deadlines are absolute: a step that comes late (a slow step, a busy machine) does not delay the
 following ones, they catch up. ``F = 0`` means unpaced.
 
-It is also a :class:`~uvms_mission.live.LiveLink` on its own (``uvms run --realtime F`` without a
+It is also a :class:`~uvms_mission.simulation.live.LiveLink` on its own (``uvms run --realtime F`` without a
 viewer): it supplies no altitude and paces at every published step.
 """
 

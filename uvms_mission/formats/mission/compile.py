@@ -27,8 +27,8 @@ from uvms_mission.models.disturbances import Disturbance
 from uvms_mission.models.environment import Environment, resolve_point
 from uvms_mission.models.plants import PLANTS
 from uvms_mission.models.robot import Robot
-from uvms_mission.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
-from uvms_mission.plan import MAX_TASK_TYPES, LevelPlan, Plan
+from uvms_mission.simulation.phases import AllOf, AltitudeBelow, AnyOf, Condition, ErrorBelow, Phase, TimeInPhase
+from uvms_mission.simulation.plan import MAX_TASK_TYPES, LevelPlan, Plan
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, PointRef
 from uvms_mission.tasks.task import Task
 from uvms_mission.tasks.vehicle_velocity import VehicleVelocity

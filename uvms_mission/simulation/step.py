@@ -23,7 +23,7 @@ One step at time ``t = k dt`` (:func:`begin_step`, then the tasks measured in Py
 
 Numeric trouble stops the loop with an error code in ``state.error`` ``(code, step, index)``:
 a task whose rows stopped being finite (index: the task), a command or a state that stopped being
-finite, or an infinite logged value (index: the column). The driver (:mod:`uvms_mission.simulate`)
+finite, or an infinite logged value (index: the column). The driver (:mod:`uvms_mission.simulation.simulate`)
 turns it into a :class:`~uvms_mission.errors.SimulationError`.
 """
 
@@ -36,12 +36,12 @@ import numpy as np
 
 from uvms_mission.base.jit import kernel
 from uvms_mission.dynamics.plant import current_in_world_into
-from uvms_mission.layout import Layout, RunState
 from uvms_mission.math.geometry import rpy_from_rotation
 from uvms_mission.models.disturbances import total_disturbance
 from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames
-from uvms_mission.phases import condition_holds, phase_activations_into
-from uvms_mission.run_result import ColumnSource
+from uvms_mission.simulation.layout import Layout, RunState
+from uvms_mission.simulation.phases import condition_holds, phase_activations_into
+from uvms_mission.simulation.run_result import ColumnSource
 from uvms_mission.tasks.joint_limits import joint_margin
 from uvms_mission.tasks.task import finish_rows
 
@@ -205,7 +205,7 @@ def _largest(values: np.ndarray, start: int, stop: int) -> float:
 
 @kernel
 def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, altitude: float) -> None:
-    """Write the logged row of this step (column sources: :mod:`uvms_mission.run_result`)."""
+    """Write the logged row of this step (column sources: :mod:`uvms_mission.simulation.run_result`)."""
     n = snapshot.q.size
     row = state.log[state.log_count[0]]
     rpy = rpy_from_rotation(snapshot.wTt)

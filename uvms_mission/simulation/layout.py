@@ -1,6 +1,6 @@
 """A plan laid out for the compiled step: the chain(s) and the tasks as arrays, and the run's state.
 
-The step loop (:mod:`uvms_mission.step`) reads two tuples of arrays: a :class:`Layout`, fixed for
+The step loop (:mod:`uvms_mission.simulation.step`) reads two tuples of arrays: a :class:`Layout`, fixed for
 the run (robot, seafloor, every task's measurement parameters, bounds and gain, the priority
 levels of one or two chains, the phases and their conditions, the logged columns), and a
 :class:`RunState`, which it updates in place (the state, the phase schedule, the stacked rows of
@@ -25,9 +25,9 @@ from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WE
 from uvms_mission.models.disturbances import pack_disturbances
 from uvms_mission.models.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
 from uvms_mission.models.robot import RobotArrays
-from uvms_mission.phases import ConditionProgram, pack_conditions
-from uvms_mission.plan import Plan
-from uvms_mission.run_result import column_layout
+from uvms_mission.simulation.phases import ConditionProgram, pack_conditions
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import column_layout
 from uvms_mission.tasks.task import Task
 
 
@@ -84,7 +84,7 @@ class Layout(NamedTuple):
     steps: int  # the last step index (duration / dt)
     log_every: int
     disturbances: FloatArray  # (count, 10), see uvms_mission.models.disturbances
-    column_source: IntArray  # (columns,) see uvms_mission.run_result
+    column_source: IntArray  # (columns,) see uvms_mission.simulation.run_result
     column_index: IntArray
     always_needs: int  # snapshot parts every step needs (the altitude of a robot with a sensor)
     dynamic: bool  # the dynamic plant moves the vehicle (else the command is the motion)
@@ -128,7 +128,7 @@ class RunState(NamedTuple):
     log_count: IntArray
     reading_given: IntArray  # 1: use `reading` as this step's altitude (a live link)
     reading: FloatArray  # [m] NaN: no reading
-    error: IntArray  # (3,) error code, step, task (see uvms_mission.step)
+    error: IntArray  # (3,) error code, step, task (see uvms_mission.simulation.step)
     top_level: TopLevel  # TPIK 2's top level (parallel coordination)
     # The dynamic plant (empty arrays with the kinematic one).
     plant_state: FloatArray  # changed in place by the plant

@@ -1,7 +1,7 @@
 """The compiled parts a run plugs into the step loop: its units, handed over as function pointers.
 
-The step loop (:mod:`uvms_mission.step`) is compiled once, whatever a mission holds. What varies
-between missions reaches it as data (the :class:`~uvms_mission.layout.Layout`) and as *units*:
+The step loop (:mod:`uvms_mission.simulation.step`) is compiled once, whatever a mission holds. What varies
+between missions reaches it as data (the :class:`~uvms_mission.simulation.layout.Layout`) and as *units*:
 kernels compiled for one fixed signature (:func:`uvms_mission.base.jit.kernel` with ``signature``),
 gathered here in one :class:`Parts` record of function pointers:
 
@@ -48,7 +48,6 @@ from numba.experimental import structref
 
 from uvms_mission.base import jit
 from uvms_mission.dynamics.plant import advance, advance_signature
-from uvms_mission.layout import compiled_types
 from uvms_mission.math.icat import (
     chain,
     chain_signature,
@@ -60,7 +59,8 @@ from uvms_mission.math.icat import (
 from uvms_mission.models.environment import packed_ray_altitude
 from uvms_mission.models.integrators import integrator
 from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
-from uvms_mission.plan import MAX_TASK_TYPES, Plan
+from uvms_mission.simulation.layout import compiled_types
+from uvms_mission.simulation.plan import MAX_TASK_TYPES, Plan
 from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
 
 
@@ -261,7 +261,7 @@ def _start_worker(names: list[tuple[str, str]]) -> subprocess.Popen[bytes] | Non
     A plain subprocess, not multiprocessing: that would import the caller's main script again.
     """
     code = (
-        "import json, sys; from uvms_mission.parts import compile_in_this_process; "
+        "import json, sys; from uvms_mission.simulation.parts import compile_in_this_process; "
         "compile_in_this_process(json.loads(sys.argv[1]))"
     )
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join(path for path in sys.path if path))

@@ -14,7 +14,7 @@ import numpy as np
 from uvms_mission.models.disturbances import Disturbance
 from uvms_mission.models.environment import Environment
 from uvms_mission.models.robot import Robot
-from uvms_mission.phases import Phase
+from uvms_mission.simulation.phases import Phase
 from uvms_mission.tasks.task import Task
 
 if TYPE_CHECKING:

@@ -1,4 +1,4 @@
-"""Running a plan: the driver of the compiled step loop (:mod:`uvms_mission.step`).
+"""Running a plan: the driver of the compiled step loop (:mod:`uvms_mission.simulation.step`).
 
 The whole mission runs in compiled code, in stretches between progress calls. Two things make
 it go step by step instead, still through the same compiled halves of the step: a task type
@@ -20,12 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission import step
 from uvms_mission.base import jit
 from uvms_mission.base.interrupts import HOLD
 from uvms_mission.errors import SimulationError
-from uvms_mission.layout import Layout, RunState, lay_out, new_run_state
-from uvms_mission.live import LiveLink
 from uvms_mission.models.environment import packed_ray_altitude
 from uvms_mission.models.kinematics import (
     Kinematics,
@@ -35,8 +32,11 @@ from uvms_mission.models.kinematics import (
     new_snapshot,
     snapshot_complete,
 )
-from uvms_mission.plan import Plan
-from uvms_mission.run_result import RunResult, column_layout
+from uvms_mission.simulation import step
+from uvms_mission.simulation.layout import Layout, RunState, lay_out, new_run_state
+from uvms_mission.simulation.live import LiveLink
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import RunResult, column_layout
 
 ProgressCallback = Callable[[float, str], None]
 NoticeCallback = Callable[[str], None]
@@ -65,7 +65,7 @@ def _bind_parts(
     jit.activate()
     from numba import typeof, types
 
-    from uvms_mission import parts
+    from uvms_mission.simulation import parts
 
     units = parts.units_for(plan)
     entries = [step.run_steps, *([step.begin_step, step.end_step] if stepwise else [])]
@@ -153,7 +153,7 @@ def simulate(
         progress: called as ``progress(t, phase_name)`` every ``progress_every`` steps and at the end.
         progress_every: steps between progress calls.
         link: a live companion that sees every step and may supply the altitude (see
-            :class:`~uvms_mission.live.LiveLink`).
+            :class:`~uvms_mission.simulation.live.LiveLink`).
         notice: called with a one-line message when something slow happens once (compiling).
 
     Returns:

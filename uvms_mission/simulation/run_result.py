@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from uvms_mission.base.arrays import FloatArray
-from uvms_mission.plan import Plan
+from uvms_mission.simulation.plan import Plan
 
 VELOCITY_NAMES = ("vx", "vy", "vz", "wx", "wy", "wz")
 POSE_NAMES = ("x", "y", "z", "roll", "pitch", "yaw")

@@ -42,8 +42,8 @@ def warm(
 ) -> list[tuple[str, int, list[float], list[float], list[float]]]:
     from uvms_mission import api
     from uvms_mission.export import run_mcap_files
-    from uvms_mission.results import effective_mission_text
-    from uvms_mission.scene import scene_description
+    from uvms_mission.runs.results import effective_mission_text
+    from uvms_mission.runs.scene import scene_description
 
     rows = []
     for name in missions:

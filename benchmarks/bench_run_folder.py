@@ -40,8 +40,8 @@ COLD = """
 import sys, time
 started = time.perf_counter()
 import numpy as np
-from uvms_mission import run_folders
-from uvms_mission.results import write_run
+from uvms_mission.runs import folders as run_folders
+from uvms_mission.runs.results import write_run
 from uvms_mission.simulation.run_result import RunResult
 if sys.argv[2] == "without":
     run_folders._write_manifest = lambda folder, entries: None
@@ -63,7 +63,7 @@ def _overhead(without: list[float], with_manifest: list[float]) -> str:
 
 @contextmanager
 def _variant(name: str) -> Any:
-    from uvms_mission import run_folders
+    from uvms_mission.runs import folders as run_folders
 
     original = run_folders._write_manifest
     if name == "without":
@@ -83,8 +83,8 @@ def _timed(action: Callable[[], object]) -> float:
 def warm(repeat: int, rows: int, scratch: Path) -> dict[str, dict[str, list[float]]]:
     import numpy as np
 
-    from uvms_mission.results import write_run
-    from uvms_mission.run_folders import check_replaceable
+    from uvms_mission.runs.folders import check_replaceable
+    from uvms_mission.runs.results import write_run
     from uvms_mission.simulation.run_result import RunResult
 
     data = np.random.default_rng(0).normal(size=(rows, COLUMNS))

@@ -11,8 +11,8 @@ from typer.testing import CliRunner
 
 from uvms_mission import api
 from uvms_mission.cli import app
-from uvms_mission.compare import DEFAULT_ATOL, DEFAULT_RTOL, compare_runs, compare_summaries, same_value
 from uvms_mission.errors import InputError
+from uvms_mission.runs.compare import DEFAULT_ATOL, DEFAULT_RTOL, compare_runs, compare_summaries, same_value
 from uvms_mission.viz import RunData, read_run_data
 from uvms_mission.viz.overlay_figures import overlay_figures, run_labels
 

@@ -22,8 +22,8 @@ from websockets.sync.client import connect
 from tests.foxglove_decoding import message_class, pose_in_root, rpy_matrix
 from uvms_mission import api
 from uvms_mission.export.foxglove_live import FoxgloveError, FoxgloveLink, FoxgloveServer, serve_recorded_run
-from uvms_mission.results import initial_scene
-from uvms_mission.scene import robot_from_description
+from uvms_mission.runs.results import initial_scene
+from uvms_mission.runs.scene import robot_from_description
 from uvms_mission.simulation.run_result import POSE_NAMES
 from uvms_mission.viewer import Pacer
 from uvms_mission.viz import read_run_data

@@ -17,9 +17,9 @@ from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.export import export_run, run_mcap_files
 from uvms_mission.export import mcap_file as mcap_module
-from uvms_mission.results import MCAP_FILE
-from uvms_mission.run_folders import NewRunFolder, read_manifest
-from uvms_mission.scene import robot_from_description
+from uvms_mission.runs.folders import NewRunFolder, read_manifest
+from uvms_mission.runs.results import MCAP_FILE
+from uvms_mission.runs.scene import robot_from_description
 from uvms_mission.simulation.run_result import POSE_NAMES
 
 REPO = Path(__file__).parent.parent

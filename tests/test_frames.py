@@ -10,8 +10,8 @@ import pytest
 import uvms_mission
 from uvms_mission import api, frames
 from uvms_mission.errors import InputError, UvmsMissionError
-from uvms_mission.results import read_run as read_run_arrays
-from uvms_mission.run_folders import NewRunFolder
+from uvms_mission.runs.folders import NewRunFolder
+from uvms_mission.runs.results import read_run as read_run_arrays
 from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
 
 ASSETS = Path(__file__).parent / "assets"

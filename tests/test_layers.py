@@ -71,7 +71,7 @@ NOT_AT_START_UP = {
     "matplotlib",
     "uvms_mission.simulation.simulate",
     "uvms_mission.simulation.step",
-    "uvms_mission.results",
+    "uvms_mission.runs.results",
     "uvms_mission.sweep.executors",
     "uvms_mission.viz",
     "uvms_mission.viewer.link",

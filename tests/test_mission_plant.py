@@ -9,8 +9,8 @@ import pytest
 from tests.conftest import changed_copy
 from uvms_mission.api import compile, load
 from uvms_mission.errors import InputError
-from uvms_mission.provenance import mission_hash
-from uvms_mission.results import effective_mission_text
+from uvms_mission.runs.provenance import mission_hash
+from uvms_mission.runs.results import effective_mission_text
 
 REPO = Path(__file__).parent.parent
 SHIPPED = sorted((REPO / "missions").glob("*.yaml")) + sorted((REPO / "missions" / "variants").glob("*.yaml"))

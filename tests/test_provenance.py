@@ -9,7 +9,7 @@ import pytest
 
 from uvms_mission import __version__, api
 from uvms_mission.formats.mission.loader import load_mission
-from uvms_mission.provenance import PROVENANCE_KEY, iso_utc, mission_hash, parse_iso_utc
+from uvms_mission.runs.provenance import PROVENANCE_KEY, iso_utc, mission_hash, parse_iso_utc
 from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
 from uvms_mission.sweep.point_run import overrides_of
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from uvms_mission.errors import InputError
-from uvms_mission.results import EXPECTED_RUN, RESULTS_FILE, results_csv_text, run_folder_of, write_run
-from uvms_mission.run_folders import LATEST, NewRunFolder
+from uvms_mission.runs.folders import LATEST, NewRunFolder
+from uvms_mission.runs.results import EXPECTED_RUN, RESULTS_FILE, results_csv_text, run_folder_of, write_run
 from uvms_mission.simulation.run_result import RunResult
 
 from .conftest import run_mission

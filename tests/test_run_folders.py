@@ -13,11 +13,12 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from uvms_mission import api, results, run_folders
+from uvms_mission import api
 from uvms_mission.cli import app
 from uvms_mission.errors import OutputError, OutputExistsError
-from uvms_mission.results import read_run, write_run
-from uvms_mission.run_folders import (
+from uvms_mission.runs import folders as run_folders
+from uvms_mission.runs import results
+from uvms_mission.runs.folders import (
     EARLIER_RUN_ENTRIES,
     MANIFEST,
     RUN_MARKER,
@@ -30,6 +31,7 @@ from uvms_mission.run_folders import (
     record_output,
     stage_run,
 )
+from uvms_mission.runs.results import read_run, write_run
 from uvms_mission.simulation import simulate as simulate_module
 from uvms_mission.simulation.run_result import RunResult
 from uvms_mission.study import runner as study_runner

@@ -9,7 +9,7 @@ from typer.testing import CliRunner
 
 from uvms_mission import api
 from uvms_mission.cli import app
-from uvms_mission.run_listing import FROM_MODIFIED, FROM_PROVENANCE, find_runs
+from uvms_mission.runs.listing import FROM_MODIFIED, FROM_PROVENANCE, find_runs
 
 ASSETS = Path(__file__).parent / "assets"
 runner = CliRunner()

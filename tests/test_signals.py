@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from uvms_mission.cli import app
-from uvms_mission.run_folders import is_run_folder
+from uvms_mission.runs.folders import is_run_folder
 from uvms_mission.sweep.metrics import MACHINE_METRICS
 
 from .processes import group_members, needs_proc, uvms, wait_until

@@ -5,7 +5,7 @@ import pytest
 
 from uvms_mission import api
 from uvms_mission.errors import OutputExistsError
-from uvms_mission.results import read_run, results_csv_text
+from uvms_mission.runs.results import read_run, results_csv_text
 
 ASSETS = Path(__file__).parent / "assets"
 REPO = Path(__file__).parent.parent

@@ -18,8 +18,8 @@ from uvms_mission.formats.mission.loader import LoadedMission, load_mission
 from uvms_mission.simulation.plan import Plan
 
 if TYPE_CHECKING:
-    from uvms_mission.results import MoreFiles, effective_mission_text, write_run_directory
-    from uvms_mission.run_folders import NewRunFolder, StagedRun
+    from uvms_mission.runs.folders import NewRunFolder, StagedRun
+    from uvms_mission.runs.results import MoreFiles, effective_mission_text, write_run_directory
     from uvms_mission.simulation.live import LiveLink
     from uvms_mission.simulation.run_result import RunResult
     from uvms_mission.simulation.simulate import NoticeCallback, ProgressCallback
@@ -29,7 +29,8 @@ __all__ = ["compile", "effective_mission_text", "load", "run", "write_run_direct
 
 # Re-exported from the run files' module, imported when first read (it imports the step loop's results).
 __getattr__ = lazy_exports(
-    __name__, {"effective_mission_text": "uvms_mission.results", "write_run_directory": "uvms_mission.results"}
+    __name__,
+    {"effective_mission_text": "uvms_mission.runs.results", "write_run_directory": "uvms_mission.runs.results"},
 )
 
 
@@ -70,7 +71,7 @@ def run(
         mission: a mission file or an already loaded mission.
         overrides: ``dotted.path=value`` overrides (only with a file).
         output: run folder to write (``results.csv``, ``summary.json``, ``mission.yaml``,
-            ``scene.json``), or a :class:`~uvms_mission.run_folders.NewRunFolder` (its ``path``
+            ``scene.json``), or a :class:`~uvms_mission.runs.folders.NewRunFolder` (its ``path``
             says where the run went).
         force: replace an existing run folder (only one this program wrote).
         progress: ``progress(t, phase)`` callback.
@@ -91,8 +92,8 @@ def run(
     """
     # The step loop and the run files are imported by the first run, not by `load` and `compile`
     # (which `uvms validate` calls).
-    from uvms_mission.provenance import utc_now
-    from uvms_mission.results import add_provenance, checked_mission_text, run_folder_files, write_run_files
+    from uvms_mission.runs.provenance import utc_now
+    from uvms_mission.runs.results import add_provenance, checked_mission_text, run_folder_files, write_run_files
     from uvms_mission.simulation.simulate import simulate
 
     loaded = mission if isinstance(mission, LoadedMission) else load_mission(mission, overrides)
@@ -111,7 +112,7 @@ def run(
 
 
 def _staging(output: str | Path | NewRunFolder | None, force: bool) -> AbstractContextManager[StagedRun | None]:
-    """Where a run's files are staged until it is done (:func:`~uvms_mission.run_folders.stage_run`); None: nowhere.
+    """Where a run's files are staged until it is done (:func:`~uvms_mission.runs.folders.stage_run`); None: nowhere.
 
     Raises:
         OutputExistsError: ``output`` holds something ``force`` does not allow to replace.
@@ -119,6 +120,6 @@ def _staging(output: str | Path | NewRunFolder | None, force: bool) -> AbstractC
     """
     if output is None:
         return nullcontext()
-    from uvms_mission.run_folders import NewRunFolder, stage_run
+    from uvms_mission.runs.folders import NewRunFolder, stage_run
 
     return stage_run(output if isinstance(output, NewRunFolder) else Path(output), force)

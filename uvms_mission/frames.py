@@ -19,9 +19,9 @@ from typing import Any
 import yaml
 
 from uvms_mission.errors import InputError, Problem, UvmsMissionError
+from uvms_mission.runs.reading import read_run_data
 from uvms_mission.study.runner import STUDY_COPY, SUMMARY_FILE, TRIALS_FILE
 from uvms_mission.sweep.runner import SWEEP_COPY, TABLE_FILE
-from uvms_mission.viz.run_data import read_run_data
 
 TEXT_COLUMNS = ("status", "error", "run_dir")  # sweep.csv columns that stay text, empty or not
 PANDAS_MISSING = "pandas is not installed; install the extra: pip install 'uvms-mission[pandas]'"

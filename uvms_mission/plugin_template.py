@@ -11,7 +11,7 @@ import re
 from pathlib import Path
 
 from uvms_mission.errors import InputError, OutputExistsError, Problem
-from uvms_mission.results import write_text_atomic
+from uvms_mission.runs.results import write_text_atomic
 
 PYPROJECT = """[build-system]
 requires = ["setuptools>=77"]

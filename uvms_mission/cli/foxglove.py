@@ -20,7 +20,7 @@ from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
 
 if TYPE_CHECKING:
     from uvms_mission.formats.mission.loader import LoadedMission
-    from uvms_mission.results import MoreFiles
+    from uvms_mission.runs.results import MoreFiles
     from uvms_mission.simulation.live import LiveLink
     from uvms_mission.viewer import Pacer
 
@@ -134,7 +134,7 @@ def foxglove_link(
     """
     _checked(options, live)
     from uvms_mission import api
-    from uvms_mission.results import initial_scene
+    from uvms_mission.runs.results import initial_scene
 
     plan = api.compile(mission)
     server = ctx.with_resource(options.server())

@@ -63,6 +63,6 @@ class RunsOptions:
 
     def folder(self, name: str) -> Path:
         """The folder of the sweep or study called ``name``: ``--output``, else ``runs/<name>``."""
-        from uvms_mission.run_folders import default_folder
+        from uvms_mission.runs.folders import default_folder
 
         return self.output if self.output is not None else default_folder(name)

@@ -38,7 +38,7 @@ from uvms_mission.errors import UvmsMissionError
 from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 
 if TYPE_CHECKING:
-    from uvms_mission.run_folders import NewRunFolder
+    from uvms_mission.runs.folders import NewRunFolder
     from uvms_mission.simulation.live import LiveLink
     from uvms_mission.simulation.run_result import RunResult
 
@@ -158,7 +158,7 @@ def _run(
     """Load the mission, open its live link, run it under a progress bar: where it went, its result, the link."""
     from uvms_mission import api
     from uvms_mission.formats.mission.loader import load_mission
-    from uvms_mission.run_folders import NewRunFolder, default_folder
+    from uvms_mission.runs.folders import NewRunFolder, default_folder
 
     more_files = mcap_files(mcap)
     mission = load_mission(resolve_or_note(file, out=out), set_, max_steps)

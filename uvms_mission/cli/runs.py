@@ -14,8 +14,8 @@ from uvms_mission.cli.output import Reporter
 from uvms_mission.errors import UvmsMissionError
 
 if TYPE_CHECKING:
-    from uvms_mission.compare import ComparedValue
-    from uvms_mission.run_listing import RunEntry
+    from uvms_mission.runs.compare import ComparedValue
+    from uvms_mission.runs.listing import RunEntry
 
 # The library is imported inside the commands, when one runs (uvms_mission.cli.app).
 commands = command_set()
@@ -33,7 +33,7 @@ def _overrides_text(overrides: list[str] | None) -> Text:
 
 
 def _runs_table(entries: list[RunEntry], root: Path, shown: int) -> Table:
-    from uvms_mission.run_listing import FROM_PROVENANCE
+    from uvms_mission.runs.listing import FROM_PROVENANCE
 
     title = f"runs below {root}: {len(entries)}" + (f", newest {shown} shown" if shown < len(entries) else "")
     table = Table(title=title)
@@ -65,7 +65,7 @@ def runs(
     json_: Annotated[bool, typer.Option("--json", help="print one JSON document (the runs), nothing else")] = False,
 ) -> None:
     """List the runs found below DIR (default runs/), newest first: mission, overrides, time, outcome, final values."""
-    from uvms_mission.run_listing import find_runs
+    from uvms_mission.runs.listing import find_runs
 
     out = Reporter(json_=json_)
     try:
@@ -137,7 +137,7 @@ def compare(
     Numbers count as equal when ``|a - b| <= max(R * max(|a|, |b|), A)`` (--rtol R, --atol A), so
     rounding noise is not listed as a difference.
     """
-    from uvms_mission.compare import DEFAULT_ATOL, DEFAULT_RTOL, compare_runs
+    from uvms_mission.runs.compare import DEFAULT_ATOL, DEFAULT_RTOL, compare_runs
     from uvms_mission.viz.overlay_figures import overlay_figures
     from uvms_mission.viz.run_figures import FORMATS, save_figures
 

@@ -33,7 +33,7 @@ from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS
 from uvms_mission.sweep.intervals import DEFAULT_LEVEL
 
 if TYPE_CHECKING:
-    from uvms_mission.results import MoreFiles
+    from uvms_mission.runs.results import MoreFiles
     from uvms_mission.sweep import LoadedSweep, SweepReport, SweepRow
 
 # The library is imported inside the command, when it runs (uvms_mission.cli.app).

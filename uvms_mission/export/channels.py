@@ -29,7 +29,7 @@ from uvms_mission.export.frame_tree import TOOL, Edge, FrameTree, compose, goal_
 from uvms_mission.export.scene_update import AltitudeRay, site_scene
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.math.geometry import rpy_from_rotation
-from uvms_mission.scene import robot_from_description
+from uvms_mission.runs.scene import robot_from_description
 from uvms_mission.simulation.run_result import POSE_NAMES, VELOCITY_NAMES
 
 TF_TOPIC = "/tf"

@@ -30,9 +30,9 @@ from uvms_mission.export.channels import RunChannels
 from uvms_mission.export.recorded_run import open_channels, publish_run
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
+from uvms_mission.runs.reading import RunData
 from uvms_mission.simulation.run_result import POSE_NAMES
 from uvms_mission.viewer.pacing import Pacer
-from uvms_mission.viz.run_data import RunData
 
 SCENE_EVERY = 2.0  # [s] of wall time between repeats of the scene
 FLUSH_TIME = 0.5  # [s] the server is kept up after the last message, for the clients to receive it
@@ -174,7 +174,7 @@ class FoxgloveLink:
 
         Args:
             server: a started server.
-            scene: the run's scene (robot, site, tasks; :func:`uvms_mission.results.initial_scene`).
+            scene: the run's scene (robot, site, tasks; :func:`uvms_mission.runs.results.initial_scene`).
             phase_actions: each phase's action, for the phase messages.
             pacer: real-time pacing applied before each step is published.
             clock: monotonic wall clock [s] (the scene's repeats).

@@ -18,11 +18,11 @@ from typing import Any, BinaryIO
 from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.export.recorded_run import open_channels, publish_run, run_data_from_result
 from uvms_mission.export.sdk import foxglove_sdk
-from uvms_mission.provenance import PROVENANCE_KEY
-from uvms_mission.results import MCAP_FILE, MISSION_FILE, json_text
-from uvms_mission.run_folders import record_output
+from uvms_mission.runs.folders import record_output
+from uvms_mission.runs.provenance import PROVENANCE_KEY
+from uvms_mission.runs.reading import RunData, read_run_data
+from uvms_mission.runs.results import MCAP_FILE, MISSION_FILE, json_text
 from uvms_mission.simulation.run_result import RunResult
-from uvms_mission.viz.run_data import RunData, read_run_data
 
 SUMMARY_KEYS = ("mission", "completed", "end_reason", "end_time", "steps", "min_altitude", "altitude_source", "final")
 

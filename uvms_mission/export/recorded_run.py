@@ -1,6 +1,6 @@
 """A recorded run onto the channels, in time order: what a file holds and a replay serves.
 
-The run is a :class:`~uvms_mission.viz.run_data.RunData`: read from a run folder, or made from a
+The run is a :class:`~uvms_mission.runs.reading.RunData`: read from a run folder, or made from a
 run that just finished (:func:`run_data_from_result`, every digit of the simulation kept).
 """
 
@@ -14,9 +14,9 @@ import numpy as np
 
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.export.channels import RunChannels
-from uvms_mission.results import RESULTS_FILE
+from uvms_mission.runs.reading import RunData
+from uvms_mission.runs.results import RESULTS_FILE
 from uvms_mission.simulation.run_result import POSE_NAMES, RunResult
-from uvms_mission.viz.run_data import RunData
 
 
 def run_data_from_result(result: RunResult, scene: Mapping[str, Any], path: Path) -> RunData:

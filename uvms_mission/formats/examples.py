@@ -16,7 +16,7 @@ from pathlib import Path
 import yaml
 
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UnknownNameError
-from uvms_mission.results import write_text_atomic
+from uvms_mission.runs.results import write_text_atomic
 
 EXAMPLES_DIR = Path(__file__).parent.parent / "data" / "missions"
 SCHEMAS_DIR = Path(__file__).parent.parent / "data" / "schemas"

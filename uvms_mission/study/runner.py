@@ -34,8 +34,8 @@ from typing import Any
 
 from uvms_mission.errors import OutputError, UvmsMissionError
 from uvms_mission.formats.mission.loader import DEFAULT_MAX_STEPS
-from uvms_mission.results import json_text, write_text_atomic
-from uvms_mission.run_folders import open_sweep_folder, remove_run_folder
+from uvms_mission.runs.folders import open_sweep_folder, remove_run_folder
+from uvms_mission.runs.results import json_text, write_text_atomic
 from uvms_mission.study.loader import LoadedStudy
 from uvms_mission.study.space import distributions, point_of
 from uvms_mission.sweep.executors import Executor

@@ -21,9 +21,9 @@ from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.formats.mission.compile import compile_mission
 from uvms_mission.formats.mission.loader import LoadedMission, load_mission, mission_from_data
 from uvms_mission.formats.yamlfile import Positions
-from uvms_mission.provenance import mission_hash
-from uvms_mission.results import MoreFiles, json_text, read_run, write_run_directory
-from uvms_mission.run_folders import remove_run_folder
+from uvms_mission.runs.folders import remove_run_folder
+from uvms_mission.runs.provenance import mission_hash
+from uvms_mission.runs.results import MoreFiles, json_text, read_run, write_run_directory
 from uvms_mission.simulation.plan import Plan
 from uvms_mission.simulation.run_result import RunResult
 from uvms_mission.sweep.executors import simulate_plan

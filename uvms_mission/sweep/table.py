@@ -17,7 +17,7 @@ from types import TracebackType
 from typing import IO, Any
 
 from uvms_mission.errors import OutputError
-from uvms_mission.results import write_text_atomic
+from uvms_mission.runs.results import write_text_atomic
 from uvms_mission.sweep.metrics import metric_text
 
 

@@ -18,8 +18,8 @@ import numpy as np
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.math.geometry import rotation_from_rpy, rotation_from_vector, rpy_from_rotation, versor_lemma
+from uvms_mission.runs.reading import RunData
 from uvms_mission.simulation.live import LiveLink
-from uvms_mission.viz.run_data import RunData
 
 FRAME_RATE = 60.0  # [Hz] of wall time, about one frame of the viewer each
 POSE_COLUMNS = ("x", "y", "z", "roll", "pitch", "yaw")

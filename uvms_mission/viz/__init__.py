@@ -1,8 +1,8 @@
 """Seeing what happened: figures of runs and sweeps, the 3D replay page, the shareable report."""
 
+from uvms_mission.runs.reading import RunData, read_run_data
 from uvms_mission.viz.replay import replay_html, write_replay
 from uvms_mission.viz.report import report_html, write_report
-from uvms_mission.viz.run_data import RunData, read_run_data
 from uvms_mission.viz.run_figures import RUN_FIGURES, run_figures, save_figures
 from uvms_mission.viz.study_figures import study_figures
 from uvms_mission.viz.sweep_figures import sweep_figures

@@ -13,10 +13,10 @@ from typing import Any
 import yaml
 
 from uvms_mission.errors import InputError, Problem
-from uvms_mission.provenance import PROVENANCE_KEY
-from uvms_mission.results import MISSION_FILE
+from uvms_mission.runs.provenance import PROVENANCE_KEY
+from uvms_mission.runs.reading import RunData
+from uvms_mission.runs.results import MISSION_FILE
 from uvms_mission.viz.matplotlib_backend import pyplot
-from uvms_mission.viz.run_data import RunData
 from uvms_mission.viz.units import column_unit, labelled
 
 Figure = Any  # matplotlib.figure.Figure, imported lazily

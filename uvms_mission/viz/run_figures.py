@@ -27,9 +27,9 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.run_folders import record_output
+from uvms_mission.runs.folders import record_output
+from uvms_mission.runs.reading import RunData
 from uvms_mission.viz.matplotlib_backend import pyplot
-from uvms_mission.viz.run_data import RunData
 
 Figure = Any  # matplotlib.figure.Figure, imported lazily
 FORMATS = ("png", "svg", "pdf")

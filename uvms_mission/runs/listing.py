@@ -1,7 +1,7 @@
 """The run folders found below a directory, newest first: what ``uvms runs`` lists.
 
 A run folder is a directory holding ``summary.json`` and ``results.csv`` (``uvms run`` and every
-point of a sweep write one) that its manifest lists (see :mod:`uvms_mission.run_folders`); a folder
+point of a sweep write one) that its manifest lists (see :mod:`uvms_mission.runs.folders`); a folder
 without a manifest (written before manifests, or before markers, existed) is a run folder when it
 holds the two files. Its time is the provenance's start time, or, for a run written
 before provenance existed, the time ``summary.json`` was last modified.
@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.errors import InputError, Problem
-from uvms_mission.provenance import PROVENANCE_KEY, iso_utc, parse_iso_utc
-from uvms_mission.results import RESULTS_FILE, SUMMARY_FILE
-from uvms_mission.run_folders import read_manifest
+from uvms_mission.runs.folders import read_manifest
+from uvms_mission.runs.provenance import PROVENANCE_KEY, iso_utc, parse_iso_utc
+from uvms_mission.runs.results import RESULTS_FILE, SUMMARY_FILE
 
 FROM_PROVENANCE = "provenance"
 FROM_MODIFIED = "modified"

@@ -1,6 +1,6 @@
 """Result files of a run: ``results.csv`` and ``summary.json``, written as one run folder, and read back.
 
-A run folder is written aside and swapped into place when complete (see :mod:`uvms_mission.run_folders`),
+A run folder is written aside and swapped into place when complete (see :mod:`uvms_mission.runs.folders`),
 so a folder named like a run is always a whole run; an existing run is replaced only when asked
 (``force``) and only if this program wrote it.
 """
@@ -22,8 +22,7 @@ import yaml
 
 from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.formats.mission.loader import LoadedMission
-from uvms_mission.provenance import PROVENANCE_KEY, provenance, utc_now
-from uvms_mission.run_folders import (
+from uvms_mission.runs.folders import (
     LATEST,
     NewRunFolder,
     StagedRun,
@@ -32,7 +31,8 @@ from uvms_mission.run_folders import (
     read_marker,
     stage_run,
 )
-from uvms_mission.scene import scene_description
+from uvms_mission.runs.provenance import PROVENANCE_KEY, provenance, utc_now
+from uvms_mission.runs.scene import scene_description
 from uvms_mission.simulation.plan import Plan
 from uvms_mission.simulation.run_result import RunResult, result_columns
 
@@ -127,7 +127,7 @@ def write_run(
     """Write a run folder: aside, then swapped into place when complete.
 
     Args:
-        run_dir: where the run goes, or a :class:`~uvms_mission.run_folders.NewRunFolder`.
+        run_dir: where the run goes, or a :class:`~uvms_mission.runs.folders.NewRunFolder`.
         result: the run.
         mission_text: the effective mission (copied as ``mission.yaml``), if given.
         force: replace an existing run folder (one this program wrote).
@@ -218,7 +218,7 @@ def checked_mission_text(plan: Plan, mission: LoadedMission) -> str:
 
 
 def add_provenance(result: RunResult, mission: LoadedMission, started_at: datetime | None = None) -> None:
-    """Record where the run came from in its summary (once; see :mod:`uvms_mission.provenance`).
+    """Record where the run came from in its summary (once; see :mod:`uvms_mission.runs.provenance`).
 
     ``started_at`` defaults to now less the run's wall time, for runs that come back from a worker.
     """
@@ -288,7 +288,7 @@ def run_folder_of(path: str | Path) -> Path:
     """The run folder ``path`` names: itself, or the latest run of a mission's folder of runs.
 
     ``uvms run`` without ``-o`` writes ``runs/<mission>/<UTC start time>`` and points
-    ``runs/<mission>/latest`` at the newest (see :class:`~uvms_mission.run_folders.NewRunFolder`):
+    ``runs/<mission>/latest`` at the newest (see :class:`~uvms_mission.runs.folders.NewRunFolder`):
     given ``runs/<mission>``, the run its ``latest`` names is taken (the link's target, so that
     messages and the files written into it name the run), or, where links cannot be made, the
     newest run folder named by its start time.

@@ -693,7 +693,7 @@ class SweepFolder:
         Raises:
             OutputError: the folder is not writable.
         """
-        from uvms_mission.results import write_text_atomic
+        from uvms_mission.runs.results import write_text_atomic
 
         try:
             write_text_atomic(self.folder / SWEEP_MARKER, marker_text("sweep", complete=complete))

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from uvms_mission.results import SCENE_FILE, read_run, run_folder_of
+from uvms_mission.runs.results import SCENE_FILE, read_run, run_folder_of
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,7 @@ def read_run_data(run_dir: str | Path) -> RunData:
     """Read a run folder for drawing: a run folder, or a mission's folder of runs (its latest run).
 
     Args:
-        run_dir: a run folder, or ``runs/<mission>`` (see :func:`~uvms_mission.results.run_folder_of`).
+        run_dir: a run folder, or ``runs/<mission>`` (see :func:`~uvms_mission.runs.results.run_folder_of`).
 
     Returns:
         The run; its ``path`` is the run folder read (``runs/ex3/20261214-203015`` for ``runs/ex3``).

@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.errors import InputError, Problem
-from uvms_mission.provenance import PROVENANCE_KEY
-from uvms_mission.viz.run_data import RunData, read_run_data
+from uvms_mission.runs.provenance import PROVENANCE_KEY
+from uvms_mission.runs.reading import RunData, read_run_data
 
 # Summary keys compared, in the order shown; then every phase entry and every final value.
 SUMMARY_KEYS = (

@@ -8,11 +8,12 @@ import pandas as pd
 import pytest
 
 import uvms_mission
-from uvms_mission import api, frames
+from uvms_mission import api
 from uvms_mission.errors import InputError, UvmsMissionError
 from uvms_mission.runs.folders import NewRunFolder
 from uvms_mission.runs.results import read_run as read_run_arrays
 from uvms_mission.sweep import InProcessExecutor, load_sweep, run_sweep
+from uvms_mission.viz import dataframes as frames
 
 ASSETS = Path(__file__).parent / "assets"
 

@@ -18,9 +18,9 @@ _EXPORTS = {
     "run": "uvms_mission.api",
     "InputError": "uvms_mission.errors",
     "UvmsMissionError": "uvms_mission.errors",
-    "read_run": "uvms_mission.frames",
-    "read_sweep": "uvms_mission.frames",
-    "read_study": "uvms_mission.frames",
+    "read_run": "uvms_mission.viz.dataframes",
+    "read_sweep": "uvms_mission.viz.dataframes",
+    "read_study": "uvms_mission.viz.dataframes",
     "Robot": "uvms_mission.models.robot",
     "load_robot": "uvms_mission.formats.robot_file",
     "RunResult": "uvms_mission.simulation.run_result",
@@ -47,6 +47,6 @@ if TYPE_CHECKING:
     from uvms_mission.api import compile, load, run
     from uvms_mission.errors import InputError, UvmsMissionError
     from uvms_mission.formats.robot_file import load_robot
-    from uvms_mission.frames import read_run, read_study, read_sweep
     from uvms_mission.models.robot import Robot
     from uvms_mission.simulation.run_result import RunResult
+    from uvms_mission.viz.dataframes import read_run, read_study, read_sweep

@@ -44,7 +44,7 @@ def new(
 ) -> None:
     """Write NAME.yaml, a commented mission copied from a shipped example; or, with --task, a plug-in package."""
     from uvms_mission.formats.examples import write_new_mission
-    from uvms_mission.plugin_template import write_task_package
+    from uvms_mission.tasks.template import write_task_package
 
     out = Reporter()
     try:

@@ -15,8 +15,8 @@ from pathlib import Path
 
 import yaml
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import InputError, OutputExistsError, Problem, UnknownNameError
-from uvms_mission.runs.results import write_text_atomic
 
 EXAMPLES_DIR = Path(__file__).parent.parent / "data" / "missions"
 SCHEMAS_DIR = Path(__file__).parent.parent / "data" / "schemas"

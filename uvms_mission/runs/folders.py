@@ -47,6 +47,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import OutputError, OutputExistsError
 
 logger = logging.getLogger(__name__)
@@ -693,8 +694,6 @@ class SweepFolder:
         Raises:
             OutputError: the folder is not writable.
         """
-        from uvms_mission.runs.results import write_text_atomic
-
         try:
             write_text_atomic(self.folder / SWEEP_MARKER, marker_text("sweep", complete=complete))
         except OSError as error:

@@ -70,15 +70,6 @@ def results_csv_text(result: RunResult) -> str:
     return "".join(lines)
 
 
-def write_text_atomic(path: Path, text: str) -> Path:
-    """Write a text file under a temporary name and rename it: never a half-written file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    staging = path.with_name(f".{path.name}.partial")
-    staging.write_text(text, encoding="utf-8")
-    os.replace(staging, path)
-    return path
-
-
 def _json_ready(value: Any) -> Any:
     if isinstance(value, Mapping):
         return {str(key): _json_ready(item) for key, item in value.items()}

@@ -32,10 +32,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import OutputError, UvmsMissionError
 from uvms_mission.formats.mission.loader import DEFAULT_MAX_STEPS
 from uvms_mission.runs.folders import open_sweep_folder, remove_run_folder
-from uvms_mission.runs.results import json_text, write_text_atomic
+from uvms_mission.runs.results import json_text
 from uvms_mission.study.loader import LoadedStudy
 from uvms_mission.study.space import distributions, point_of
 from uvms_mission.sweep.executors import Executor

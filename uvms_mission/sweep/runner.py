@@ -28,9 +28,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.runs.folders import SweepFolder, open_sweep_folder, remove_run_folder
-from uvms_mission.runs.results import MoreFiles, json_text, write_text_atomic
+from uvms_mission.runs.results import MoreFiles, json_text
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.intervals import DEFAULT_LEVEL, SuccessRate, wilson_halfwidth
 from uvms_mission.sweep.loader import LoadedSweep, sweep_recipe

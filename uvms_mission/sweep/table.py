@@ -16,8 +16,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import OutputError
-from uvms_mission.runs.results import write_text_atomic
 from uvms_mission.sweep.metrics import metric_text
 
 

@@ -4,6 +4,8 @@ The built-in types live one per module (``uvms_mission.tasks.alignment``...); lo
 name with :func:`task_class`.
 """
 
+from uvms_mission.base.jit import kernel
+from uvms_mission.models.kinematics import NEEDS_ALTITUDE, NEEDS_MANIPULABILITY, NEEDS_TOOL_JACOBIAN
 from uvms_mission.tasks.forms import Form, Size, choice_of, floats_of, integers_of, slots, value_of
 from uvms_mission.tasks.parameters import GoalFrame, GoalRef, NoParameters, PointRef, parameter
 from uvms_mission.tasks.registry import (
@@ -27,6 +29,9 @@ from uvms_mission.tasks.task import (
 
 __all__ = [
     "ENTRY_POINT_GROUP",
+    "NEEDS_ALTITUDE",
+    "NEEDS_MANIPULABILITY",
+    "NEEDS_TOOL_JACOBIAN",
     "Activation",
     "BuildContext",
     "CommonParameters",
@@ -44,6 +49,7 @@ __all__ = [
     "choice_of",
     "floats_of",
     "integers_of",
+    "kernel",
     "parameter",
     "plugin_failures",
     "register",

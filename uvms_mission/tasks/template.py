@@ -10,8 +10,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import InputError, OutputExistsError, Problem
-from uvms_mission.runs.results import write_text_atomic
 
 PYPROJECT = """[build-system]
 requires = ["setuptools>=77"]
@@ -46,8 +46,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uvms_mission.base.jit import kernel
-from uvms_mission.tasks import Task, parameter, slots, value_of
+from uvms_mission.tasks import Task, kernel, parameter, slots, value_of
 
 
 @dataclass(frozen=True)

@@ -24,10 +24,10 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.runs.folders import record_output
 from uvms_mission.runs.reading import RunData
-from uvms_mission.runs.results import write_text_atomic
 from uvms_mission.runs.scene import robot_from_description
 from uvms_mission.viz.units import column_unit
 

@@ -15,12 +15,13 @@ from typing import Any
 
 import yaml
 
+from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import UvmsMissionError
 from uvms_mission.formats.examples import header_description
 from uvms_mission.runs.folders import record_output
 from uvms_mission.runs.provenance import PROVENANCE_KEY
 from uvms_mission.runs.reading import RunData
-from uvms_mission.runs.results import MISSION_FILE, write_text_atomic
+from uvms_mission.runs.results import MISSION_FILE
 from uvms_mission.version import __version__
 from uvms_mission.viz.matplotlib_backend import pyplot
 from uvms_mission.viz.run_figures import run_figures

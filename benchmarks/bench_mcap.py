@@ -58,7 +58,7 @@ def warm(
 
         _, result = once(None)
         once(run_mcap_files)  # warm both paths (the SDK imported, the kernels loaded)
-        text, scene = effective_mission_text(mission), scene_description(plan, result)
+        text, scene = effective_mission_text(mission.record()), scene_description(plan, result)
         without, with_mcap, alone = [], [], []
         for _ in range(repeat):
             without.append(once(None)[0])

@@ -20,9 +20,11 @@ def test_the_kinematic_default_leaves_the_mission_as_it_was():
     mission = load(REPO / "missions" / "ex6.yaml")
     assert mission.spec.plant == "kinematic"
     assert "plant" not in mission.spec.model_dump()
-    assert "plant" not in effective_mission_text(mission)
+    assert "plant" not in effective_mission_text(mission.record())
     assert compile(mission).plant is None
-    assert mission_hash(load(REPO / "missions" / "ex6.yaml", ["plant=kinematic"])) == mission_hash(mission)
+    assert mission_hash(load(REPO / "missions" / "ex6.yaml", ["plant=kinematic"]).record()) == mission_hash(
+        mission.record()
+    )
 
 
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)

@@ -45,7 +45,7 @@ def test_summary_records_what_produced_the_run(recorded):
     assert provenance["uvms_mission"] == __version__
     assert provenance["overrides"] == OVERRIDES  # as given, in order
     assert provenance["mission_file"] == str(SMALL.resolve())
-    assert provenance["mission_hash"] == mission_hash(load_mission(SMALL, OVERRIDES))
+    assert provenance["mission_hash"] == mission_hash(load_mission(SMALL, OVERRIDES).record())
     assert provenance["python"] == platform.python_version()
     assert (provenance["numpy"], provenance["numba"]) == (numpy.__version__, numba.__version__)
     assert provenance["platform"] == platform.platform() and provenance["host"] == platform.node()
@@ -62,11 +62,11 @@ def test_provenance_stays_apart_from_the_results(recorded):
 
 
 def test_the_hash_follows_the_effective_mission():
-    base = mission_hash(load_mission(SMALL))
-    assert mission_hash(load_mission(SMALL)) == base
-    assert mission_hash(load_mission(SMALL, ["tasks.position.gain=0.5"])) != base
+    base = mission_hash(load_mission(SMALL).record())
+    assert mission_hash(load_mission(SMALL).record()) == base
+    assert mission_hash(load_mission(SMALL, ["tasks.position.gain=0.5"]).record()) != base
     # The same effective mission, however it was written, has the same hash.
-    assert mission_hash(load_mission(SMALL, ["simulation.duration=30"])) == base
+    assert mission_hash(load_mission(SMALL, ["simulation.duration=30"]).record()) == base
 
 
 def test_iso_utc_round_trips():

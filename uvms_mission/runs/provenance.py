@@ -15,7 +15,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from uvms_mission.formats.mission.loader import LoadedMission
+from uvms_mission.simulation.mission_record import MissionRecord
 from uvms_mission.version import __version__
 
 PROVENANCE_KEY = "provenance"
@@ -30,15 +30,13 @@ def _installed_version(distribution: str) -> str | None:
         return None
 
 
-def mission_hash(mission: LoadedMission) -> str:
+def mission_hash(mission: MissionRecord) -> str:
     """Content hash of a mission as it runs: defaults filled in, overrides applied, and the package version.
 
     Two runs with the same hash ran the same mission with the same code release; a sweep's
     ``--resume`` reuses a run folder by this hash.
     """
-    content = json.dumps(
-        {"mission": mission.spec.model_dump(mode="json", by_alias=True), "version": __version__}, sort_keys=True
-    )
+    content = json.dumps({"mission": mission.document, "version": __version__}, sort_keys=True)
     return hashlib.sha256(content.encode()).hexdigest()
 
 
@@ -62,7 +60,7 @@ def parse_iso_utc(text: str) -> datetime:
     return moment if moment.tzinfo is not None else moment.replace(tzinfo=UTC)
 
 
-def provenance(mission: LoadedMission, started_at: datetime) -> dict[str, Any]:
+def provenance(mission: MissionRecord, started_at: datetime) -> dict[str, Any]:
     """The provenance record of a run of ``mission`` started at ``started_at``.
 
     Args:

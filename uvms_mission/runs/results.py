@@ -21,7 +21,6 @@ import numpy as np
 import yaml
 
 from uvms_mission.errors import InputError, OutputError, Problem
-from uvms_mission.formats.mission.loader import LoadedMission
 from uvms_mission.runs.folders import (
     LATEST,
     NewRunFolder,
@@ -33,6 +32,7 @@ from uvms_mission.runs.folders import (
 )
 from uvms_mission.runs.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.runs.scene import scene_description
+from uvms_mission.simulation.mission_record import MissionRecord
 from uvms_mission.simulation.plan import Plan
 from uvms_mission.simulation.run_result import RunResult, result_columns
 
@@ -137,9 +137,9 @@ def write_run(
         return staged.commit()
 
 
-def effective_mission_text(mission: LoadedMission) -> str:
+def effective_mission_text(mission: MissionRecord) -> str:
     """The mission as validated (defaults filled in, overrides applied), as YAML."""
-    data = mission.spec.model_dump(mode="json", by_alias=True)
+    data = mission.document
     header = (
         f"# effective mission of {mission.path}"
         + (f" with overrides {list(mission.overrides)}" if mission.overrides else "")
@@ -193,7 +193,7 @@ def initial_scene(plan: Plan) -> dict[str, Any]:
     return scene_description(plan, _initial_state(plan))
 
 
-def checked_mission_text(plan: Plan, mission: LoadedMission) -> str:
+def checked_mission_text(plan: Plan, mission: MissionRecord) -> str:
     """The effective mission's text, once it and the scene are known to be writable (before simulating).
 
     Raises:
@@ -208,7 +208,7 @@ def checked_mission_text(plan: Plan, mission: LoadedMission) -> str:
     return text
 
 
-def add_provenance(result: RunResult, mission: LoadedMission, started_at: datetime | None = None) -> None:
+def add_provenance(result: RunResult, mission: MissionRecord, started_at: datetime | None = None) -> None:
     """Record where the run came from in its summary (once; see :mod:`uvms_mission.runs.provenance`).
 
     ``started_at`` defaults to now less the run's wall time, for runs that come back from a worker.
@@ -221,7 +221,7 @@ def add_provenance(result: RunResult, mission: LoadedMission, started_at: dateti
 def write_run_directory(
     run_dir: str | Path | NewRunFolder,
     plan: Plan,
-    mission: LoadedMission,
+    mission: MissionRecord,
     result: RunResult,
     force: bool = False,
     extra: Mapping[str, str | bytes] | None = None,

@@ -145,7 +145,7 @@ def run_point(job: PointJob) -> PointOutcome:
     recipe, run_dir = job.recipe, job.run_dir
     try:
         mission = point_mission(recipe, job.point)
-        digest = mission_hash(mission)
+        digest = mission_hash(mission.record())
         plan = compile_mission(mission)
         if job.resume and run_dir is not None and _recorded_hash(run_dir) == digest:
             try:
@@ -184,10 +184,16 @@ def write_point(
     try:
         if mission is None or plan is None or digest is None:
             mission = point_mission(job.recipe, job.point)
-            plan, digest = compile_mission(mission), mission_hash(mission)
+            plan, digest = compile_mission(mission), mission_hash(mission.record())
         record = json_text({"index": job.index, "parameters": job.point, "hash": digest})
         write_run_directory(
-            run_dir, plan, mission, result, force=True, extra={POINT_FILE: record}, more_files=job.recipe.more_files
+            run_dir,
+            plan,
+            mission.record(),
+            result,
+            force=True,
+            extra={POINT_FILE: record},
+            more_files=job.recipe.more_files,
         )
         return PointOutcome("ok", point_metrics(job.recipe.metric_names, plan, run_dir), digest=digest)
     except UvmsMissionError as error:

@@ -41,6 +41,7 @@ from uvms_mission.formats.yamlfile import (
     read_yaml,
     validation_messages,
 )
+from uvms_mission.simulation.mission_record import MissionRecord
 from uvms_mission.tasks.registry import task_types
 
 OVERRIDES = "--set"  # where override problems are reported
@@ -66,6 +67,10 @@ class LoadedMission:
     positions: Positions
     overrides: tuple[str, ...] = ()
     overridden: frozenset[FieldPath] = field(default_factory=frozenset)
+
+    def record(self) -> MissionRecord:
+        """The mission as plain data, for the run files (which know no schema)."""
+        return MissionRecord(str(self.path), tuple(self.overrides), self.spec.model_dump(mode="json", by_alias=True))
 
     def problem(self, where: FieldPath, message: str) -> Problem:
         """A problem at field path ``where``: against ``--set`` inside an overridden value, else at its file line."""

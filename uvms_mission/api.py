@@ -7,24 +7,30 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from uvms_mission.base.exports import lazy_exports
 from uvms_mission.formats.mission.compile import compile_mission
 from uvms_mission.formats.mission.loader import LoadedMission, load_mission
-from uvms_mission.simulation.mission_record import MissionRecord
 from uvms_mission.simulation.plan import Plan
 
 if TYPE_CHECKING:
     from uvms_mission.runs.folders import NewRunFolder, StagedRun
-    from uvms_mission.runs.results import MoreFiles
+    from uvms_mission.runs.results import MoreFiles, effective_mission_text, write_run_directory
     from uvms_mission.simulation.live import LiveLink
     from uvms_mission.simulation.run_result import RunResult
     from uvms_mission.simulation.simulate import NoticeCallback, ProgressCallback
 
 __all__ = ["compile", "effective_mission_text", "load", "run", "write_run_directory"]
+
+# Re-exported from the run files' module, imported when first read (it imports the step loop's results).
+__getattr__ = lazy_exports(
+    __name__,
+    {"effective_mission_text": "uvms_mission.runs.results", "write_run_directory": "uvms_mission.runs.results"},
+)
 
 
 def load(path: str | Path, overrides: Sequence[str] = ()) -> LoadedMission:
@@ -116,37 +122,3 @@ def _staging(output: str | Path | NewRunFolder | None, force: bool) -> AbstractC
     from uvms_mission.runs.folders import NewRunFolder, stage_run
 
     return stage_run(output if isinstance(output, NewRunFolder) else Path(output), force)
-
-
-def _record(mission: LoadedMission | MissionRecord) -> MissionRecord:
-    return mission.record() if isinstance(mission, LoadedMission) else mission
-
-
-def effective_mission_text(mission: LoadedMission | MissionRecord) -> str:
-    """The mission as validated (defaults filled in, overrides applied), as YAML: a run's ``mission.yaml``."""
-    from uvms_mission.runs.results import effective_mission_text as text_of
-
-    return text_of(_record(mission))
-
-
-def write_run_directory(
-    run_dir: str | Path | NewRunFolder,
-    plan: Plan,
-    mission: LoadedMission | MissionRecord,
-    result: RunResult,
-    force: bool = False,
-    extra: Mapping[str, str | bytes] | None = None,
-    more_files: MoreFiles | None = None,
-) -> Path:
-    """Write a run folder: results, summary (with provenance), effective mission and scene, swapped in when complete.
-
-    ``extra`` files are written as given; ``more_files`` makes more from the run (after its provenance).
-
-    Raises:
-        OutputExistsError: ``run_dir`` holds something and ``force`` is false, or holds what
-            ``force`` may not replace.
-        OutputError: the place is refused or cannot be written.
-    """
-    from uvms_mission.runs.results import write_run_directory as write
-
-    return write(run_dir, plan, _record(mission), result, force=force, extra=extra, more_files=more_files)

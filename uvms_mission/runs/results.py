@@ -32,7 +32,7 @@ from uvms_mission.runs.folders import (
 )
 from uvms_mission.runs.provenance import PROVENANCE_KEY, provenance, utc_now
 from uvms_mission.runs.scene import scene_description
-from uvms_mission.simulation.mission_record import MissionRecord
+from uvms_mission.simulation.mission_record import GivesRecord, MissionRecord, record_of
 from uvms_mission.simulation.plan import Plan
 from uvms_mission.simulation.run_result import RunResult, result_columns
 
@@ -137,8 +137,9 @@ def write_run(
         return staged.commit()
 
 
-def effective_mission_text(mission: MissionRecord) -> str:
-    """The mission as validated (defaults filled in, overrides applied), as YAML."""
+def effective_mission_text(mission: MissionRecord | GivesRecord) -> str:
+    """The mission as validated (defaults filled in, overrides applied), as YAML (a loaded mission or its record)."""
+    mission = record_of(mission)
     data = mission.document
     header = (
         f"# effective mission of {mission.path}"
@@ -221,7 +222,7 @@ def add_provenance(result: RunResult, mission: MissionRecord, started_at: dateti
 def write_run_directory(
     run_dir: str | Path | NewRunFolder,
     plan: Plan,
-    mission: MissionRecord,
+    mission: MissionRecord | GivesRecord,
     result: RunResult,
     force: bool = False,
     extra: Mapping[str, str | bytes] | None = None,
@@ -236,6 +237,7 @@ def write_run_directory(
             ``force`` may not replace.
         OutputError: the place is refused or cannot be written.
     """
+    mission = record_of(mission)
     add_provenance(result, mission)
     mission_text = effective_mission_text(mission)
     files = {**run_folder_files(plan, result, mission_text, more_files), **(extra or {})}

@@ -7,7 +7,7 @@ so they need no schema to write or read a run.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Protocol
 
 
 @dataclass(frozen=True)
@@ -23,3 +23,16 @@ class MissionRecord:
     path: str
     overrides: tuple[str, ...]
     document: dict[str, Any]
+
+
+class GivesRecord(Protocol):
+    """What gives a :class:`MissionRecord` (a loaded mission)."""
+
+    def record(self) -> MissionRecord:
+        """The mission as plain data."""
+        ...
+
+
+def record_of(mission: MissionRecord | GivesRecord) -> MissionRecord:
+    """``mission`` as plain data: itself, or its ``record()`` (a loaded mission's)."""
+    return mission if isinstance(mission, MissionRecord) else mission.record()

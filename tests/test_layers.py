@@ -22,10 +22,10 @@ def _imports_after(statement: str) -> set[str]:
 def test_the_import_graph_keeps_the_layers():
     lint_imports = Path(sys.executable).parent / "lint-imports"
     result = subprocess.run(
-        [str(lint_imports), "--config", str(REPO / "pyproject.toml")], capture_output=True, text=True, cwd=REPO
+        [str(lint_imports), str(REPO / "pyproject.toml")], capture_output=True, text=True, cwd=REPO
     )
     assert result.returncode == 0, result.stdout + result.stderr
-    assert "1 kept, 0 broken" in result.stdout
+    assert "2 kept, 0 broken" in result.stdout  # the layers, and run files that know no schema
 
 
 def test_the_step_loop_imports_no_file_format():

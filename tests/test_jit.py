@@ -86,7 +86,10 @@ def test_a_key_follows_the_field_names_of_a_named_tuple_constant(monkeypatch):
 
 
 def test_keys_are_the_same_in_every_process():
-    code = "from uvms_mission import jit, step; print(jit.content_key(step.run_steps))"
+    code = (
+        "from uvms_mission.base import jit; from uvms_mission.simulation import step; "
+        "print(jit.content_key(step.run_steps))"
+    )
     keys = {subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout for _ in range(2)}
     assert len(keys) == 1 and len(keys.pop().strip()) == 20
 

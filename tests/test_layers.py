@@ -21,9 +21,7 @@ def _imports_after(statement: str) -> set[str]:
 
 def test_the_import_graph_keeps_the_layers():
     lint_imports = Path(sys.executable).parent / "lint-imports"
-    result = subprocess.run(
-        [str(lint_imports), str(REPO / "pyproject.toml")], capture_output=True, text=True, cwd=REPO
-    )
+    result = subprocess.run([str(lint_imports), str(REPO / "pyproject.toml")], capture_output=True, text=True, cwd=REPO)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "2 kept, 0 broken" in result.stdout  # the layers, and run files that know no schema
 

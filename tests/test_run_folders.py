@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from uvms_mission import api
+from uvms_mission import __version__, api
 from uvms_mission.cli import app
 from uvms_mission.errors import OutputError, OutputExistsError
 from uvms_mission.runs import folders as run_folders
@@ -136,7 +136,7 @@ def test_every_file_a_sweep_writes_is_known_to_the_replacement_rules():
 def test_a_run_folder_carries_a_marker_and_replaces_only_runs(tmp_path):
     out = write_generation(tmp_path / "out", 1, force=False)
     marker = json.loads((out / RUN_MARKER).read_text())
-    assert marker == {"kind": "run", "format": 1, "version": "0.1.0"}
+    assert marker == {"kind": "run", "format": 1, "version": __version__}
     (out / "figures").mkdir()
     (out / "figures" / "altitude.png").write_bytes(b"png")
     record_output(out / "figures")  # as uvms plot does

@@ -4,6 +4,7 @@ The contract is import-linter's, in pyproject.toml; the checks of what a command
 fresh interpreters, since a test process has imported everything already.
 """
 
+import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -121,3 +122,39 @@ def test_the_command_line_imports_optuna_and_scipy_only_when_a_command_needs_the
     # uvms validate's start-up does not grow with uvms tune or the success intervals.
     modules = _imports_after("from uvms_mission.cli import app")
     assert not {name for name in modules if name.split(".")[0] in ("optuna", "scipy", "sqlalchemy")}
+
+
+def _module_imports() -> dict[str, set[str]]:
+    """Every module of the package and the package modules it imports (at the top or in a function)."""
+    package = REPO / "uvms_mission"
+    modules = {}
+    for path in package.rglob("*.py"):
+        parts = path.relative_to(REPO).with_suffix("").parts
+        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    graph: dict[str, set[str]] = {name: set() for name in modules}
+    for name, path in modules.items():
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("uvms_mission"):
+                for alias in node.names:
+                    full = f"{node.module}.{alias.name}"
+                    graph[name].add(full if full in modules else node.module)
+            elif isinstance(node, ast.Import):
+                graph[name].update(alias.name for alias in node.names if alias.name in modules)
+    return graph
+
+
+def test_no_module_imports_one_that_imports_it_back():
+    # The package's own __init__ names the public API lazily (it imports on first use): left out.
+    graph = {name: targets - {"uvms_mission"} for name, targets in _module_imports().items() if name != "uvms_mission"}
+    cycles = []
+    for start in graph:
+        stack, seen = [(start, (start,))], set()
+        while stack:
+            node, path = stack.pop()
+            for target in graph.get(node, ()):
+                if target == start:
+                    cycles.append(" -> ".join((*path, start)))
+                elif target in graph and target not in seen:
+                    seen.add(target)
+                    stack.append((target, (*path, target)))
+    assert not cycles, "import cycles:\n" + "\n".join(sorted(set(cycles)))

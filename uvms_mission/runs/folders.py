@@ -49,6 +49,7 @@ from typing import Any
 
 from uvms_mission.base.files import write_text_atomic
 from uvms_mission.errors import OutputError, OutputExistsError
+from uvms_mission.version import __version__
 
 logger = logging.getLogger(__name__)
 
@@ -94,8 +95,6 @@ _TIMED_RUN = re.compile(r"^(?P<time>\d{8}-\d{6})(?:-(?P<suffix>\d+))?$")
 
 
 def _version() -> str:
-    from uvms_mission import __version__  # the package imports this module while it initialises
-
     return __version__
 
 

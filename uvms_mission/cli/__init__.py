@@ -1,5 +1,7 @@
 """The ``uvms`` command line: parse, call the library, report with rich. One module per command group.
 
+It is the top layer: it may import everything below, and nothing imports it.
+
 Only the application is imported here; each command's module is imported when the command runs
 (:data:`uvms_mission.cli.app.COMMAND_MODULES`).
 """

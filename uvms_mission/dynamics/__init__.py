@@ -1,4 +1,7 @@
-"""Vehicle dynamics: Fossen's model, thrusters, the velocity controller and the compiled plant."""
+"""Vehicle dynamics: Fossen's model, thrusters, the velocity controller and the compiled plant.
+
+A sibling of ``models`` (same layer): it imports the math and the base.
+"""
 
 from uvms_mission.dynamics.frames import eta_from_pose, flu_from_frd, matrix_between, pose_from_eta
 from uvms_mission.dynamics.model import coriolis_matrix, rigid_body_mass, vehicle_acceleration

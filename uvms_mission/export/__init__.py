@@ -1,5 +1,8 @@
 """Runs for the tools roboticists use: MCAP files for Foxglove and a live Foxglove WebSocket server.
 
+It imports the viewer's pacing, the run files and what they stand on; only the API and the
+command line stand above it.
+
 The names below are loaded on first use (PEP 562), so that the command line, which offers these
 commands, does not pay for importing them until one runs.
 """

@@ -1,4 +1,8 @@
-"""Studies: tuning a mission's parameters with Optuna, trials run like sweep points."""
+"""Studies: tuning a mission's parameters with Optuna, trials run like sweep points.
+
+It imports the sweeps (its trials run on their executors) and what they stand on; figures,
+viewer, export and the command line stand above it.
+"""
 
 from uvms_mission.study.loader import LoadedStudy, is_study_file, load_study, study_from_options
 from uvms_mission.study.runner import StudyReport, TrialRow, run_study

@@ -1,5 +1,8 @@
 """Parameter sweeps: many variants of one mission, one table.
 
+It imports the run files (``runs``), the file formats and what they stand on; the studies,
+figures, viewer, export and command line stand above it.
+
 The names are imported on first use (:mod:`uvms_mission.base.exports`): validating a sweep file does
 not import the executors.
 """

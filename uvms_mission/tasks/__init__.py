@@ -1,5 +1,9 @@
 """Task types of the iCAT hierarchy: the base and its declaration vocabulary, and the registry.
 
+Everything a plug-in needs is named here (``Task``, ``parameter``, ``kernel``, the slots and
+the ``NEEDS_*`` bits). It imports the models, the math and the base; the step loop and
+everything else stand above it.
+
 The built-in types live one per module (``uvms_mission.tasks.alignment``...); look them up by
 name with :func:`task_class`.
 """

@@ -1,4 +1,7 @@
-"""The checks every task type must pass, for a plug-in's own test suite (and ours): see ``checks``."""
+"""The checks every task type must pass, for a plug-in's own test suite (and ours): see ``checks``.
+
+A sibling of the API: it imports the tasks, the file formats' schema and what they stand on.
+"""
 
 from uvms_mission.testing.checks import (
     CHECKS,

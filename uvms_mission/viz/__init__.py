@@ -1,4 +1,9 @@
-"""Seeing what happened: figures of runs and sweeps, the 3D replay page, the shareable report."""
+"""Seeing what happened: figures of runs and sweeps, the 3D replay page, the shareable report.
+
+Runs, sweeps and studies as pandas DataFrames (``dataframes``) live here too. It reads run
+folders through ``runs.reading`` and imports the studies, sweeps and what they stand on; the
+viewer, export and command line stand above it.
+"""
 
 from uvms_mission.runs.reading import RunData, read_run_data
 from uvms_mission.viz.replay import replay_html, write_replay

@@ -1,8 +1,7 @@
 """The course's Unity viewer: packets, the UDP live link, real-time pacing, streaming a recorded run.
 
 It reads recorded runs through ``runs.reading``, takes the step loop's live hook and what they
-stand on; export
-and the command line stand above it.
+stand on; export and the command line stand above it.
 
 The names are imported on first use (:mod:`uvms_mission.base.exports`): the command line reads the
 defaults of :mod:`~uvms_mission.viewer.address` without importing the link.

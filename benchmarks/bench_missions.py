@@ -31,7 +31,10 @@ REPO = Path(__file__).parent.parent
 WORKER = r"""
 import json, sys, time
 from uvms_mission import api
-from uvms_mission.simulation.simulate import simulate
+try:
+    from uvms_mission.simulation.simulate import simulate
+except ImportError:  # a baseline from before the package was laid out by layer (0.2.0)
+    from uvms_mission.simulate import simulate
 plans = {}
 for line in sys.stdin:
     name = line.strip()

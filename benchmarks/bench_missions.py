@@ -31,10 +31,11 @@ REPO = Path(__file__).parent.parent
 WORKER = r"""
 import json, sys, time
 from uvms_mission import api
-try:
-    from uvms_mission.simulation.simulate import simulate
-except ImportError:  # a baseline from before the package was laid out by layer (0.2.0)
+try:  # a baseline from before the package was laid out by layer (0.2.0); the old name first, as
+    # the editable install would find the new name in this checkout, not in the baseline's
     from uvms_mission.simulate import simulate
+except ImportError:
+    from uvms_mission.simulation.simulate import simulate
 plans = {}
 for line in sys.stdin:
     name = line.strip()

@@ -277,6 +277,9 @@ def _start_worker(names: list[tuple[str, str]]) -> subprocess.Popen[bytes] | Non
         return None
 
 
+SMALL_BATCH = 2  # missing units this process compiles alone when it has nothing else to compile
+
+
 def compile_units(
     units: Sequence[jit.Kernel],
     workers: int,
@@ -300,8 +303,11 @@ def compile_units(
         return
     started()
     missing.sort(key=lambda marked: -len(marked.py_func.__code__.co_code))
-    # The step loop outweighs every unit together: the worker then takes all of them; else every other.
-    remote = [marked for marked in (missing if compile_here else missing[1::2]) if _owner(marked) is not None]
+    # The step loop outweighs every unit together: the worker then takes all of them; else every
+    # other, once there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s,
+    # more than a small unit's compile): one or two units compile here.
+    shared = missing if compile_here else (missing[1::2] if len(missing) > SMALL_BATCH else [])
+    remote = [marked for marked in shared if _owner(marked) is not None]
     worker = None
     if workers > 1 and remote and jit.cache_dir() is not None:
         worker = _start_worker([owner for owner in map(_owner, remote) if owner is not None])

@@ -138,7 +138,8 @@ def test_tasks_name_of_no_type_exits_2_with_the_choices():
     result = runner.invoke(app, ["tasks", "vehicle_positon"])
     assert result.exit_code == 2
     assert result.output.strip().splitlines() == [
-        "uvms tasks: unknown task type 'vehicle_positon'; valid choices: alignment, altitude, horizontal_attitude,"
+        "uvms tasks: unknown task type 'vehicle_positon'; did you mean 'vehicle_position'? valid choices: alignment, "
+        "altitude, horizontal_attitude,"
         " joint_limits, manipulability, minimum_altitude, preferred_shape, tool_orientation, tool_position,"
         " vehicle_null_velocity, vehicle_orientation, vehicle_position, vehicle_velocity"
     ]

@@ -207,7 +207,8 @@ def test_the_readme_override_and_new_paths_are_blamed_on_set():
     # Compile-time problems in an overridden value too.
     problems = _problems(REPO / "missions" / "ex3.yaml", ["tasks.alignment.target=rok"])
     assert problems == [
-        "--set: tasks.alignment.target: unknown point 'rok' in site robust_site; valid choices: rock, rock_goal"
+        "--set: tasks.alignment.target: unknown point 'rok' in site robust_site; did you mean 'rock'? "
+        "valid choices: rock, rock_goal"
     ]
 
 
@@ -312,3 +313,18 @@ def test_a_task_that_cannot_be_built_is_a_problem_not_an_example(tmp_path, monke
         f"{mission}:9:31: tasks.tool.goal: unknown frame 'no_such_frame' in site robust_site; valid choices: rock_goal",
         f"{mission}:10:50: tasks.twice.shape: joints has 2 entries but shape has 1",
     ]
+
+
+def test_a_mistyped_frame_robot_or_site_is_named_with_the_closest_valid_one(tmp_path):
+    mission = tmp_path / "typos.yaml"
+    mission.write_text(
+        "name: typos\nrobot: robust\nenvironment: robust_site\nsimulation: {duration: 1}\n"
+        "initial_state: {pose: [0, 0, -35, 0, 0, 0]}\n"
+        "tasks: {tool: {type: tool_position, goal: rock_gaol}}\nhierarchy: [tool]\n"
+    )
+    assert _problems(mission) == [
+        f"{mission}:6:37: tasks.tool.goal: unknown frame 'rock_gaol' in site robust_site; "
+        "did you mean 'rock_goal'? valid choices: rock_goal"
+    ]
+    robot = _problems(mission, ["robot=robsut"])
+    assert len(robot) == 1 and "unknown robot 'robsut'; did you mean 'robust'? valid choices:" in robot[0]

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 
@@ -38,6 +38,20 @@ class InputError(UvmsMissionError):
         super().__init__("\n".join(str(problem) for problem in self.problems))
 
 
+SIMILAR = 0.7  # how alike a mistyped name and a valid one must be to suggest it (difflib's ratio)
+
+
+def did_you_mean(name: object, choices: Iterable[str]) -> str:
+    """``did you mean 'alignment'? `` for the valid choice closest to a mistyped ``name``; empty when none is close.
+
+    A swapped, missing or extra letter is close; ``orientation`` is not offered ``position``.
+    """
+    import difflib  # only for a mistake: a valid input does not import it
+
+    close = difflib.get_close_matches(str(name), list(choices), n=1, cutoff=SIMILAR)
+    return f"did you mean {close[0]!r}? " if close else ""
+
+
 class UnknownNameError(UvmsMissionError, KeyError):
     """A name (robot, site, task type, integrator...) is not known; the message lists the valid ones."""
 
@@ -45,7 +59,8 @@ class UnknownNameError(UvmsMissionError, KeyError):
         self.kind = kind
         self.name = name
         self.choices = sorted(choices)
-        super().__init__(f"unknown {kind} {name!r}; valid choices: {', '.join(self.choices)}")
+        guess = did_you_mean(name, self.choices)
+        super().__init__(f"unknown {kind} {name!r}; {guess}valid choices: {', '.join(self.choices)}")
 
     def __str__(self) -> str:
         return str(self.args[0])

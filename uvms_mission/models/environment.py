@@ -17,6 +17,7 @@ import numpy as np
 
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.base.jit import kernel
+from uvms_mission.errors import did_you_mean
 
 _NO_GRID = np.zeros((1, 1))
 
@@ -295,4 +296,5 @@ def resolve_point(
         return np.asarray(frames[ref], dtype=np.float64)[:3, 3].copy()
     names = sorted({*points, *(frames or {})})
     where = f" in site {site}" if site else ""
-    raise ValueError(f"unknown point {ref!r}{where}; valid choices: {', '.join(names) or '(none)'}")
+    guess = did_you_mean(ref, names)
+    raise ValueError(f"unknown point {ref!r}{where}; {guess}valid choices: {', '.join(names) or '(none)'}")

@@ -1,4 +1,4 @@
-# expect: 8:44: tasks.align.target: unknown point 'rok' in site robust_site; valid choices: rock, rock_goal
+# expect: 8:44: tasks.align.target: unknown point 'rok' in site robust_site; did you mean 'rock'? valid choices: rock, rock_goal
 name: unknown_point
 robot: robust
 environment: robust_site

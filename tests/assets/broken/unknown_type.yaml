@@ -1,4 +1,4 @@
-# expect: 8:14: tasks.position.type: unknown task type 'vehicle_positon'; valid choices: {task_types}
+# expect: 8:14: tasks.position.type: unknown task type 'vehicle_positon'; did you mean 'vehicle_position'? valid choices: {task_types}
 name: unknown_type
 robot: robust
 environment: robust_site

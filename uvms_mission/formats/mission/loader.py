@@ -19,7 +19,7 @@ from typing import Any, Union, get_args, get_origin
 
 import pydantic
 
-from uvms_mission.errors import InputError, Problem, shorten
+from uvms_mission.errors import InputError, Problem, did_you_mean, shorten
 from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS, MAX_LOGGED_ROWS
 from uvms_mission.formats.mission.schema import (
     AllOf,
@@ -47,7 +47,6 @@ from uvms_mission.tasks.registry import task_types
 OVERRIDES = "--set"  # where override problems are reported
 # How alike a valid name must be to be suggested (difflib's ratio): a swapped or missing letter
 # (gian, alignmnt, lnd: 0.75 and up), not a word sharing a few letters (orientation, position: 0.63).
-SIMILAR = 0.7
 
 
 @dataclass(frozen=True)
@@ -206,14 +205,6 @@ def _condition_task_refs(condition: Condition | None, path: FieldPath) -> Iterab
 def _choices(names: Iterable[str]) -> str:
     listed = sorted(names)
     return ", ".join(listed) if listed else "(none defined)"
-
-
-def did_you_mean(name: object, choices: Iterable[str]) -> str:
-    """``did you mean 'alignment'? `` for the valid choice closest to a mistyped ``name``; empty when none is close."""
-    import difflib  # only for a mistake: validating a valid mission does not import it
-
-    close = difflib.get_close_matches(str(name), list(choices), n=1, cutoff=SIMILAR)
-    return f"did you mean {close[0]!r}? " if close else ""
 
 
 def unknown_message(what: str, name: object, choices: Iterable[str]) -> str:

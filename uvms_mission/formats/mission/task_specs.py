@@ -23,6 +23,7 @@ import pydantic
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter
 from pydantic_core import InitErrorDetails, PydanticCustomError, ValidationError, core_schema
 
+from uvms_mission.errors import did_you_mean
 from uvms_mission.formats.expressions import Number
 from uvms_mission.tasks.registry import failed_plugins, task_types
 from uvms_mission.tasks.task import CommonParameters, Task, common_problems
@@ -158,7 +159,7 @@ def unknown_type_message(value: Any, names: list[str]) -> str:
         reason = f"plug-in {value} failed to load: {failures[value]}"
         return f"task type {value!r} is not available: {reason}; valid choices: {listed}"
     message = (
-        f"unknown task type {value!r}; valid choices: {listed}"
+        f"unknown task type {value!r}; {did_you_mean(value, names)}valid choices: {listed}"
         if isinstance(value, str)
         else f"a task's type is one of: {listed}"
     )

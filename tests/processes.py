@@ -78,3 +78,12 @@ def exit_with(code: int) -> None:
 
 def kill_myself(_: object) -> None:
     os.kill(os.getpid(), 9)
+
+
+def stage_then_sleep(folder: str) -> None:
+    """A job that begins writing a run folder (its staging folder exists) and is still at it."""
+    from uvms_mission.runs.folders import stage_run
+
+    with stage_run(Path(folder)) as staged:
+        (staged.staging / "results.csv").write_text("t\n0\n")
+        time.sleep(60)

@@ -15,7 +15,7 @@ from uvms_mission.sweep import InProcessExecutor, executors
 from uvms_mission.sweep.executors import WorkerPool
 
 from .doc_blocks import marked_block
-from .processes import exit_with, kill_myself, sleep_then_pid
+from .processes import exit_with, kill_myself, sleep_then_pid, stage_then_sleep, wait_until
 
 ASSETS = Path(__file__).parent / "assets"
 REPO = Path(__file__).parent.parent
@@ -44,6 +44,23 @@ def test_a_worker_whose_pool_is_gone_exits_quietly(capfd, when):
     assert worker.exitcode == 0
     stderr = capfd.readouterr().err
     assert "Traceback" not in stderr and "BrokenPipeError" not in stderr, stderr
+
+
+def test_a_busy_worker_stopped_by_its_pool_leaves_no_half_written_run_folder(tmp_path):
+    # An early stop (--until-halfwidth) closes the pool while points are in flight: a busy worker
+    # is terminated (SIGTERM), as WorkerPool.close does, while it writes a run folder.
+    context = multiprocessing.get_context("spawn")
+    pool_end, worker_end = context.Pipe()
+    worker = context.Process(target=executors._serve, args=(worker_end, os.getpid(), stage_then_sleep), daemon=True)
+    worker.start()
+    worker_end.close()
+    assert pool_end.recv() == "ready"
+    pool_end.send((0, str(tmp_path / "0000")))
+    assert wait_until(lambda: any(".uvms-new-" in name for name in os.listdir(tmp_path)), timeout=60)
+    worker.terminate()
+    worker.join(timeout=60)
+    pool_end.close()
+    assert worker.exitcode == 128 + 15 and os.listdir(tmp_path) == []
 
 
 def test_a_job_over_the_time_limit_is_killed_and_the_others_go_on():

@@ -30,7 +30,7 @@ from contextlib import contextmanager, suppress
 from dataclasses import dataclass
 from multiprocessing.connection import Connection, wait
 from multiprocessing.process import BaseProcess
-from types import TracebackType
+from types import FrameType, TracebackType
 from typing import Any
 
 from uvms_mission.errors import SimulationError, UvmsMissionError
@@ -195,7 +195,10 @@ def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], An
 
     A worker whose pool has gone (its parent killed, its pipe closed) exits quietly: there is no
     one to tell, and a traceback on the terminal the sweep was started from would only be noise.
+    A busy worker the pool stops (``SIGTERM``: an early stop, the pool closing) unwinds, so that
+    the run folder it was writing is removed, not left half-written beside the finished ones.
     """
+    signal.signal(signal.SIGTERM, _unwind)
     threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
     if not _answered(connection, _READY):
         return
@@ -214,6 +217,10 @@ def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], An
             answer = (key, None, _one_line(error))
         if not _answered(connection, answer):
             return
+
+
+def _unwind(number: int, frame: FrameType | None) -> None:
+    raise SystemExit(128 + number)  # what a shell reports for a process ended by the signal
 
 
 @contextmanager

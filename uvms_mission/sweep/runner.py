@@ -229,11 +229,12 @@ class _Sweeping:
             if start_over:
                 folder.remove_runs()
             write_text_atomic(self.output / SWEEP_COPY, self.sweep.text)
+            # After the stopping rule is met no point is handed out, and the points in flight are
+            # waited for (then left out): a worker stopped mid-point would leave a half-written run.
             for index, value, error in executor.run(run_point, self._jobs(executor.shares_files)):
                 if error is not None:
                     remove_run_folder(self.run_dir_of(index))
-                if self._finish(index, value if error is None else PointOutcome("failed", error=error)):
-                    break
+                self._finish(index, value if error is None else PointOutcome("failed", error=error))
             complete = True
         finally:
             self._settle()
@@ -244,6 +245,8 @@ class _Sweeping:
 
     def _jobs(self, shared: bool) -> Iterator[tuple[int, PointJob]]:
         for index, point in enumerate(self.sweep.points):
+            if self.prefix is not None and self.prefix.stopped_at is not None:
+                return
             self.handed[index] = point
             yield index, PointJob(self.recipe, index, point, self.run_dir_of(index) if shared else None, self.resume)
 

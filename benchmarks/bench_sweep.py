@@ -106,8 +106,11 @@ def side_by_side(args: argparse.Namespace, scratch: Path) -> None:
         ]
         sweep = sweep_file(scratch, args.cli_points)
         warm = sweep_file(scratch, 2, "warm")
-        for implementation in implementations:  # the kernels' disk cache filled, files read once
-            implementation.command(["sweep", str(warm), "-w", "2", "-q", "-o", str(scratch / "warm"), "--force"])
+        for index, implementation in enumerate(implementations):  # the kernels' disk cache filled, files read once
+            # A folder each: a version may not own the run folders another one wrote.
+            implementation.command(
+                ["sweep", str(warm), "-w", "2", "-q", "-o", str(scratch / f"warm{index}"), "--force"]
+            )
         times: dict[str, list[float]] = {i.label: [] for i in implementations}
         memory: dict[str, list[float]] = {i.label: [] for i in implementations}
         folders: dict[str, set[int]] = {i.label: set() for i in implementations}

@@ -22,7 +22,6 @@ from websockets.sync.client import connect
 from tests.foxglove_decoding import message_class, pose_in_root, rpy_matrix
 from uvms_mission import api
 from uvms_mission.export.foxglove_live import FoxgloveError, FoxgloveLink, FoxgloveServer, serve_recorded_run
-from uvms_mission.runs.results import initial_scene
 from uvms_mission.runs.scene import robot_from_description
 from uvms_mission.simulation.run_result import POSE_NAMES
 from uvms_mission.viewer import Pacer
@@ -145,8 +144,8 @@ def test_a_live_run_serves_every_step(tmp_path):
     mission = api.load(REPO / "missions" / "ex3.yaml", ["simulation.duration=4"])
     plan = api.compile(mission)
     with FoxgloveServer(port=0) as server:
-        link = FoxgloveLink(server, initial_scene(plan), {p.name: p.action for p in plan.phases}, Pacer(4.0))
-        client = Client(server.url, ["/tf", "/phases", "/tool/pose"])
+        link = FoxgloveLink.for_plan(server, plan, Pacer(4.0))
+        client = Client(server.url, ["/tf", "/phases", "/tool/pose", "/tasks/value", "/tasks/activation"])
         client.start()
         assert server.wait_for_client(30.0)
         result = api.run(mission, link=link)
@@ -166,3 +165,42 @@ def test_a_live_run_serves_every_step(tmp_path):
     last = tool_poses[round(result.column("t")[-1] * 1e9)]
     assert np.allclose([last[name] for name in POSE_NAMES], tool[-1], rtol=0, atol=1e-9)
     assert client.decoded("/phases")[0].message.split()[1] == plan.phases[0].name
+
+
+def _live_run(overrides: list[str], topics: list[str]):
+    """A live ex3 run served to a client subscribed to ``topics``: (result, link, client)."""
+    mission = api.load(REPO / "missions" / "ex3.yaml", overrides)
+    with FoxgloveServer(port=0) as server:
+        link = FoxgloveLink.for_plan(server, api.compile(mission))
+        client = Client(server.url, topics)
+        client.start()
+        assert server.wait_for_client(30.0)
+        result = api.run(mission, link=link)
+        link.close()
+        client.publisher_done.set()
+        client.join(DEADLINE)
+    assert client.error is None
+    return result, link, client
+
+
+def test_a_live_run_serves_each_logged_row_on_the_files_channels():
+    # Logging every 5th step: the numeric channels carry the logged rows exactly, as the file does.
+    topics = ["/tasks/value", "/tasks/activation", "/vehicle/velocity_command", "/arm/joint_states", "/tf"]
+    result, link, client = _live_run(["simulation.duration=2", "simulation.log_every=5"], topics)
+    times = [round(t * 1e9) for t in result.column("t")]
+    assert link.rows == len(times) < link.steps
+    for topic in ("/tasks/value", "/tasks/activation", "/vehicle/velocity_command"):
+        assert [log_time for log_time, _ in client.received[topic]] == times, topic
+    values, activations = client.decoded("/tasks/value"), client.decoded("/tasks/activation")
+    for task_id in {name[2:] for name in result.columns if name.startswith("x.")}:
+        field = task_id.replace(".", "_")
+        assert [v[field] for v in values] == result.column(f"x.{task_id}").tolist()
+        assert [a[field] for a in activations] == result.column(f"A.{task_id}").tolist()
+    commands = client.decoded("/vehicle/velocity_command")
+    assert [c["vx"] for c in commands] == result.column("vx").tolist()
+    # Every step moves the robot; the logged ones carry the commanded joint rates too.
+    assert len(client.received["/tf"]) == link.steps
+    received, decoded = client.received["/arm/joint_states"], client.decoded("/arm/joint_states")
+    rates = {t: m for (t, _), m in zip(received, decoded, strict=True)}
+    for row, t in enumerate(times):
+        assert [joint.velocity for joint in rates[t].joints] == [result.column(f"qdot{i + 1}")[row] for i in range(7)]

@@ -23,7 +23,12 @@ from uvms_mission.runs.scene import robot_from_description
 from uvms_mission.simulation.run_result import POSE_NAMES
 
 REPO = Path(__file__).parent.parent
-RUNS = {"ex3": (), "ex6": ("simulation.duration=6",)}  # site with altitude / parallel TPIKs in a current
+# A site with altitude; parallel TPIKs in a current; the same on the dynamic plant (thrusters).
+RUNS = {
+    "ex3": ("ex3.yaml", ()),
+    "ex6": ("ex6.yaml", ("simulation.duration=6",)),
+    "ex6_dynamic": ("variants/ex6_dynamic.yaml", ("simulation.duration=3",)),
+}
 
 FOXGLOVE_SCHEMAS = {
     "/tf": "foxglove.FrameTransforms",
@@ -43,6 +48,18 @@ NUMERIC_SCHEMAS = {
     "/control/velocity_scale": "uvms_mission.VelocityScale",
     "/tasks/value": "uvms_mission.TaskValues",
     "/tasks/activation": "uvms_mission.TaskActivations",
+    "/vehicle/actual_velocity": "uvms_mission.VehicleVelocity",
+    "/vehicle/velocity_error": "uvms_mission.VehicleVelocity",
+    "/thrusters/force": "uvms_mission.ThrusterForces",
+    "/thrusters/wrench": "uvms_mission.Wrench",
+    "/thrusters/saturated": "uvms_mission.ThrusterSaturation",
+}
+PLANT_TOPICS = {  # topic -> the columns' prefix
+    "/vehicle/actual_velocity": "actual_",
+    "/vehicle/velocity_error": "velocity_error_",
+    "/thrusters/force": "thrust.",
+    "/thrusters/wrench": "wrench_",
+    "/thrusters/saturated": "saturated.",
 }
 
 
@@ -75,7 +92,8 @@ def written(request, tmp_path_factory):
     """A run written with its MCAP file (``uvms run --mcap``'s path), and the run as simulated."""
     name = request.param
     run_dir = tmp_path_factory.mktemp(name) / "run"
-    result = api.run(REPO / "missions" / f"{name}.yaml", RUNS[name], output=run_dir, more_files=run_mcap_files)
+    path, overrides = RUNS[name]
+    result = api.run(REPO / "missions" / path, overrides, output=run_dir, more_files=run_mcap_files)
     return name, run_dir, result, Recording(run_dir / MCAP_FILE)
 
 
@@ -104,6 +122,8 @@ def test_every_channel_has_the_schema_named(written):
     has_current = "disturbance_vx" in result.columns
     assert ("/vehicle/disturbance" in recording.schemas) == has_current
     assert ("/vehicle/measured_velocity" in recording.schemas) == has_current
+    dynamic = "actual_vx" in result.columns
+    assert all((topic in recording.schemas) == dynamic for topic in PLANT_TOPICS)
 
 
 def test_message_counts_match_the_logged_rows(written):
@@ -185,6 +205,21 @@ def test_numeric_topics_hold_the_logged_values(written):
     ]
 
 
+def test_plant_topics_hold_the_plant_columns(written):
+    name, _, result, recording = written
+    if name != "ex6_dynamic":
+        pytest.skip("a kinematic plant has no thrusters")
+    for topic, prefix in PLANT_TOPICS.items():
+        columns = {c[len(prefix) :].replace(".", "_"): c for c in result.columns if c.startswith(prefix)}
+        assert len(columns) >= 6, topic
+        messages = recording.decoded(topic)
+        assert len(messages) == len(result.data)
+        for field, column in columns.items():
+            assert [m[field] for m in messages] == result.column(column).tolist(), (topic, field)
+    thrust = np.column_stack([result.column(c) for c in result.columns if c.startswith("thrust.")])
+    assert np.max(np.abs(thrust)) > 0.0  # the thrusters work against the current
+
+
 def test_phases_are_log_messages_at_their_entry(written):
     _, _, result, recording = written
     logs = recording.decoded("/phases")
@@ -224,7 +259,7 @@ def test_metadata_hold_the_mission_overrides_and_provenance(written):
     assert metadata["mission"]["name"] == result.summary["mission"]
     assert metadata["mission"]["effective_yaml"] == (run_dir / "mission.yaml").read_text()
     provenance = result.summary["provenance"]
-    assert [metadata.get("overrides", {})[str(i)] for i in range(len(provenance["overrides"]))] == list(RUNS[name])
+    assert [metadata.get("overrides", {})[str(i)] for i in range(len(provenance["overrides"]))] == list(RUNS[name][1])
     assert metadata["provenance"]["mission_hash"] == provenance["mission_hash"]
     assert json.loads(metadata["summary"]["completed"]) == result.summary["completed"]
 

@@ -173,7 +173,7 @@ class Lockstep:
     def altitude(self, t):
         return self.link.altitude(t)
 
-    def publish(self, t, q, pose, phase):
+    def publish(self, t, q, pose, phase, row=None):
         self.link.publish(t, q, pose, phase)
         self.viewer.answer_step()
 
@@ -572,7 +572,7 @@ def test_stream_run_publishes_frames_to_any_link():
         def altitude(self, t):
             return None
 
-        def publish(self, t, q, pose, phase):
+        def publish(self, t, q, pose, phase, row=None):
             self.times.append(t)
 
     states = RecordedStates(np.array([0.0, 0.5]), np.zeros((2, 6)), np.zeros((2, 7)), ["a", "a"])

@@ -134,13 +134,9 @@ def foxglove_link(
     """
     _checked(options, live)
     from uvms_mission import api
-    from uvms_mission.runs.results import initial_scene
 
-    plan = api.compile(mission)
     server = ctx.with_resource(options.server())
-    link = export.FoxgloveLink(
-        server, initial_scene(plan), {p.name: p.action for p in plan.phases}, options.pacer(live)
-    )
+    link = export.FoxgloveLink.for_plan(server, api.compile(mission), options.pacer(live))
     ctx.call_on_close(link.close)
     _wait(server, options, out)
     server.wait_for_client(options.wait or 0.0)
@@ -170,7 +166,7 @@ def foxglove_summary(link: LiveLink | None, options: FoxgloveOptions) -> str | N
     """What the server did over the run, for the end of the output (``None`` without ``--foxglove``)."""
     if not options.given or not isinstance(link, export.FoxgloveLink):
         return None
-    return f"foxglove {link.url}: {link.steps} steps served"
+    return f"foxglove {link.url}: {link.steps} steps served ({link.rows} logged rows on every channel)"
 
 
 def serve_replay(

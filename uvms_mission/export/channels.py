@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from uvms_mission.dynamics.plant import WRENCH_AXES
 from uvms_mission.export.frame_tree import TOOL, Edge, FrameTree, compose, goal_frames, quaternions_from_rotations
 from uvms_mission.export.scene_update import AltitudeRay, site_scene
 from uvms_mission.export.sdk import foxglove_sdk
@@ -88,7 +89,7 @@ NUMERIC_TOPICS = (
         "VehicleVelocity",
         "measured_",
         VELOCITY_NAMES,
-        "actual velocity of <v> (command plus current) [m/s, rad/s], in <v>",
+        "the velocity TPIK 2 reads: the command plus the current, or the dynamic plant's [m/s, rad/s], in <v>",
     ),
     NumericTopic(
         "/vehicle/disturbance",
@@ -104,6 +105,31 @@ NUMERIC_TOPICS = (
     ),
     NumericTopic("/tasks/value", "TaskValues", "x.", (), "each task's value, in its type's unit (uvms tasks)"),
     NumericTopic("/tasks/activation", "TaskActivations", "A.", (), "each task's total activation, 0 to 1"),
+    NumericTopic(
+        "/vehicle/actual_velocity",
+        "VehicleVelocity",
+        "actual_",
+        VELOCITY_NAMES,
+        "the dynamic plant's body velocity of <v> [m/s, rad/s], in <v>",
+    ),
+    NumericTopic(
+        "/vehicle/velocity_error",
+        "VehicleVelocity",
+        "velocity_error_",
+        VELOCITY_NAMES,
+        "the velocity controller's error, commanded minus actual [m/s, rad/s], in <v>",
+    ),
+    NumericTopic("/thrusters/force", "ThrusterForces", "thrust.", (), "each thruster's force [N]"),
+    NumericTopic(
+        "/thrusters/wrench",
+        "Wrench",
+        "wrench_",
+        WRENCH_AXES,
+        "the thrusters' force [N] and moment [N m] on <v>, in <v>",
+    ),
+    NumericTopic(
+        "/thrusters/saturated", "ThrusterSaturation", "saturated.", (), "1 where a thruster's demand passed its limit"
+    ),
 )
 LIVE_TOPICS = ("/vehicle/pose", "/tool/pose")  # the numeric topics a live run has: what the step's state gives
 
@@ -150,6 +176,27 @@ class _JsonNumber(float):
         return float.__repr__(self) if math.isfinite(self) else "null"
 
 
+@dataclass(frozen=True)
+class _Batch:
+    """Rows made ready to log at once (the costly parts vectorised over the rows).
+
+    Attributes:
+        times: simulated time of each row [s].
+        matrices: each row's transforms, ``(rows, edges, 4, 4)``, and ``quaternions`` their rotations.
+        angles: each row's joint angles [rad]; ``rates`` the commanded joint rates [rad/s] (or None).
+        payloads: each numeric channel with its encoded JSON object per row.
+        ray_lengths: the altitude ray's length of each row [m] (None without a ray channel).
+    """
+
+    times: list[float]
+    matrices: np.ndarray
+    quaternions: np.ndarray
+    angles: list[list[float]]
+    rates: list[list[float]] | None
+    payloads: list[tuple[Any, list[bytes]]]
+    ray_lengths: list[float] | None
+
+
 class RunChannels:
     """The channels of one run on a Foxglove context, and the logging of its messages.
 
@@ -188,6 +235,7 @@ class RunChannels:
         self._ray = None
         if "altitude" in columns and scene["robot"].get("altitude_range") is not None:
             self._ray = fox.channels.SceneUpdateChannel(ALTITUDE_RAY_TOPIC, context=context)
+            self._ray_message = AltitudeRay()
         self._numeric: list[tuple[Any, list[tuple[str, str]]]] = []
         for topic in NUMERIC_TOPICS:
             pairs = topic.columns(columns)
@@ -261,6 +309,14 @@ class RunChannels:
             if channel is not None:
                 channel.log(dict(zip(POSE_NAMES, values.tolist(), strict=True)), log_time=log_time)
 
+    def log_row(self, row: Mapping[str, float]) -> None:
+        """One row a live run logged (``results.csv`` column -> value): every channel a file's row has.
+
+        The row holds the columns the channels were created with; its time is ``row["t"]`` [s].
+        """
+        batch = self._batch({name: np.array([value], dtype=np.float64) for name, value in row.items()})
+        self._log_batch_row(batch, 0)
+
     def log_rows(
         self,
         columns: Mapping[str, np.ndarray],
@@ -277,20 +333,7 @@ class RunChannels:
         Returns:
             The number of rows logged.
         """
-        times = np.asarray(columns["t"], dtype=np.float64)
-        q = np.column_stack([columns[name] for name in self.joint_names])
-        poses = np.column_stack([columns[name] for name in POSE_NAMES])
-        rates = self._joint_rates(columns)
-        # Many rows at once: the transforms and their quaternions, the JSON objects of the numbers.
-        matrices = self.tree.matrices(q, poses)
-        quaternions = quaternions_from_rotations(matrices[..., :3, :3])
-        payloads = [
-            (channel, json_payloads([name for _, name in pairs], [columns[column] for column, _ in pairs]))
-            for channel, pairs in self._numeric
-        ]
-        distances = self._ray_lengths(columns) if self._ray is not None else None
-        ray = AltitudeRay()
-        angles = q.tolist()
+        batch = self._batch(columns)
         pending = list(phases)
 
         def entries_until(t: float) -> None:
@@ -301,22 +344,43 @@ class RunChannels:
                 self.log_phase(entered_at, name)
 
         if before is not None:
-            before(float(times[0]))
-        self.log_scene(float(times[0]))
-        for row, t in enumerate(times.tolist()):
+            before(batch.times[0])
+        self.log_scene(batch.times[0])
+        for row, t in enumerate(batch.times):
             entries_until(t)
             if before is not None:
                 before(t)
-            log_time = nanoseconds(t)
-            stamp = self._timestamp(log_time)
-            self._log_transforms(log_time, stamp, matrices[row], quaternions[row])
-            self._log_joints(log_time, stamp, angles[row], None if rates is None else rates[row])
-            for channel, texts in payloads:
-                channel.log(texts[row], log_time=log_time)
-            if self._ray is not None and distances is not None:
-                self._ray.log(ray.message(distances[row], stamp), log_time=log_time)
+            self._log_batch_row(batch, row)
         entries_until(math.inf)  # entered after the last logged row
-        return len(times)
+        return len(batch.times)
+
+    def _batch(self, columns: Mapping[str, np.ndarray]) -> _Batch:
+        # Many rows at once: the transforms and their quaternions, the JSON objects of the numbers.
+        q = np.column_stack([columns[name] for name in self.joint_names])
+        poses = np.column_stack([columns[name] for name in POSE_NAMES])
+        matrices = self.tree.matrices(q, poses)
+        return _Batch(
+            times=np.asarray(columns["t"], dtype=np.float64).tolist(),
+            matrices=matrices,
+            quaternions=quaternions_from_rotations(matrices[..., :3, :3]),
+            angles=q.tolist(),
+            rates=self._joint_rates(columns),
+            payloads=[
+                (channel, json_payloads([name for _, name in pairs], [columns[column] for column, _ in pairs]))
+                for channel, pairs in self._numeric
+            ],
+            ray_lengths=self._ray_lengths(columns) if self._ray is not None else None,
+        )
+
+    def _log_batch_row(self, batch: _Batch, row: int) -> None:
+        log_time = nanoseconds(batch.times[row])
+        stamp = self._timestamp(log_time)
+        self._log_transforms(log_time, stamp, batch.matrices[row], batch.quaternions[row])
+        self._log_joints(log_time, stamp, batch.angles[row], None if batch.rates is None else batch.rates[row])
+        for channel, texts in batch.payloads:
+            channel.log(texts[row], log_time=log_time)
+        if self._ray is not None and batch.ray_lengths is not None:
+            self._ray.log(self._ray_message.message(batch.ray_lengths[row], stamp), log_time=log_time)
 
     def _joint_rates(self, columns: Mapping[str, np.ndarray]) -> list[list[float]] | None:
         """The commanded joint rates of every row [rad/s], or None for a run that did not log them."""

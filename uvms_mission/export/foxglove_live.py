@@ -4,8 +4,8 @@
 loopback interface unless a host is given. Two things feed it:
 
 - :class:`FoxgloveLink`, a :class:`~uvms_mission.simulation.live.LiveLink` for ``uvms run --foxglove``: every
-  step it logs what the step's state gives (the transforms, the joint angles, the vehicle and tool
-  poses) and each phase as it is entered, optionally paced to real time;
+  row the run logs, on the channels of a recorded row (the MCAP file's), the transforms and joints
+  of the steps between logged rows, and each phase as it is entered, optionally paced to real time;
 - :func:`serve_recorded_run` for ``uvms replay RUN_DIR --foxglove``: every channel of the MCAP file,
   paced at the replay's speed.
 
@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from types import TracebackType
 from typing import Any
 
@@ -31,7 +31,9 @@ from uvms_mission.export.recorded_run import open_channels, publish_run
 from uvms_mission.export.sdk import foxglove_sdk
 from uvms_mission.export.server_address import DEFAULT_HOST, DEFAULT_PORT
 from uvms_mission.runs.reading import RunData
-from uvms_mission.simulation.run_result import POSE_NAMES
+from uvms_mission.runs.results import initial_scene
+from uvms_mission.simulation.plan import Plan
+from uvms_mission.simulation.run_result import column_layout
 from uvms_mission.viewer.pacing import Pacer
 
 SCENE_EVERY = 2.0  # [s] of wall time between repeats of the scene
@@ -166,6 +168,7 @@ class FoxgloveLink:
         self,
         server: FoxgloveServer,
         scene: dict[str, Any],
+        columns: Sequence[str],
         phase_actions: dict[str, str] | None = None,
         pacer: Pacer | None = None,
         clock: Callable[[], float] = time.monotonic,
@@ -175,33 +178,54 @@ class FoxgloveLink:
         Args:
             server: a started server.
             scene: the run's scene (robot, site, tasks; :func:`uvms_mission.runs.results.initial_scene`).
+            columns: the run's ``results.csv`` columns: the numeric channels the run's rows fill.
             phase_actions: each phase's action, for the phase messages.
             pacer: real-time pacing applied before each step is published.
             clock: monotonic wall clock [s] (the scene's repeats).
         """
-        joints = len(scene["robot"]["dh_d"])
-        columns = ["t", *POSE_NAMES, *(f"q{i + 1}" for i in range(joints)), *(f"tool_{n}" for n in POSE_NAMES)]
         self.channels = RunChannels(server.context, scene, columns, phase_actions)
         self._server = server
         self.url = server.url
         self.pacer = pacer
         self.steps = 0
+        self.rows = 0
         self._phase: str | None = None
         self._scene = _SceneRepeats(self.channels, clock)
+
+    @classmethod
+    def for_plan(cls, server: FoxgloveServer, plan: Plan, pacer: Pacer | None = None) -> FoxgloveLink:
+        """The link of a compiled mission: its scene, its columns and its phases' actions."""
+        columns = [column.name for column in column_layout(plan)]
+        return cls(server, initial_scene(plan), columns, {p.name: p.action for p in plan.phases}, pacer)
 
     def altitude(self, t: float) -> float | None:
         """No altitude: the server does not replace the site's seafloor."""
         return None
 
-    def publish(self, t: float, q: NDArray[np.float64], pose: NDArray[np.float64], phase: str) -> None:
-        """Serve the step at simulated time ``t`` [s] (after pacing it)."""
+    def publish(
+        self,
+        t: float,
+        q: NDArray[np.float64],
+        pose: NDArray[np.float64],
+        phase: str,
+        row: Mapping[str, float] | None = None,
+    ) -> None:
+        """Serve the step at simulated time ``t`` [s] (after pacing it).
+
+        A step that logged a row serves every channel of a recorded row (task values, activations,
+        velocities...); any other step serves the transforms, the joint angles and the poses.
+        """
         if self.pacer is not None:
             self.pacer.wait(t)
         self._scene(t)
         if phase != self._phase:
             self._phase = phase
             self.channels.log_phase(t, phase)
-        self.channels.log_state(t, q, pose)
+        if row is None:
+            self.channels.log_state(t, q, pose)
+        else:
+            self.channels.log_row(row)
+            self.rows += 1
         self.steps += 1
 
     def close(self) -> None:

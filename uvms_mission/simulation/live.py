@@ -8,6 +8,7 @@ packets and clocks live with the implementations.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Protocol
 
 from uvms_mission.base.arrays import FloatArray
@@ -31,9 +32,13 @@ class LiveLink(Protocol):
         """
         ...
 
-    def publish(self, t: float, q: FloatArray, pose: FloatArray, phase: str) -> None:
+    def publish(
+        self, t: float, q: FloatArray, pose: FloatArray, phase: str, row: Mapping[str, float] | None = None
+    ) -> None:
         """The state of the step at simulated time ``t`` [s]: joints [rad], vehicle pose [m, rad], phase.
 
-        Called once per step, the last one included, after the command is computed.
+        Called once per step, the last one included, after the command is computed. ``row`` is the
+        row the step logged (``results.csv`` column -> value, in the columns' order; NaN where the
+        CSV has an empty cell), ``None`` on a step that logged no row (see ``simulation.log_every``).
         """
         ...

@@ -178,10 +178,11 @@ def simulate(
 
     started = time.perf_counter()
     phase_names = [phase.name for phase in plan.phases]
+    column_names = [column.name for column in column_layout(plan)]
     every = max(1, int(progress_every))
     while not state.finished[0]:
         if stepwise:
-            _one_step(plan, layout, state, snapshot, parts, python_tasks, link, phase_names)
+            _one_step(plan, layout, state, snapshot, parts, python_tasks, link, (phase_names, column_names))
         else:
             next_stop = 0 if state.step[0] == 0 else (int(state.step[0]) // every + 1) * every
             step.run_steps(layout, state, snapshot, parts, min(next_stop, layout.steps))
@@ -192,7 +193,7 @@ def simulate(
     wall_time = time.perf_counter() - started
     data = np.array(state.log[: int(state.log_count[0])])
     summary = _summary(plan, state, link, wall_time, startup, "python" if python_tasks.indices else "compiled")
-    return RunResult([column.name for column in column_layout(plan)], data, phase_names, summary)
+    return RunResult(column_names, data, phase_names, summary)
 
 
 def _one_step(
@@ -203,9 +204,11 @@ def _one_step(
     parts: Any,
     python_tasks: _PythonTasks,
     link: LiveLink | None,
-    phase_names: list[str],
+    names: tuple[list[str], list[str]],
 ) -> None:
+    phase_names, column_names = names
     t = int(state.step[0]) * plan.dt
+    rows_before = int(state.log_count[0])
     if link is not None and link.altitude_source is not None:
         reading = link.altitude(t)
         state.reading_given[0] = 1
@@ -216,7 +219,9 @@ def _one_step(
     if not state.error[0]:
         step.end_step(layout, state, snapshot, parts)
     if link is not None and not state.error[0]:
-        link.publish(t, np.array(snapshot.q), np.array(snapshot.pose), phase_names[int(state.phase[0])])
+        rows = int(state.log_count[0])
+        row = dict(zip(column_names, state.log[rows - 1].tolist(), strict=True)) if rows > rows_before else None
+        link.publish(t, np.array(snapshot.q), np.array(snapshot.pose), phase_names[int(state.phase[0])], row)
 
 
 def _raise_on_error(plan: Plan, layout: Layout, state: RunState) -> None:

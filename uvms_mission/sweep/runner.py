@@ -127,15 +127,14 @@ class _Prefix:
         self.waiting: dict[int, bool] = {}  # finished points beyond the prefix
         self.stopped_at: int | None = None
 
-    def add(self, index: int, success: bool) -> bool:
-        """Count a finished point; whether the interval of the prefix is now narrow enough."""
+    def add(self, index: int, success: bool) -> None:
+        """Count a finished point; :attr:`stopped_at` is set once the prefix's interval is narrow enough."""
         self.waiting[index] = success
         while self.stopped_at is None and self.count in self.waiting:
             self.successes += self.waiting.pop(self.count)
             self.count += 1
             if wilson_halfwidth(self.successes, self.count, self.level) <= self.halfwidth:
                 self.stopped_at = self.count
-        return self.stopped_at is not None
 
 
 def run_sweep(
@@ -256,8 +255,8 @@ class _Sweeping:
         self.report.reused += sign * row.reused
         self.successes += sign * bool(row.success)
 
-    def _finish(self, index: int, outcome: PointOutcome) -> bool:
-        """Append a finished point's row; whether the sweep may stop now."""
+    def _finish(self, index: int, outcome: PointOutcome) -> None:
+        """Append a finished point's row and count it (the stopping rule included)."""
         sweep = self.sweep
         point = self.handed.pop(index)
         if outcome.result is not None:  # came back from a worker without our files
@@ -272,12 +271,11 @@ class _Sweeping:
         if self.on_row is not None:
             self.on_row(row)
         if self.prefix is None:
-            return False
+            return
         self.ahead[index] = row
-        stop = self.prefix.add(index, bool(success))
+        self.prefix.add(index, bool(success))
         for settled in [i for i in self.ahead if i < self.prefix.count]:
             del self.ahead[settled]
-        return stop
 
     def _append(self, row: SweepRow) -> None:
         success_cells = [] if self.sweep.success is None else [row.success]

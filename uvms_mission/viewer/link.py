@@ -26,7 +26,7 @@ import ipaddress
 import math
 import socket
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import TracebackType
 
@@ -238,7 +238,9 @@ class ViewerLink:
         distance = self._replies.distance
         return None if distance is None or self._down <= 0.0 else distance * self._down
 
-    def publish(self, t: float, q: FloatArray, pose: FloatArray, phase: str) -> None:
+    def publish(
+        self, t: float, q: FloatArray, pose: FloatArray, phase: str, row: Mapping[str, float] | None = None
+    ) -> None:
         """Pace, then send the step's arm and vehicle packets (best-effort).
 
         Raises:

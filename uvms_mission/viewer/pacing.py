@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,6 +75,13 @@ class Pacer:
         """No altitude: a pacer does not replace the site's seafloor."""
         return None
 
-    def publish(self, t: float, q: NDArray[np.float64], pose: NDArray[np.float64], phase: str) -> None:
+    def publish(
+        self,
+        t: float,
+        q: NDArray[np.float64],
+        pose: NDArray[np.float64],
+        phase: str,
+        row: Mapping[str, float] | None = None,
+    ) -> None:
         """Pace the step at simulated time ``t`` [s]."""
         self.wait(t)

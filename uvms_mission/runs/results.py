@@ -46,6 +46,9 @@ MCAP_FILE = "run.mcap"  # uvms run --mcap, uvms export: the run for Foxglove
 # mission's text and its scene: name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.
 MoreFiles = Callable[[RunResult, str, dict[str, Any]], Mapping[str, bytes]]
 
+# libyaml's emitter when PyYAML has it: the same text (the representers are Python's in both), 4x faster.
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
 
 def _csv_line(cells: list[str]) -> str:
     buffer = io.StringIO()
@@ -146,7 +149,7 @@ def effective_mission_text(mission: MissionRecord | GivesRecord) -> str:
         + (f" with overrides {list(mission.overrides)}" if mission.overrides else "")
         + "\n"
     )
-    return header + yaml.safe_dump(data, sort_keys=False)
+    return header + yaml.dump(data, Dumper=_DUMPER, sort_keys=False)
 
 
 def scene_text(plan: Plan, result: RunResult, scene: dict[str, Any] | None = None) -> str:

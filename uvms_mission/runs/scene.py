@@ -87,8 +87,8 @@ def _seafloor_grid(plan: Plan, result: RunResult) -> dict[str, Any]:
     half = max(half, float(np.max(np.abs(xs - centre_x))) + 1.0, float(np.max(np.abs(ys - centre_y))) + 1.0)
     grid_x = np.linspace(centre_x - half, centre_x + half, SEAFLOOR_SAMPLES)
     grid_y = np.linspace(centre_y - half, centre_y + half, SEAFLOOR_SAMPLES)
-    heights = [[plan.environment.seafloor.height(float(gx), float(gy)) for gx in grid_x] for gy in grid_y]
-    return {"x": grid_x.tolist(), "y": grid_y.tolist(), "z": heights}
+    x_list, y_list = grid_x.tolist(), grid_y.tolist()
+    return {"x": x_list, "y": y_list, "z": plan.environment.seafloor.heights(x_list, y_list)}
 
 
 def scene_description(plan: Plan, result: RunResult) -> dict[str, Any]:

@@ -35,6 +35,7 @@ This module imports numba: only the code that runs a mission imports it.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import subprocess
@@ -225,13 +226,19 @@ def unit_list(units: dict[str, Any]) -> list[jit.Kernel]:
 
 
 def parts_for(units: dict[str, Any]) -> Parts:
-    """The :class:`Parts` record of :func:`units_for`'s units (compiling or loading each)."""
-    measures = [marked.dispatcher() for marked in units["measures"]]
+    """The :class:`Parts` record of :func:`units_for`'s units (compiling or loading each).
+
+    A record holds function pointers only, so the runs of one process that use the same units
+    share one (the points of a sweep: typing its fields costs more than a short run's step loop).
+    """
+    return _parts_of(tuple(units["measures"]), *(units[name] for name in _FIELDS[1:]))
+
+
+@functools.lru_cache(maxsize=64)
+def _parts_of(measure_units: tuple[jit.Kernel, ...], *others: jit.Kernel) -> Parts:
+    measures = [marked.dispatcher() for marked in measure_units]
     measures += [_no_measure.dispatcher()] * (MAX_TASK_TYPES - len(measures))
-    return _make_parts(
-        tuple(measures),
-        *(units[name].dispatcher() for name in _FIELDS[1:]),
-    )
+    return _make_parts(tuple(measures), *(marked.dispatcher() for marked in others))
 
 
 # ------------------------------------------------------------------------------ compiling in parallel

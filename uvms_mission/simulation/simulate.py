@@ -69,22 +69,25 @@ def _bind_parts(
 
     units = parts.units_for(plan)
     entries = [step.run_steps, *([step.begin_step, step.end_step] if stepwise else [])]
-    # Argument types only (no return type): the key a later call from Python looks the cache up by.
-    core = (typeof(layout), typeof(state), typeof(snapshot), parts.PARTS_TYPE)
-    signatures = {step.run_steps: (*core, types.int64), step.begin_step: core, step.end_step: core}
+    compile_step = None
+    # Typing the layout is a sweep point's biggest cost after its run: only when something may be missing.
+    if not all(entry.is_compiled for entry in entries):
+        # Argument types only (no return type): the key a later call from Python looks the cache up by.
+        core = (typeof(layout), typeof(state), typeof(snapshot), parts.PARTS_TYPE)
+        signatures = {step.run_steps: (*core, types.int64), step.begin_step: core, step.end_step: core}
+        if not all(entry.is_compiled or jit.is_cached(entry, signatures[entry]) for entry in entries):
 
-    def compile_step() -> None:
-        for entry in entries:
-            entry.dispatcher().compile(signatures[entry])
+            def compile_step() -> None:
+                for entry in entries:
+                    entry.dispatcher().compile(signatures[entry])
 
     def announce() -> None:
         if notice is not None:
             notice("compiling the numeric kernels this mission needs (once; then cached)")
 
-    cached = all(entry.is_compiled or jit.is_cached(entry, signatures[entry]) for entry in entries)
     # The worker compiles while this process waits: an interrupt then is held as during a compile.
     with HOLD.held():
-        parts.compile_units(parts.unit_list(units), parts.default_workers(), announce, None if cached else compile_step)
+        parts.compile_units(parts.unit_list(units), parts.default_workers(), announce, compile_step)
     loaded = parts.parts_for(units)
     _warm_up(layout, new_run_state(plan, layout), snapshot, loaded, stepwise)
     return loaded, time.perf_counter() - started

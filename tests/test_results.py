@@ -14,6 +14,7 @@ from uvms_mission.runs.results import EXPECTED_RUN, RESULTS_FILE, results_csv_te
 from uvms_mission.simulation.run_result import RunResult
 
 from .conftest import run_mission
+from .trajectories import shipped_missions
 
 ASSETS = Path(__file__).parent / "assets"
 
@@ -107,3 +108,18 @@ def test_a_folder_of_runs_not_named_by_time_asks_for_one_of_them(tmp_path):
         write_run(tmp_path / "runs" / name, fake_run())
     message = one_problem(tmp_path / "runs")
     assert "a folder of 4 run folders (0000, 0001, 0002 and 1 more), none named by a start time" in message
+
+
+@pytest.mark.parametrize("name", sorted(shipped_missions()))
+def test_the_effective_mission_is_pyyamls_own_text(name):
+    # libyaml's emitter writes the text; it must be the pure-Python emitter's, byte for byte.
+    import yaml
+
+    from uvms_mission import api
+    from uvms_mission.runs.results import effective_mission_text, record_of
+
+    mission = api.load(shipped_missions()[name], ["simulation.duration=1"])
+    text = effective_mission_text(mission)
+    document = record_of(mission).document
+    assert text.split("\n", 1)[1] == yaml.dump(document, Dumper=yaml.SafeDumper, sort_keys=False)
+    assert yaml.safe_load(text) == document

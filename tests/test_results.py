@@ -123,3 +123,42 @@ def test_the_effective_mission_is_pyyamls_own_text(name):
     document = record_of(mission).document
     assert text.split("\n", 1)[1] == yaml.dump(document, Dumper=yaml.SafeDumper, sort_keys=False)
     assert yaml.safe_load(text) == document
+
+
+DAMAGES = {  # file -> (its damaged text, the line named, what the message says)
+    "empty table": ("results.csv", "", 1, "is empty"),
+    "no phase column": ("results.csv", "t,x\n0,1\n", 1, "no 'phase' column"),
+    "header only": ("results.csv", "t,phase\n", 2, "holds no rows"),
+    "short row": ("results.csv", "t,phase,x\n0,a,1\n0.1,a\n", 3, "the row has 2 cells, the header 3"),
+    "not a number": ("results.csv", "t,phase,x\n0,a,1\n0.1,a,abc\n", 3, "x: 'abc' is not a number"),
+    "summary cut short": ("summary.json", '{"mission": "fake",\n "completed"', 2, "not valid JSON"),
+    "summary a list": ("summary.json", "[1, 2]", 1, "holds a JSON list, not an object"),
+    "scene cut short": ("scene.json", "{", 1, "not valid JSON"),
+}
+
+
+@pytest.mark.parametrize("damage", sorted(DAMAGES))
+def test_a_damaged_run_file_is_one_located_problem(tmp_path, damage):
+    from uvms_mission.viz import read_run_data
+
+    run_dir = write_run(NewRunFolder(tmp_path / "runs" / "fake"), fake_run())
+    name, text, line, said = DAMAGES[damage]
+    (run_dir / name).write_text(text)
+    with pytest.raises(InputError) as caught:
+        read_run_data(run_dir)
+    (problem,) = caught.value.problems
+    assert (problem.file, problem.line) == (str(run_dir / name), line)
+    assert said in str(problem) and "\n" not in str(problem)
+
+
+def test_the_commands_that_read_a_run_refuse_a_damaged_one_in_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from uvms_mission.cli import app
+
+    run_dir = write_run(NewRunFolder(tmp_path / "runs" / "fake"), fake_run())
+    (run_dir / "summary.json").write_text("{")
+    for command in (["report", str(run_dir)], ["plot", str(run_dir)], ["export", str(run_dir)]):
+        done = CliRunner().invoke(app, command)
+        assert done.exit_code == 2, (command, done.output)
+        assert "Traceback" not in done.output and f"{run_dir / 'summary.json'}:1:2: not valid JSON" in done.output

@@ -43,7 +43,7 @@ class Seafloor(abc.ABC):
         kind, parameters, grid = self.pack()
         return float(seafloor_height(kind, parameters, grid, float(x), float(y)))
 
-    def heights(self, xs: Sequence[float], ys: Sequence[float]) -> list[list[float]]:
+    def heights_over(self, xs: Sequence[float], ys: Sequence[float]) -> list[list[float]]:
         """Heights ``z`` [m] over the grid ``xs`` x ``ys``: row ``i`` is ``ys[i]``, column ``j`` is ``xs[j]``."""
         kind, parameters, grid = self.pack()
         return [[float(seafloor_height(kind, parameters, grid, float(x), float(y))) for x in xs] for y in ys]

@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from uvms_mission.runs.results import SCENE_FILE, read_run, run_folder_of
+from uvms_mission.runs.results import SCENE_FILE, read_json_object, read_run, run_folder_of
 
 
 @dataclass(frozen=True)
@@ -94,5 +93,5 @@ def read_run_data(run_dir: str | Path) -> RunData:
     path = run_folder_of(run_dir)
     columns, phases, summary = read_run(path)
     scene_path = path / SCENE_FILE
-    scene = json.loads(scene_path.read_text(encoding="utf-8")) if scene_path.is_file() else {}
+    scene = read_json_object(scene_path) if scene_path.is_file() else {}
     return RunData(path, columns, phases, summary, scene)

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from uvms_mission.errors import InputError, OutputError, Problem
+from uvms_mission.errors import InputError, OutputError, Problem, shorten
 from uvms_mission.runs.folders import (
     LATEST,
     NewRunFolder,
@@ -319,7 +319,8 @@ def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dic
         the phase name of every row, and the summary.
 
     Raises:
-        InputError: the directory holds no complete run.
+        InputError: the directory holds no complete run, or one of its files is damaged (the
+            problem names the file, the row or line, and the column).
     """
     run_dir = Path(run_dir)
     csv_path, summary_path = run_dir / RESULTS_FILE, run_dir / SUMMARY_FILE
@@ -327,14 +328,72 @@ def read_run(run_dir: str | Path) -> tuple[dict[str, np.ndarray], list[str], dic
         raise InputError(
             [Problem(str(run_dir), 0, 0, "", f"not a run directory (needs {RESULTS_FILE} and {SUMMARY_FILE})")]
         )
-    with csv_path.open(newline="", encoding="utf-8") as handle:
-        reader = csv.reader(handle)
-        header = next(reader)
-        rows = list(reader)
+    header, rows = _csv_table(csv_path)
     phase_index = header.index("phase")
     phases = [row[phase_index] for row in rows]
     columns = {}
     for index, name in enumerate(header):
         if index != phase_index:
-            columns[name] = np.array([float(row[index]) if row[index] != "" else math.nan for row in rows])
-    return columns, phases, json.loads(summary_path.read_text(encoding="utf-8"))
+            try:
+                columns[name] = np.array([float(row[index]) if row[index] != "" else math.nan for row in rows])
+            except ValueError:
+                line, cell = next((n, row[index]) for n, row in enumerate(rows, start=2) if not _is_number(row[index]))
+                raise _damaged(csv_path, line, name, f"{shorten(cell)!r} is not a number") from None
+    return columns, phases, read_json_object(summary_path)
+
+
+def _damaged(path: Path, line: int, field: str, message: str) -> InputError:
+    return InputError([Problem(str(path), line, 0, field, f"{message} (a damaged run file; run the mission again)")])
+
+
+def _is_number(cell: str) -> bool:
+    try:
+        float(cell or "nan")
+    except ValueError:
+        return False
+    return True
+
+
+def _csv_table(path: Path) -> tuple[list[str], list[list[str]]]:
+    """``results.csv``'s header and rows, each row as long as the header, at least one row.
+
+    Raises:
+        InputError: the file cannot be read, is empty, lacks ``t`` or ``phase``, or has a short row.
+    """
+    try:
+        with path.open(newline="", encoding="utf-8") as handle:
+            reader = csv.reader(handle)
+            header = next(reader, None)
+            rows = list(reader)
+    except (OSError, UnicodeError, csv.Error) as error:
+        raise _damaged(path, 0, "", f"cannot be read ({error})") from None
+    if not header:
+        raise _damaged(path, 1, "", "is empty: no header")
+    missing = [name for name in ("t", "phase") if name not in header]
+    if missing:
+        raise _damaged(path, 1, "", f"the header has no {' or '.join(repr(name) for name in missing)} column")
+    if not rows:
+        raise _damaged(path, 2, "", "holds no rows (a run logs its first step at least)")
+    for line, row in enumerate(rows, start=2):
+        if len(row) != len(header):
+            raise _damaged(path, line, "", f"the row has {len(row)} cells, the header {len(header)}")
+    return header, rows
+
+
+def read_json_object(path: Path) -> dict[str, Any]:
+    """A run's JSON file (``summary.json``, ``scene.json``) as a mapping.
+
+    Raises:
+        InputError: the file cannot be read, is not JSON or does not hold an object (line and column named).
+    """
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as error:
+        raise InputError(
+            [Problem(str(path), error.lineno, error.colno, "", f"not valid JSON ({error.msg}); a damaged run file")]
+        ) from None
+    except (OSError, UnicodeError) as error:
+        raise _damaged(path, 0, "", f"cannot be read ({error})") from None
+    if not isinstance(data, dict):
+        raise _damaged(path, 1, "", f"holds a JSON {type(data).__name__}, not an object")
+    return data

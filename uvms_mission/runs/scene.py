@@ -88,7 +88,7 @@ def _seafloor_grid(plan: Plan, result: RunResult) -> dict[str, Any]:
     grid_x = np.linspace(centre_x - half, centre_x + half, SEAFLOOR_SAMPLES)
     grid_y = np.linspace(centre_y - half, centre_y + half, SEAFLOOR_SAMPLES)
     x_list, y_list = grid_x.tolist(), grid_y.tolist()
-    return {"x": x_list, "y": y_list, "z": plan.environment.seafloor.heights(x_list, y_list)}
+    return {"x": x_list, "y": y_list, "z": plan.environment.seafloor.heights_over(x_list, y_list)}
 
 
 def scene_description(plan: Plan, result: RunResult) -> dict[str, Any]:

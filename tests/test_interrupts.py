@@ -60,7 +60,7 @@ def test_an_interrupt_during_a_compile_is_handled_after_it(handler, capsys):
     assert handler == [signal.SIGINT] and len(add_one.overloads) == 1
     assert signal.getsignal(signal.SIGINT) is not HOLD._record and HOLD.depth == 0
     assert capsys.readouterr().err.splitlines() == [
-        "interrupted: stopping once the kernel being compiled is done (Ctrl-C again to quit now)"
+        "interrupted: stopping once the compile in progress is done (Ctrl-C again to quit now)"
     ]
     assert add_one(1) == 2
 
@@ -82,7 +82,7 @@ def test_a_second_interrupt_during_a_compile_quits_at_once():
     done = subprocess.run([sys.executable, "-c", SECOND_PRESS, "handled"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 130 and done.stdout == "", done.stderr
     assert done.stderr.splitlines()[-2:] == [
-        "interrupted: stopping once the kernel being compiled is done (Ctrl-C again to quit now)",
+        "interrupted: stopping once the compile in progress is done (Ctrl-C again to quit now)",
         "interrupted",
     ]
 

@@ -1,5 +1,7 @@
 """Which units compile where: a worker process only when it pays for its own start."""
 
+import signal
+import subprocess
 import sys
 import types
 
@@ -44,7 +46,7 @@ def units(monkeypatch):
         sent.append(names)
         for _, name in names:  # the worker's units land in the cache: loading them compiles nothing here
             getattr(module, name).is_compiled = True
-        return types.SimpleNamespace(wait=lambda: 0)
+        return types.SimpleNamespace(wait=lambda timeout=None: 0, poll=lambda: 0)
 
     monkeypatch.setattr(parts, "_start_worker", start_worker)
     monkeypatch.setattr(jit, "is_cached", lambda marked, signature=None: False)
@@ -78,3 +80,25 @@ def test_one_core_compiles_everything_here(units):
     make, compiled_here, sent = units
     parts.compile_units(make(5), workers=1, started=lambda: None)
     assert sent == [] and len(compiled_here) == 5
+
+
+def test_ctrl_c_while_the_worker_compiles_stops_it_and_compiles_nothing_more(units, monkeypatch):
+    from uvms_mission.base.interrupts import HOLD
+
+    make, compiled_here, sent = units
+    workers = []
+
+    def start_worker(names):  # a worker that would take a minute
+        sent.append(names)
+        workers.append(subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"], start_new_session=True))
+        return workers[-1]
+
+    monkeypatch.setattr(parts, "_start_worker", start_worker)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt), HOLD.held():  # as a run holds it while the units compile
+            parts.compile_units(make(4), workers=2, started=lambda: None, compile_here=lambda: signal.raise_signal(2))
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    # The worker was stopped at once, not waited for; nothing more compiled here, serially.
+    assert workers[0].returncode == -signal.SIGTERM and compiled_here == []

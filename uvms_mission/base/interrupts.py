@@ -27,7 +27,7 @@ from typing import Any
 _Handler = Any  # a callable, signal.SIG_DFL or signal.SIG_IGN
 
 EXIT_INTERRUPTED = 130  # what a shell reports for a process ended by SIGINT
-_FIRST_PRESS = "interrupted: stopping once the kernel being compiled is done (Ctrl-C again to quit now)"
+_FIRST_PRESS = "interrupted: stopping once the compile in progress is done (Ctrl-C again to quit now)"
 
 
 class InterruptHold:
@@ -38,13 +38,30 @@ class InterruptHold:
         self.previous: _Handler = None
         self.received: list[tuple[int, FrameType | None]] = []
         self.listening = False  # to numba's compiler lock
+        self.companions: list[Any] = []  # processes (``subprocess.Popen``) killed with this one on a second press
+
+    @property
+    def pending(self) -> bool:
+        """Whether an interrupt was held and waits for the end of the section (stop what can be stopped)."""
+        return bool(self.received)
 
     def _record(self, number: int, frame: FrameType | None) -> None:
         if self.received:
             print("interrupted", file=sys.stderr, flush=True)
+            for process in self.companions:
+                process.kill()
             os._exit(EXIT_INTERRUPTED)
         self.received.append((number, frame))
         print(_FIRST_PRESS, file=sys.stderr, flush=True)
+
+    @contextmanager
+    def companion(self, process: Any) -> Iterator[None]:
+        """``process`` (a ``subprocess.Popen`` in a session of its own) dies with this one if Ctrl-C quits it."""
+        self.companions.append(process)
+        try:
+            yield
+        finally:
+            self.companions.remove(process)
 
     def enter(self) -> None:
         """Start a held section (sections nest; only the outermost installs the hold)."""

@@ -35,6 +35,7 @@ This module imports numba: only the code that runs a mission imports it.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import os
@@ -48,6 +49,7 @@ from numba import types
 from numba.experimental import structref
 
 from uvms_mission.base import jit
+from uvms_mission.base.interrupts import HOLD
 from uvms_mission.dynamics.plant import advance, advance_signature
 from uvms_mission.math.icat import (
     chain,
@@ -273,18 +275,21 @@ def _start_worker(names: list[tuple[str, str]]) -> subprocess.Popen[bytes] | Non
     )
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join(path for path in sys.path if path))
     try:
+        # A session of its own: the terminal's Ctrl-C reaches this process only, which decides.
         return subprocess.Popen(
             [sys.executable, "-c", code, json.dumps(names)],
             env=environment,
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
+            start_new_session=True,
         )
     except OSError:
         return None
 
 
 SMALL_BATCH = 2  # missing units this process compiles alone when it has nothing else to compile
+WAIT_STEP = 0.1  # [s] between looks at a held Ctrl-C while waiting for the worker
 
 
 def compile_units(
@@ -318,16 +323,38 @@ def compile_units(
     worker = None
     if workers > 1 and remote and jit.cache_dir() is not None:
         worker = _start_worker([owner for owner in map(_owner, remote) if owner is not None])
-    if compile_here is not None:
-        compile_here()
-    for marked in missing:
-        if worker is None or marked not in remote:
-            marked.dispatcher()
-    if worker is not None:
-        # A worker that failed (no memory, killed) leaves its units to this process.
-        worker.wait()
+    try:
+        with HOLD.companion(worker) if worker is not None else contextlib.nullcontext():
+            _compile_alongside(
+                worker, [marked for marked in missing if worker is None or marked not in remote], compile_here
+            )
+    finally:
+        if worker is not None and worker.poll() is None:  # stopped early: an interrupt, an error
+            worker.terminate()
+            worker.wait()
+    if HOLD.pending:  # Ctrl-C: the caller's held section ends now, and acts on it
+        return
+    # A worker that failed (no memory, killed) leaves its units to this process.
     for marked in missing:
         marked.dispatcher()
+
+
+def _compile_alongside(
+    worker: subprocess.Popen[bytes] | None, here: list[jit.Kernel], compile_here: Callable[[], None] | None
+) -> None:
+    """This process's share while the worker compiles its own; stops early once Ctrl-C is held."""
+    if compile_here is not None:
+        compile_here()
+    for marked in here:
+        if HOLD.pending:
+            return
+        marked.dispatcher()
+    while worker is not None and not HOLD.pending:
+        try:
+            worker.wait(timeout=WAIT_STEP)
+            return
+        except subprocess.TimeoutExpired:
+            continue
 
 
 def default_workers() -> int:

@@ -10,11 +10,11 @@ name and renamed: a file named ``*.mcap`` is always complete.
 from __future__ import annotations
 
 import io
-import os
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, BinaryIO
 
+from uvms_mission.base.files import written_whole
 from uvms_mission.errors import InputError, OutputError, Problem
 from uvms_mission.export.recorded_run import open_channels, publish_run, run_data_from_result
 from uvms_mission.export.sdk import foxglove_sdk
@@ -103,19 +103,12 @@ def export_run(run_dir: str | Path, output: str | Path | None = None) -> Path:
     path = Path(output) if output is not None else run.path / MCAP_FILE
     if path.is_dir():
         raise InputError([Problem("--output", 0, 0, "", f"{path} is a folder; give a file name (FILE.mcap)")])
-    staging = path.with_name(f".{path.name}.partial")
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        staging.unlink(missing_ok=True)
-        write_mcap(run, staging, mission_text)
-        os.replace(staging, path)
+        with written_whole(path) as staging:
+            write_mcap(run, staging, mission_text)
         record_output(path)
     except OSError as error:
-        staging.unlink(missing_ok=True)
         raise OutputError(f"cannot write {path}: {error.strerror or error}") from None
-    except BaseException:
-        staging.unlink(missing_ok=True)
-        raise
     return path
 
 

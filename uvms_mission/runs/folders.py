@@ -87,7 +87,7 @@ SWEEP_ENTRIES = frozenset(
 
 _HOST = hashlib.sha1(socket.gethostname().encode(), usedforsecurity=False).hexdigest()[:6]
 _SIDE_FOLDER = re.compile(r"^\.(?P<name>.+)\.uvms-(?P<role>new|old)-(?P<host>[0-9a-f]{6})-(?P<pid>\d+)-\w+$")
-_PARTIAL_FILE = re.compile(r"^\..+\.partial$")  # results.write_text_atomic's temporary names
+_PARTIAL_FILE = re.compile(r"^\..+\.partial$")  # base.files.written_whole's temporary names
 _EARLIER_STAGING = re.compile(r"^\.(?P<name>.+)\.partial-\w{8}$")  # staging folders of version 0.1.0
 _RUN_NUMBER = re.compile(r"^\d+$")
 _RUN_TIME = "%Y%m%d-%H%M%S"  # a NewRunFolder's name: its UTC start time, then -2, -3... when taken
@@ -165,9 +165,7 @@ def is_run_folder(folder: Path) -> bool:
 
 
 def _write_manifest(folder: Path, entries: Iterable[str]) -> None:
-    staging = folder / f".{MANIFEST}.partial"
-    staging.write_text(manifest_text(entries), encoding="utf-8")
-    os.replace(staging, folder / MANIFEST)
+    write_text_atomic(folder / MANIFEST, manifest_text(entries))
 
 
 def record_output(path: Path) -> None:

@@ -27,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.base.files import written_whole
 from uvms_mission.runs.folders import record_output
 from uvms_mission.runs.reading import RunData
 from uvms_mission.viz.matplotlib_backend import pyplot
@@ -430,9 +431,8 @@ def save_figures(figures: dict[str, Figure], output: Path, fmt: str = "png") -> 
     paths = []
     for name, figure in figures.items():
         path = output / f"{name}.{fmt}"
-        staging = path.with_name(f".{path.name}.partial")
-        figure.savefig(staging, format=fmt, dpi=110)
-        staging.replace(path)
+        with written_whole(path) as staging:
+            figure.savefig(staging, format=fmt, dpi=110)
         plt.close(figure)
         paths.append(path)
     return paths

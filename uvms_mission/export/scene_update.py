@@ -4,7 +4,7 @@ World entities: the seafloor as a triangle mesh over the sampled grid, the site'
 spheres, pipe cylinders) and named points with their labels. Robot entities are *frame-locked*:
 each is drawn once in its own frame and follows it as the transforms move (a nominal box for the
 vehicle, the mounting, one polyline per arm link from its frame back to the previous one along
-the DH offsets, the tool offset). The altitude ray is per row (:func:`altitude_ray`).
+the DH offsets, the tool offset). The altitude ray is per row (:class:`AltitudeRay`).
 """
 
 from __future__ import annotations

@@ -65,3 +65,13 @@ def test_uvms_replay_foxglove_serves_a_client(tmp_path):
     assert client.error is None
     activations = client.decoded("/tasks/activation")
     assert [m["alignment"] for m in activations] == result.column("A.alignment").tolist()
+
+
+def test_a_refused_output_is_refused_before_the_server_waits_for_a_client(tmp_path):
+    (tmp_path / "taken").mkdir()
+    (tmp_path / "taken" / "notes.txt").write_text("mine")
+    # --foxglove-wait 600: without the early check the command would wait ten minutes for a client.
+    args = ["run", "ex3", "--foxglove", "0", "--foxglove-wait", "600", "-o", str(tmp_path / "taken")]
+    result = CliRunner().invoke(app, args)
+    assert result.exit_code == 1 and "serving on" not in result.output, result.output
+    assert (tmp_path / "taken" / "notes.txt").read_text() == "mine"

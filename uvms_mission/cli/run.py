@@ -158,10 +158,12 @@ def _run(
     """Load the mission, open its live link, run it under a progress bar: where it went, its result, the link."""
     from uvms_mission import api
     from uvms_mission.formats.mission.loader import load_mission
-    from uvms_mission.runs.folders import NewRunFolder, default_folder
+    from uvms_mission.runs.folders import NewRunFolder, check_replaceable, default_folder
 
     more_files = mcap_files(mcap)
     mission = load_mission(resolve_or_note(file, out=out), set_, max_steps)
+    if output is not None:  # refused before a live link waits for its client, not after
+        check_replaceable(output, force)
     link = run_link(ctx, fox, live, mission, out)
     run_dir: Path | NewRunFolder = output if output is not None else NewRunFolder(default_folder(mission.spec.name))
     with out.progress(

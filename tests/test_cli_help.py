@@ -94,3 +94,14 @@ def test_a_flag_given_a_value_is_a_usage_error(tmp_path):
     assert result.exit_code == 2
     assert "unexpected extra argument" in result.output and "(true)" in result.output
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_brackets_in_help_are_shown_not_taken_for_markup(command):
+    # Rich reads "[name]" as a style tag and drops it: pip install 'uvms-mission[foxglove]' lost its extra.
+    click_command = typer.main.get_command(app).get_command(None, command)  # type: ignore[attr-defined]
+    texts = [click_command.help or ""] + [getattr(p, "help", None) or "" for p in click_command.params]
+    shown = " ".join(help_text(command).split())
+    for text in texts:
+        for bracketed in re.findall(r"[\w'-]*\\?\[[\w,=.-]+\][\w'-]*", text):
+            assert bracketed.replace("\\", "") in shown, (command, bracketed)

@@ -29,9 +29,9 @@ def export(
         Path | None, typer.Option("--output", "-o", metavar="FILE", help="the file (default RUN_DIR/run.mcap)")
     ] = None,
 ) -> None:
-    """Write a run as one MCAP file: frames, site scene, task values, activations, commands, phases, metadata.
+    r"""Write a run as one MCAP file: frames, site scene, task values, activations, commands, phases, metadata.
 
-    Needs the foxglove extra (pip install 'uvms-mission[foxglove]'). Exit codes: 0 written, 1 the
+    Needs the foxglove extra (pip install 'uvms-mission\[foxglove]'). Exit codes: 0 written, 1 the
     extra missing or the file not writable, 2 not a run directory or an unknown format.
     """
     out = Reporter()

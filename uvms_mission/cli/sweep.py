@@ -58,7 +58,9 @@ ForceOption = Annotated[
 PointTimeoutOption = Annotated[
     float,
     typer.Option(
-        "--point-timeout", min=0, help="time limit of one point [s]; a point over it fails, the sweep goes on; 0: none"
+        "--point-timeout",
+        min=0,
+        help=r"time limit of one point \[s]; a point over it fails, the sweep goes on; 0: none",
     ),
 ]
 DryRunOption = Annotated[

@@ -69,7 +69,8 @@ OutputOption = Annotated[
 ResumeOption = Annotated[bool, typer.Option("--resume", help="continue the study in DIR (its study.db)")]
 ForceOption = Annotated[bool, typer.Option("--force", help="redo an existing study from scratch")]
 PointTimeoutOption = Annotated[
-    float, typer.Option("--point-timeout", min=0, help="time limit of one trial [s]; over it the trial fails; 0: none")
+    float,
+    typer.Option("--point-timeout", min=0, help=r"time limit of one trial \[s]; over it the trial fails; 0: none"),
 ]
 SetOption = Annotated[
     list[str] | None, typer.Option("--set", metavar="PATH=VALUE", help="fixed override for every trial (repeatable)")

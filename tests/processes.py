@@ -72,6 +72,15 @@ def sleep_then_pid(seconds: float) -> int:
     return os.getpid()
 
 
+def sleep_then_exit(job: tuple[float, int | None]) -> int:
+    """Sleep, then end the worker with the exit code, or return its pid when the code is None."""
+    seconds, code = job
+    time.sleep(seconds)
+    if code is not None:
+        os._exit(code)
+    return os.getpid()
+
+
 def exit_with(code: int) -> None:
     os._exit(code)
 

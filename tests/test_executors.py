@@ -15,7 +15,7 @@ from uvms_mission.sweep import InProcessExecutor, executors
 from uvms_mission.sweep.executors import WorkerPool
 
 from .doc_blocks import marked_block
-from .processes import exit_with, kill_myself, sleep_then_pid, stage_then_sleep, wait_until
+from .processes import exit_with, kill_myself, sleep_then_exit, sleep_then_pid, stage_then_sleep, wait_until
 
 ASSETS = Path(__file__).parent / "assets"
 REPO = Path(__file__).parent.parent
@@ -83,6 +83,25 @@ def test_an_exception_in_a_job_is_that_jobs_failure():
     done = outcomes(WorkerPool(1, int), [(0, "12"), (1, "twelve"), (2, "3")])
     assert done[0] == (12, None) and done[2] == (3, None)
     assert done[1] == (None, "ValueError: invalid literal for int() with base 10: 'twelve'")
+
+
+def test_the_pool_takes_a_job_only_when_a_worker_is_free():
+    # Job 0 kills its worker while job 1 still runs: until the replacement has started, no worker
+    # is free, and a job taken then would wait and go out even if the caller stopped its source
+    # meanwhile (an early-stopped sweep hands out nothing after its stopping point).
+    pool = WorkerPool(2, sleep_then_exit)
+    jobs = [(1.0, 3), (1.5, None), (0.2, None), (0.2, None), (0.2, None)]
+    free_when_taken = []
+
+    def source():
+        for key, job in enumerate(jobs):
+            free_when_taken.append(any(worker.ready and not worker.busy for worker in pool._workers))
+            yield key, job
+
+    done = outcomes(pool, source())
+    assert free_when_taken[1:] == [True] * (len(jobs) - 1)  # the first is taken to start the workers
+    assert done[0] == (None, "the worker process died (exit code 3)")
+    assert all(done[key][1] is None for key in range(1, len(jobs)))
 
 
 def long_plan():

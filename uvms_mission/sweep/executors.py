@@ -24,7 +24,6 @@ import os
 import signal
 import threading
 import time
-from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass
@@ -171,6 +170,7 @@ class InProcessExecutor(Executor):
 
 
 _READY = "ready"
+_END: Any = object()  # the end of a source of jobs
 
 
 def _exit_with_parent(parent_pid: int) -> None:
@@ -195,8 +195,8 @@ def _serve(connection: Connection, parent_pid: int, function: Callable[[Any], An
 
     A worker whose pool has gone (its parent killed, its pipe closed) exits quietly: there is no
     one to tell, and a traceback on the terminal the sweep was started from would only be noise.
-    A busy worker the pool stops (``SIGTERM``: an early stop, the pool closing) unwinds, so that
-    the run folder it was writing is removed, not left half-written beside the finished ones.
+    A busy worker the pool stops (``SIGTERM``: the pool closing on Ctrl-C or an error) unwinds, so
+    that the run folder it was writing is removed, not left half-written beside the finished ones.
     """
     signal.signal(signal.SIGTERM, _unwind)
     threading.Thread(target=_exit_with_parent, args=(parent_pid,), daemon=True).start()
@@ -304,35 +304,37 @@ class WorkerPool:
         Raises:
             UvmsMissionError: a worker process exited while starting (its error is printed).
         """
-        source = iter(jobs)
-        queue: deque[tuple[Any, Any]] = deque()  # at most one job taken ahead of a free worker
-
-        def waiting() -> int:
-            if not queue:
-                queue.extend(itertools.islice(source, 1))
-            return self.size if queue else 0
-
         try:
-            yield from self._serve_jobs(queue, waiting)
+            yield from self._serve_jobs(iter(jobs))
         finally:
             # Stopped early (the caller closed the iterator): busy workers would answer the next map.
             for worker in [worker for worker in self._workers if worker.busy or not worker.ready]:
                 self._drop(worker, kill=True)
 
-    def _serve_jobs(
-        self, queue: deque[tuple[Any, Any]], waiting: Callable[[], int]
-    ) -> Iterator[tuple[Any, Any, str | None]]:
-        while len(self._workers) < min(self.size, waiting()):
-            self._start()
-        while waiting() or any(worker.busy for worker in self._workers):
-            if not self._workers:
+    def _serve_jobs(self, source: Iterator[tuple[Any, Any]]) -> Iterator[tuple[Any, Any, str | None]]:
+        # A job is taken from the source only when a worker is free to run it: a caller that stops
+        # its source (an early-stopped sweep) has nothing handed out after that. The first job is
+        # taken before the workers start, to start none for an empty source.
+        first = next(source, _END)
+        if first is _END:
+            return
+        taken: list[Any] = [first]
+        exhausted = False
+        while True:
+            while not exhausted and len(self._workers) < self.size:  # at the start, and to replace one
                 self._start()
             for worker in self._workers:
-                if worker.ready and not worker.busy and waiting():
-                    worker.key, payload = queue.popleft()
+                if worker.ready and not worker.busy:
+                    job = taken.pop() if taken else next(source, _END)
+                    if job is _END:
+                        exhausted = True
+                        break
+                    worker.key, payload = job
                     worker.connection.send((worker.key, payload))
                     worker.busy = True
                     worker.deadline = time.monotonic() + (self.timeout or 0.0) + self.grace
+            if exhausted and not any(worker.busy for worker in self._workers):
+                return
             deadlines = [worker.deadline for worker in self._workers if worker.busy and self.timeout is not None]
             wait_s = max(0.0, min(deadlines) - time.monotonic()) if deadlines else None
             waited = [worker.connection for worker in self._workers]
@@ -359,13 +361,9 @@ class WorkerPool:
                         )
                     if worker.busy:
                         yield worker.key, None, f"the worker process died ({_exit_text(worker.process.exitcode)})"
-                    if len(self._workers) < min(self.size, waiting() + sum(w.busy for w in self._workers)):
-                        self._start()
                 elif worker.busy and self.timeout is not None and time.monotonic() > worker.deadline:
                     self._drop(worker, kill=True)
                     yield worker.key, None, timed_out_message(self.timeout)
-                    if len(self._workers) < min(self.size, waiting() + sum(w.busy for w in self._workers)):
-                        self._start()
 
     def close(self) -> None:
         """Stop every worker: idle ones are told to exit, busy or starting ones are terminated."""

@@ -74,6 +74,11 @@ def test_dask_local_cluster_and_in_process_give_the_pool_table(pool_table, tmp_p
     expected = read_table(pool_table / "sweep.csv")
     with DaskExecutor("local", 2) as executor:
         run_sweep(load_sweep(SMALL_SWEEP), tmp_path / "dask", executor)
+        executor.shares_files = False  # as a remote cluster: the results come back, this process writes them
+        run_sweep(load_sweep(SMALL_SWEEP), tmp_path / "remote", executor)
+        resumed = run_sweep(load_sweep(SMALL_SWEEP), tmp_path / "remote", executor, resume=True)
+    assert resumed.reused == 4
+    assert read_table(tmp_path / "remote" / "sweep.csv") == expected
     with InProcessExecutor() as executor:
         run_sweep(load_sweep(SMALL_SWEEP), tmp_path / "serial", executor)
     assert read_table(tmp_path / "dask" / "sweep.csv") == expected
@@ -104,6 +109,83 @@ def test_resume_reuses_finished_runs_and_recomputes_changed_ones(tmp_path):
         changed = run_sweep(shorter, output, executor, resume=True)
     assert changed.reused == 0
     assert all(float(row.metrics["end_time"]) <= 5.0 for row in changed.rows)
+
+
+class NotSharingExecutor(InProcessExecutor):
+    """Runs in this process as a remote Dask cluster does: jobs without a run folder; records the points sent."""
+
+    shares_files = False
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.sent: list[int] = []
+
+    def run(self, function, jobs):
+        def sent():
+            for key, job in jobs:
+                assert job.run_dir is None
+                self.sent.append(key)
+                yield key, job
+
+        return super().run(function, sent())
+
+
+def run_stamps(output: Path) -> dict[Path, int]:
+    return {p: p.stat().st_mtime_ns for p in output.glob("runs/*/results.csv")}
+
+
+def test_resume_on_workers_without_the_run_folders_sends_only_the_points_to_run(pool_table, tmp_path):
+    # A remote cluster's workers cannot see the run folders: this process decides what to reuse.
+    output = tmp_path / "sweep"
+    sweep = load_sweep(SMALL_SWEEP)
+    with NotSharingExecutor() as executor:
+        run_sweep(sweep, output, executor)
+        assert executor.sent == [0, 1, 2, 3]
+        assert read_table(output / "sweep.csv") == read_table(pool_table / "sweep.csv")
+        stamps = run_stamps(output)
+        executor.sent.clear()
+        again = run_sweep(sweep, output, executor, resume=True)
+        assert executor.sent == [] and again.reused == 4
+        assert read_table(output / "sweep.csv") == read_table(pool_table / "sweep.csv")
+        assert all(row.reused for row in again.rows)
+        assert run_stamps(output) == stamps  # nothing written again
+        # A folder that no longer holds its point (another hash recorded) is the only one sent.
+        point_file = output / "runs" / "0002" / "point.json"
+        point_file.write_text(point_file.read_text().replace('"hash": "', '"hash": "changed'))
+        once_more = run_sweep(sweep, output, executor, resume=True)
+    assert executor.sent == [2] and once_more.reused == 3
+    assert read_table(output / "sweep.csv") == read_table(pool_table / "sweep.csv")
+
+
+def plain_more_files(result, mission_text, scene):
+    """More files made only from a finished run (no way to add them to a written folder)."""
+    return {"notes.txt": f"{result.summary['steps']} steps\n".encode()}
+
+
+@pytest.mark.parametrize("executor_kind", [InProcessExecutor, NotSharingExecutor])
+def test_resume_with_more_files_reuses_a_point_only_with_all_of_them(tmp_path, executor_kind):
+    from mcap.reader import make_reader
+
+    from uvms_mission.export import run_mcap_files
+    from uvms_mission.runs.folders import read_manifest
+
+    output = tmp_path / "sweep"
+    sweep = load_sweep(SMALL_SWEEP)
+    with executor_kind() as executor:
+        first = run_sweep(sweep, output, executor)  # without --mcap
+        table = read_table(output / "sweep.csv")
+        with_mcap = run_sweep(sweep, output, executor, resume=True, more_files=run_mcap_files)
+        assert with_mcap.reused == 4 and read_table(output / "sweep.csv") == table
+        for row in first.rows:
+            run_dir = output / row.run_dir
+            assert "run.mcap" in (read_manifest(run_dir) or ())
+            with (run_dir / "run.mcap").open("rb") as handle:
+                assert make_reader(handle).get_summary().statistics.message_count > 0
+        # Files a plain function makes from a finished run only: its points run again.
+        plain = run_sweep(sweep, output, executor, resume=True, more_files=plain_more_files)
+    assert plain.reused == 0
+    assert all((output / row.run_dir / "notes.txt").is_file() for row in plain.rows)
+    assert read_table(output / "sweep.csv") == table
 
 
 def test_broken_points_are_recorded_and_the_rest_completes(tmp_path):

@@ -119,13 +119,30 @@ def export_run(run_dir: str | Path, output: str | Path | None = None) -> Path:
     return path
 
 
-def run_mcap_files(result: RunResult, mission_text: str, scene: dict[str, Any]) -> Mapping[str, bytes]:
-    """The MCAP file of a run that just finished, for its run folder (``uvms run --mcap``, sweeps).
+class RunMcapFiles:
+    """The MCAP file of a run, for its run folder (``uvms run --mcap``, sweeps).
 
-    Args:
-        result: the finished run, its provenance recorded: the simulation's own values (no CSV rounding).
-        mission_text: the effective mission (``mission.yaml``).
-        scene: the run's scene (``scene.json``).
+    Called as ``run_mcap_files(result, mission_text, scene)``, it makes the file from a run that just
+    finished; a sweep resumed with ``--mcap`` writes it into a reused run folder that lacks it
+    (:class:`~uvms_mission.runs.results.FolderFiles`).
     """
-    run = run_data_from_result(result, scene, Path(str(result.summary.get("mission", "run"))))
-    return {MCAP_FILE: mcap_bytes(run, mission_text)}
+
+    names = (MCAP_FILE,)
+
+    def __call__(self, result: RunResult, mission_text: str, scene: dict[str, Any]) -> Mapping[str, bytes]:
+        """The MCAP file of a finished run.
+
+        Args:
+            result: the finished run, its provenance recorded: the simulation's own values (no CSV rounding).
+            mission_text: the effective mission (``mission.yaml``).
+            scene: the run's scene (``scene.json``).
+        """
+        run = run_data_from_result(result, scene, Path(str(result.summary.get("mission", "run"))))
+        return {MCAP_FILE: mcap_bytes(run, mission_text)}
+
+    def into_folder(self, run_dir: Path) -> None:
+        """Write ``RUN_DIR/run.mcap`` from the folder's files (:func:`export_run`), recorded in its manifest."""
+        export_run(run_dir)
+
+
+run_mcap_files = RunMcapFiles()

@@ -688,7 +688,7 @@ class SweepFolder:
             )
 
     def mark(self, complete: bool) -> None:
-        """Write the sweep marker (``complete``: every point has been run).
+        """Write the sweep marker (``complete``: the sweep finished, every point ran or the stopping rule was met).
 
         Raises:
             OutputError: the folder is not writable.

@@ -15,7 +15,7 @@ import os
 from collections.abc import Callable, Mapping
 from datetime import datetime, timedelta
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 import yaml
@@ -45,6 +45,35 @@ MCAP_FILE = "run.mcap"  # uvms run --mcap, uvms export: the run for Foxglove
 # More files of a run folder, made from the finished run (provenance recorded), its effective
 # mission's text and its scene: name -> bytes. ``uvms run --mcap`` and ``uvms sweep --mcap`` add the MCAP file.
 MoreFiles = Callable[[RunResult, str, dict[str, Any]], Mapping[str, bytes]]
+
+
+@runtime_checkable
+class FolderFiles(Protocol):
+    """:data:`MoreFiles` that name their files and can also add them to a written run folder.
+
+    A sweep resumed with more files (``uvms sweep --resume --mcap``) reuses a point's run folder
+    only if it holds them all: the missing ones are added from the folder. A plain
+    :data:`MoreFiles` function makes its files only from a finished run, so its points are run
+    again. Workers receive it: an instance of a module-level class.
+
+    Attributes:
+        names: the files made.
+    """
+
+    names: tuple[str, ...]
+
+    def __call__(self, result: RunResult, mission_text: str, scene: dict[str, Any]) -> Mapping[str, bytes]:
+        """The files made from a finished run (as a :data:`MoreFiles` function)."""
+        ...
+
+    def into_folder(self, run_dir: Path) -> None:
+        """Write the files into a written run folder, each recorded in its manifest.
+
+        Raises:
+            UvmsMissionError: the folder lacks what they are made from, or cannot be written.
+        """
+        ...
+
 
 # libyaml's emitter when PyYAML has it: the same text (the representers are Python's in both), 4x faster.
 _DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)

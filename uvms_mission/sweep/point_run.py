@@ -6,7 +6,8 @@ a matching run folder (``resume``) or simulate, write the run folder and compute
 the written files. The calling process only hands out jobs and appends the rows that come back,
 so its work and memory do not grow with the number of points. When the workers do not share this
 machine's files (a remote Dask cluster), the job has no run folder: the result comes back and
-:func:`write_point` writes it here.
+:func:`write_point` writes it here, and ``resume`` is decided here before the point is handed
+out (:func:`reused_here`).
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from uvms_mission.formats.mission.loader import LoadedMission, load_mission, mis
 from uvms_mission.formats.yamlfile import Positions
 from uvms_mission.runs.folders import remove_run_folder
 from uvms_mission.runs.provenance import mission_hash
-from uvms_mission.runs.results import MoreFiles, json_text, read_run, write_run_directory
+from uvms_mission.runs.results import FolderFiles, MoreFiles, json_text, read_run, write_run_directory
 from uvms_mission.simulation.plan import Plan
 from uvms_mission.simulation.run_result import RunResult
 from uvms_mission.sweep.executors import simulate_plan
@@ -136,6 +137,58 @@ def _recorded_hash(run_dir: Path) -> str | None:
         return None
 
 
+def _holds_more_files(more_files: MoreFiles | None, run_dir: Path) -> bool:
+    """Whether ``run_dir`` holds every file ``more_files`` makes, the missing ones written now when they can be."""
+    if more_files is None:
+        return True
+    if not isinstance(more_files, FolderFiles):
+        return False  # its files are made from a finished run only
+    if all((run_dir / name).is_file() for name in more_files.names):
+        return True
+    try:
+        more_files.into_folder(run_dir)
+    except UvmsMissionError:
+        return False
+    return all((run_dir / name).is_file() for name in more_files.names)
+
+
+def reused_run(recipe: PointRecipe, plan: Plan, digest: str, run_dir: Path) -> PointOutcome | None:
+    """The outcome of a run folder that already holds this very point (``resume``); None when it must run.
+
+    The folder is reused when its recorded hash is the point's, it reads back as a whole run, and
+    it holds every file ``recipe.more_files`` makes (a missing MCAP file is written from the folder).
+    """
+    if _recorded_hash(run_dir) != digest:
+        return None
+    try:
+        metrics = point_metrics(recipe.metric_names, plan, run_dir)
+    except (OSError, ValueError, UvmsMissionError):
+        return None  # not a complete run after all: run it again
+    if not _holds_more_files(recipe.more_files, run_dir):
+        return None
+    return PointOutcome("ok", metrics, reused=True, digest=digest)
+
+
+def reused_here(recipe: PointRecipe, point: Point, run_dir: Path) -> PointOutcome | None:
+    """``resume`` decided where the run folders are, before the point goes to a worker that cannot see them.
+
+    Only the point's mission is built and hashed (validation, no simulation); None when the point
+    must run: no matching run folder, or an invalid point (its worker reports why).
+    """
+    recorded = _recorded_hash(run_dir)
+    if recorded is None:
+        return None
+    try:
+        mission = point_mission(recipe, point)
+        digest = mission_hash(mission.record())
+        if digest != recorded:
+            return None
+        plan = compile_mission(mission)
+    except UvmsMissionError:
+        return None
+    return reused_run(recipe, plan, digest, run_dir)
+
+
 def run_point(job: PointJob) -> PointOutcome:
     """Run one point: validate, compile, reuse or simulate, write its run folder, measure it.
 
@@ -147,15 +200,14 @@ def run_point(job: PointJob) -> PointOutcome:
         mission = point_mission(recipe, job.point)
         digest = mission_hash(mission.record())
         plan = compile_mission(mission)
-        if job.resume and run_dir is not None and _recorded_hash(run_dir) == digest:
-            try:
-                return PointOutcome("ok", point_metrics(recipe.metric_names, plan, run_dir), reused=True, digest=digest)
-            except (OSError, ValueError, InputError):
-                pass  # not a complete run after all: run it again
     except UvmsMissionError as error:
         if run_dir is not None:
             remove_run_folder(run_dir)
         return PointOutcome("failed", error=one_line(error))
+    if job.resume and run_dir is not None:
+        reused = reused_run(recipe, plan, digest, run_dir)
+        if reused is not None:
+            return reused
     outcome = simulate_plan(plan, recipe.timeout)
     if outcome.result is None:
         if run_dir is not None:

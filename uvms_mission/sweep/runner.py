@@ -2,7 +2,8 @@
 
 Output directory layout::
 
-    DIR/.uvms-sweep         the marker of a sweep folder (JSON; ``complete`` once every point ran)
+    DIR/.uvms-sweep         the marker of a sweep folder (JSON; ``complete`` once the sweep finished:
+                            every point ran or the stopping rule was met)
     DIR/sweep.yaml          copy of the sweep file (the equivalent sweep file of a --param sweep)
     DIR/sweep.csv           one row per finished run: index, status, parameters, metrics, [success], error
     DIR/sweep.json          what the sweep did: counts, executor, and the success rate with its intervals
@@ -14,7 +15,9 @@ which write their own run folders; this process holds neither the points nor the
 ``sweep.csv`` is valid at every instant (appended row by row, sorted once at the end), so an
 interrupted sweep leaves a valid table of what finished. ``resume`` reuses a run folder whose
 hash matches the point's effective mission (defaults filled in, overrides applied) and the
-package version.
+package version, and that holds every file ``more_files`` makes (a missing MCAP file is written
+from the folder). Workers that see the run folders decide it; for workers that do not (a remote
+Dask cluster) this process does, before handing the point out, and a reused point goes nowhere.
 
 With a success condition, ``until_halfwidth`` stops the sweep once the Wilson interval of the
 first k points (in index order, whatever order they finish in) is narrower than plus or minus
@@ -35,7 +38,7 @@ from uvms_mission.runs.results import MoreFiles, json_text
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.intervals import DEFAULT_LEVEL, SuccessRate, wilson_halfwidth
 from uvms_mission.sweep.loader import LoadedSweep, sweep_recipe
-from uvms_mission.sweep.point_run import PointJob, PointOutcome, run_point, write_point
+from uvms_mission.sweep.point_run import PointJob, PointOutcome, reused_here, run_point, write_point
 from uvms_mission.sweep.points import Point
 from uvms_mission.sweep.table import TableWriter, read_table_rows, typed_cell
 
@@ -247,6 +250,11 @@ class _Sweeping:
             if self.prefix is not None and self.prefix.stopped_at is not None:
                 return
             self.handed[index] = point
+            if self.resume and not shared:  # the workers cannot see the run folders: reuse is decided here
+                reused = reused_here(self.recipe, point, self.run_dir_of(index))
+                if reused is not None:
+                    self._finish(index, reused)
+                    continue
             yield index, PointJob(self.recipe, index, point, self.run_dir_of(index) if shared else None, self.resume)
 
     def _count(self, row: SweepRow, sign: int) -> None:

@@ -38,6 +38,7 @@ from uvms_mission.formats.mission.loader import DEFAULT_MAX_STEPS
 from uvms_mission.runs.folders import open_sweep_folder, remove_run_folder
 from uvms_mission.runs.results import json_text
 from uvms_mission.study.loader import LoadedStudy
+from uvms_mission.study.schema import Sampler
 from uvms_mission.study.space import distributions, point_of
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.metrics import metric_text
@@ -104,7 +105,7 @@ def _optuna() -> Any:
     return optuna
 
 
-def make_sampler(kind: str, seed: int) -> Any:
+def make_sampler(kind: Sampler, seed: int) -> Any:
     """The Optuna sampler called ``kind`` (tpe, cmaes, random), seeded.
 
     Raises:

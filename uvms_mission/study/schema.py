@@ -21,7 +21,7 @@ from uvms_mission.sweep.schema import MAX_CONDITION_LENGTH, MissionPath, Value
 
 MAX_TRIALS = 10_000  # trials in one study
 MAX_BATCH = 256  # trials asked for at once
-SAMPLERS = ("tpe", "cmaes", "random")
+Sampler = Literal["tpe", "cmaes", "random"]  # how trials are chosen (names: typing.get_args(Sampler))
 
 
 class _Strict(BaseModel):
@@ -81,7 +81,7 @@ class StudySpec(_Strict):
     batch: Annotated[int, Field(ge=1, le=MAX_BATCH)] = Field(
         default=4, description="trials asked for together (the study's course depends on it, not on the workers)"
     )
-    sampler: Literal["tpe", "cmaes", "random"] = Field(default="tpe", description="how trials are chosen")
+    sampler: Sampler = Field(default="tpe", description="how trials are chosen")
     seed: Annotated[int, Field(ge=0)] = Field(default=0, description="seed of the sampler")
     overrides: dict[MissionPath, Value] = Field(
         default_factory=dict, description="dotted path -> value, fixed for every trial"

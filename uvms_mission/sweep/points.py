@@ -140,11 +140,6 @@ class Points(Sequence[Point]):
         return {path: point[path] for path in self.paths}
 
 
-def expand_with_origins(spec: SweepSpec) -> list[tuple[Point, Origin]]:
-    """Every run point of a sweep with the index of the value each parameter took, as a list; see :class:`Points`."""
-    return list(Points(spec).with_origins())
-
-
 def expand(spec: SweepSpec) -> list[Point]:
     """Every run point of a sweep as a list, in the order the runs are numbered; see :class:`Points`."""
     return list(Points(spec))

@@ -188,6 +188,25 @@ def test_resume_with_more_files_reuses_a_point_only_with_all_of_them(tmp_path, e
     assert read_table(output / "sweep.csv") == table
 
 
+@pytest.mark.parametrize("executor_kind", [InProcessExecutor, NotSharingExecutor])
+def test_a_point_that_fails_on_resume_leaves_no_earlier_run_folder(tmp_path, executor_kind):
+    text = """name: turns_invalid
+mission: small.yaml
+mode: zip
+parameters:
+  tasks.orientation.gain: [0.8, {gain}]
+overrides: {{simulation.duration: 2}}
+metrics: [completed]
+"""
+    output = tmp_path / "out"
+    with executor_kind() as executor:
+        run_sweep(load_sweep(write_sweep(tmp_path, text.format(gain=0.5))), output, executor)
+        assert (output / "runs" / "0001").is_dir()
+        again = run_sweep(load_sweep(write_sweep(tmp_path, text.format(gain=-1))), output, executor, resume=True)
+    assert [row.status for row in again.rows] == ["ok", "failed"]
+    assert sorted(p.name for p in (output / "runs").iterdir()) == ["0000"]  # the table lists no run 0001
+
+
 def test_broken_points_are_recorded_and_the_rest_completes(tmp_path):
     path = write_sweep(
         tmp_path,

@@ -234,9 +234,10 @@ class _Sweeping:
             # After the stopping rule is met no point is handed out, and the points in flight are
             # waited for (then left out): a worker stopped mid-point would leave a half-written run.
             for index, value, error in executor.run(run_point, self._jobs(executor.shares_files)):
-                if error is not None:
+                outcome = value if error is None else PointOutcome("failed", error=error)
+                if outcome.status == "failed":  # an earlier run of the point goes (a worker may not see it)
                     remove_run_folder(self.run_dir_of(index))
-                self._finish(index, value if error is None else PointOutcome("failed", error=error))
+                self._finish(index, outcome)
             complete = True
         finally:
             self._settle()

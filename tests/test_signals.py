@@ -109,7 +109,7 @@ def test_ctrl_c_in_a_sweep_stops_the_workers_and_leaves_a_true_table(tmp_path, w
             os.killpg(sweep.pid, signal.SIGKILL)
     assert sweep.returncode == 130, stderr
     # Pressed while a kernel compiles, Ctrl-C is first acknowledged by the compile's hold.
-    lines = [line for line in stderr.splitlines() if not line.startswith("interrupted: stopping once the kernel")]
+    lines = [line for line in stderr.splitlines() if not line.startswith("interrupted: stopping once the compile")]
     assert lines[0] == "interrupted: stopping the workers..." and "Traceback" not in stderr
     said = re.fullmatch(r"interrupted: out/sweep.csv holds the (\d+) finished points.*--resume.*", lines[-1])
     finished = int(said[1])

@@ -105,6 +105,27 @@ class InterruptHold:
 HOLD = InterruptHold()
 
 
+@contextmanager
+def sigint_handled(handler: _Handler) -> Iterator[bool]:
+    """``handler`` takes ``SIGINT`` during the block; yields whether it was installed.
+
+    Only the main thread may set a handler, and one installed outside Python (``None``) could not
+    be restored: there the block runs with the handler as it is.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield False
+        return
+    previous = signal.getsignal(signal.SIGINT)
+    if previous is None:
+        yield False
+        return
+    signal.signal(signal.SIGINT, handler)
+    try:
+        yield True
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def hold_while_compiling() -> None:
     """Hold Ctrl-C whenever numba's compiler lock is held (once per process; needs numba)."""
     from numba.core import event

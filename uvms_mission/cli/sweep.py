@@ -16,6 +16,7 @@ import typer
 from rich.table import Table
 from rich.text import Text
 
+from uvms_mission.base.interrupts import sigint_handled
 from uvms_mission.cli.app import EXIT_FAILURE, MaxSteps, cell, command_set, literal
 from uvms_mission.cli.examples import resolve_or_note
 from uvms_mission.cli.foxglove import McapOption, mcap_files
@@ -173,10 +174,6 @@ def _row_document(row: SweepRow, parameters: list[str], metrics: list[str], succ
 @contextmanager
 def interrupt_acknowledged(out: Reporter) -> Iterator[None]:
     """Ctrl-C says at once that the sweep is stopping; a second one is ignored while it stops."""
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
     interrupted = threading.Event()
 
     def acknowledge(number: int, frame: FrameType | None) -> None:
@@ -185,14 +182,11 @@ def interrupt_acknowledged(out: Reporter) -> Iterator[None]:
         interrupted.set()
         raise KeyboardInterrupt
 
-    previous = signal.signal(signal.SIGINT, acknowledge)
-    try:
+    with sigint_handled(acknowledge):
         yield
         # Raised inside a C callback (numba compiling), the interrupt is printed and swallowed there.
         if interrupted.is_set():
             raise KeyboardInterrupt
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 def _dry_run_table(loaded: LoadedSweep) -> Table:

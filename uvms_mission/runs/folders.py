@@ -38,7 +38,6 @@ import shutil
 import signal
 import socket
 import tempfile
-import threading
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager, suppress
 from dataclasses import dataclass
@@ -48,6 +47,7 @@ from types import TracebackType
 from typing import Any
 
 from uvms_mission.base.files import write_text_atomic
+from uvms_mission.base.interrupts import sigint_handled
 from uvms_mission.errors import OutputError, OutputExistsError
 from uvms_mission.version import __version__
 
@@ -343,16 +343,11 @@ def _locked(folder: Path, wait: bool = True) -> Iterator[None]:
 @contextmanager
 def _interrupts_deferred() -> Iterator[None]:
     """Hold Ctrl-C back until the block is done (a swap is never left half way by a KeyboardInterrupt)."""
-    previous = signal.getsignal(signal.SIGINT)
-    if threading.current_thread() is not threading.main_thread() or previous is None:
-        yield
-        return
     caught: list[int] = []
-    signal.signal(signal.SIGINT, lambda number, frame: caught.append(number))
     try:
-        yield
+        with sigint_handled(lambda number, frame: caught.append(number)):
+            yield
     finally:
-        signal.signal(signal.SIGINT, previous)
         if caught:
             signal.raise_signal(signal.SIGINT)
 

@@ -32,6 +32,7 @@ from multiprocessing.process import BaseProcess
 from types import FrameType, TracebackType
 from typing import Any
 
+from uvms_mission.base.interrupts import sigint_handled
 from uvms_mission.errors import SimulationError, UvmsMissionError
 from uvms_mission.simulation.plan import Plan
 from uvms_mission.simulation.run_result import RunResult
@@ -226,15 +227,8 @@ def _unwind(number: int, frame: FrameType | None) -> None:
 @contextmanager
 def _sigint_ignored() -> Iterator[None]:
     """Ctrl-C ignored while a worker is spawned: it starts (and stays) deaf to it; the pool stops it."""
-    previous = signal.getsignal(signal.SIGINT)
-    if threading.current_thread() is not threading.main_thread() or previous is None:
+    with sigint_handled(signal.SIG_IGN):
         yield
-        return
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
 
 
 def _exit_text(code: int | None) -> str:

@@ -220,3 +220,32 @@ def test_the_command_line_says_what_is_wrong(tmp_path):
     assert document["direction"] == "maximize" and len(document["trials"]) == 4
     assert {t["parameters"]["coordination"] for t in document["trials"]} <= {"single", "parallel"}
     assert document["command"].startswith("uvms run ") and (tmp_path / "out" / "figures" / "history.png").is_file()
+
+
+def test_resume_on_workers_without_the_run_folders_reuses_a_trial_a_kill_left_written(tmp_path):
+    import optuna
+
+    from tests.test_sweep import NotSharingExecutor
+    from uvms_mission.study.runner import distributions
+    from uvms_mission.study.space import point_of
+    from uvms_mission.sweep.point_run import PointJob, run_point
+
+    study = _study(tmp_path, trials=4)
+    with InProcessExecutor() as executor:
+        run_study(study, tmp_path / "out", executor)
+    # As a killed tune leaves it: a trial asked (RUNNING in the database) whose run folder was written.
+    storage = f"sqlite:///{(tmp_path / 'out' / 'study.db').resolve()}"
+    stored = optuna.load_study(study_name=study.spec.name, storage=storage)
+    stored.enqueue_trial({GAIN: 1.5})  # a gain that stops within the 8 s
+    asked = stored.ask(distributions(study.spec.parameters))
+    point = point_of(study.spec.parameters, asked.params)
+    run_dir = tmp_path / "out" / "runs" / f"{asked.number:04d}"
+    written = run_point(PointJob(study.recipe(None), asked.number, point, run_dir, False))
+    assert written.status == "ok"
+    stamp = (run_dir / "results.csv").stat().st_mtime_ns
+    resumed = _study(tmp_path, trials=5)
+    with NotSharingExecutor() as executor:
+        run_study(resumed, tmp_path / "out", executor, resume=True)
+    assert asked.number not in executor.sent and (run_dir / "results.csv").stat().st_mtime_ns == stamp
+    told = optuna.load_study(study_name=study.spec.name, storage=storage).trials[asked.number]
+    assert told.state.name == "COMPLETE" and told.value == written.metrics["entered.stop"]

@@ -42,7 +42,8 @@ from uvms_mission.study.schema import Sampler
 from uvms_mission.study.space import distributions, point_of
 from uvms_mission.sweep.executors import Executor
 from uvms_mission.sweep.metrics import metric_text
-from uvms_mission.sweep.point_run import PointJob, PointOutcome, run_point, write_point
+from uvms_mission.sweep.point_run import PointJob, PointOutcome, reused_here, run_point, write_point
+from uvms_mission.sweep.points import Point
 
 OPTUNA_MISSING = "Optuna is not installed; install the extra: pip install 'uvms-mission[tune]'"
 STORAGE_FILE = "study.db"
@@ -394,10 +395,15 @@ class _Trials:
         trials = {trial.number: trial for trial in pending}
         points = {number: point_of(self.loaded.spec.parameters, trial.params) for number, trial in trials.items()}
         shared = self.executor.shares_files
-        jobs = [
-            (number, PointJob(self.recipe, number, point, self.run_dir_of(number) if shared else None, resume=True))
-            for number, point in points.items()
-        ]
+        jobs = []
+        for number, point in points.items():
+            # Workers that cannot see the run folders cannot reuse one (a trial a killed tune left written).
+            reused = None if shared else reused_here(self.recipe, point, self.run_dir_of(number))
+            if reused is not None:
+                self._tell_outcome(trials[number], points[number], reused)
+            else:
+                run_dir = self.run_dir_of(number) if shared else None
+                jobs.append((number, PointJob(self.recipe, number, point, run_dir, resume=True)))
         for number, value, failure in self.executor.run(run_point, jobs):
             outcome = value if failure is None else PointOutcome("failed", error=failure)
             if failure is not None:
@@ -405,10 +411,13 @@ class _Trials:
             if outcome.result is not None:  # from a worker without our files
                 job = PointJob(self.recipe, number, points[number], self.run_dir_of(number))
                 outcome = write_point(job, outcome.result)
-            relative = f"{RUNS_DIR}/{self.run_dir_of(number).name}"
-            row = _tell(self.optuna, self.study, trials[number], outcome, self.loaded, points[number], relative)
-            if self.on_trial is not None:
-                self.on_trial(row)
+            self._tell_outcome(trials[number], points[number], outcome)
+
+    def _tell_outcome(self, trial: Any, point: Point, outcome: PointOutcome) -> None:
+        relative = f"{RUNS_DIR}/{self.run_dir_of(trial.number).name}"
+        row = _tell(self.optuna, self.study, trial, outcome, self.loaded, point, relative)
+        if self.on_trial is not None:
+            self.on_trial(row)
 
     def _counted(self) -> int:
         """Trials that count towards ``trials``: told, and not cut short by a kill."""

@@ -25,7 +25,7 @@ from uvms_mission.runs.folders import (
     SWEEP_ENTRIES,
     NewRunFolder,
     default_folder,
-    is_run_folder,
+    is_our_run_folder,
     open_sweep_folder,
     read_manifest,
     record_output,
@@ -58,7 +58,7 @@ def write_generation(target: Path, generation: int, force: bool = True) -> Path:
 
 def generation_of(folder: Path) -> int:
     """The generation of a complete, consistent run folder (fails on a partial or mixed one)."""
-    assert is_run_folder(folder), sorted(os.listdir(folder))
+    assert is_our_run_folder(folder), sorted(os.listdir(folder))
     columns, phases, summary = read_run(folder)
     generation = summary["generation"]
     assert set(columns["x"]) == {float(generation)} and len(phases) == 3000
@@ -83,7 +83,7 @@ def test_a_run_folders_manifest_lists_exactly_what_its_writer_wrote(tmp_path):
 def test_a_new_kind_of_file_in_a_run_is_replaced_by_force(tmp_path):
     # A writer's new output needs no list elsewhere: the manifest says it is the run's.
     out = write_run(tmp_path / "out", fake_result(1), extra={"attitude.npz": b"\x93NUMPY"})
-    assert "attitude.npz" in read_manifest(out) and is_run_folder(out)
+    assert "attitude.npz" in read_manifest(out) and is_our_run_folder(out)
     assert generation_of(write_generation(out, 2)) == 2
     assert not (out / "attitude.npz").exists()
 
@@ -107,7 +107,7 @@ def test_a_run_folder_of_an_earlier_version_is_recognised_by_its_marker_and_file
     out = write_generation(tmp_path / "out", 1, force=False)
     (out / MANIFEST).unlink()
     (out / "figures").mkdir()
-    assert is_run_folder(out) and "figures" in EARLIER_RUN_ENTRIES
+    assert is_our_run_folder(out) and "figures" in EARLIER_RUN_ENTRIES
     record_output(out / "report.html")  # written into it now: it gets a manifest of what it holds
     assert read_manifest(out) == {"results.csv", "summary.json", "mission.yaml", "figures", "report.html"}
     (out / MANIFEST).unlink()
@@ -121,7 +121,7 @@ def test_a_run_folder_of_an_earlier_version_is_recognised_by_its_marker_and_file
 def test_a_run_folder_whose_manifest_is_unreadable_is_not_known_to_be_ours(tmp_path):
     out = write_generation(tmp_path / "out", 1, force=False)
     (out / MANIFEST).write_text("{not json")
-    assert not is_run_folder(out)
+    assert not is_our_run_folder(out)
     with pytest.raises(OutputExistsError, match="did not write"):
         write_generation(out, 2)
 
@@ -211,7 +211,7 @@ def test_runs_without_output_get_new_timestamped_folders_and_latest(tmp_path, mo
     said = [re.search(r"results in\s+(\S+)", text).group(1) for text in (first.output, second.output)]
     assert sorted(Path(path).name for path in said) == folders
     assert os.readlink("runs/small/latest") == Path(said[1]).name  # relative, to the newest
-    assert is_run_folder(Path("runs/small/latest"))
+    assert is_our_run_folder(Path("runs/small/latest"))
     assert sorted(os.listdir(tmp_path)) == ["runs"] and sorted(os.listdir("runs")) == ["small"]
 
 
@@ -448,7 +448,7 @@ def test_a_sweep_refuses_folders_of_others_where_its_runs_go(small_sweep):
             run_sweep(load_sweep(ASSETS / "sweep_small.yaml"), small_sweep, executor, **{flag: True})
         assert "nothing was changed" in str(caught.value)
         assert (small_sweep / "sweep.csv").read_text() == table
-    assert is_run_folder(small_sweep / "runs" / "0001")
+    assert is_our_run_folder(small_sweep / "runs" / "0001")
 
 
 def test_a_folder_that_is_not_a_sweep_is_never_resumed_or_forced(tmp_path):

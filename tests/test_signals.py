@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from uvms_mission.cli import app
-from uvms_mission.runs.folders import is_run_folder
+from uvms_mission.runs.folders import is_our_run_folder
 from uvms_mission.sweep.metrics import MACHINE_METRICS
 
 from .processes import group_members, needs_proc, uvms, wait_until
@@ -63,7 +63,7 @@ def test_kill_9_of_a_run_leaves_nothing_that_looks_complete_and_the_next_run_tid
     again = subprocess.run(
         uvms("run", str(ASSETS / "small.yaml"), "-o", "out", "-q"), cwd=tmp_path, capture_output=True, timeout=120
     )
-    assert again.returncode == 0 and os.listdir(tmp_path) == ["out"] and is_run_folder(tmp_path / "out")
+    assert again.returncode == 0 and os.listdir(tmp_path) == ["out"] and is_our_run_folder(tmp_path / "out")
 
 
 def test_kill_9_during_a_forced_replacement_keeps_a_whole_run(tmp_path):
@@ -77,7 +77,7 @@ def test_kill_9_during_a_forced_replacement_keeps_a_whole_run(tmp_path):
         except subprocess.TimeoutExpired:
             run.kill()
         run.communicate()
-        assert is_run_folder(tmp_path / "out")
+        assert is_our_run_folder(tmp_path / "out")
         assert {"results.csv", "summary.json", "mission.yaml", "scene.json"} <= set(os.listdir(tmp_path / "out"))
 
 
@@ -146,7 +146,7 @@ def test_kill_9_of_a_sweep_takes_its_workers_and_resume_finishes_it(tmp_path, un
         if group_members(sweep.pid):
             os.killpg(sweep.pid, signal.SIGKILL)
     runs = tmp_path / "out" / "runs"
-    assert all(is_run_folder(runs / name) for name in os.listdir(runs) if not name.startswith("."))
+    assert all(is_our_run_folder(runs / name) for name in os.listdir(runs) if not name.startswith("."))
     resumed = subprocess.run([*command, "--resume"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert table_rows(table) == uninterrupted

@@ -156,7 +156,7 @@ def run_folder_entries(folder: Path) -> frozenset[str]:
     return listed | {RUN_MARKER, MANIFEST}
 
 
-def is_run_folder(folder: Path) -> bool:
+def is_our_run_folder(folder: Path) -> bool:
     """Whether ``folder`` is a run folder this program wrote: a run marker and only the entries it records."""
     try:
         return read_marker(folder, "run") is not None and not _foreign_entries(folder, run_folder_entries(folder))
@@ -424,7 +424,7 @@ def _tidy(parent: Path, name: str | None) -> None:
         try:
             if entry.is_symlink():
                 path.unlink()
-            elif match["role"] == "old" and not os.path.lexists(target) and is_run_folder(path):
+            elif match["role"] == "old" and not os.path.lexists(target) and is_our_run_folder(path):
                 os.rename(path, target)
                 logger.warning(f"note: {target}: restored the run that a killed replacement had set aside")
             elif _ours_to_remove(path):
@@ -621,7 +621,7 @@ def _point_latest(base: Path, name: str) -> None:
 
 def remove_run_folder(folder: Path) -> None:
     """Remove a run folder this program wrote (anything else is left alone)."""
-    if folder.is_dir() and not folder.is_symlink() and is_run_folder(folder):
+    if folder.is_dir() and not folder.is_symlink() and is_our_run_folder(folder):
         shutil.rmtree(folder, ignore_errors=True)
 
 
@@ -672,7 +672,8 @@ class SweepFolder:
         taken = []
         for name in names:
             path = self.runs / name
-            if path.is_symlink() or (path.exists() and not (path.is_dir() and (is_run_folder(path) or _empty(path)))):
+            ours = path.is_dir() and (is_our_run_folder(path) or _empty(path))
+            if path.is_symlink() or (path.exists() and not ours):
                 taken.append(name)
         if taken:
             raise OutputExistsError(

@@ -17,9 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from uvms_mission.errors import InputError, Problem
-from uvms_mission.runs.folders import read_manifest
 from uvms_mission.runs.provenance import PROVENANCE_KEY, iso_utc, parse_iso_utc
-from uvms_mission.runs.results import RESULTS_FILE, SUMMARY_FILE
+from uvms_mission.runs.results import SUMMARY_FILE, holds_run
 
 FROM_PROVENANCE = "provenance"
 FROM_MODIFIED = "modified"
@@ -77,14 +76,6 @@ def _relative(path: Path, root: Path) -> str:
         return str(path)
 
 
-def is_run_folder(path: Path) -> bool:
-    """Whether ``path`` holds a run: ``summary.json`` and ``results.csv``, listed in its manifest if it has one."""
-    listed = read_manifest(path)
-    if listed is not None and not {SUMMARY_FILE, RESULTS_FILE} <= listed:
-        return False
-    return (path / SUMMARY_FILE).is_file() and (path / RESULTS_FILE).is_file()
-
-
 def read_entry(path: Path) -> RunEntry | None:
     """The entry of one run folder; None when its summary does not parse."""
     summary_path = path / SUMMARY_FILE
@@ -117,7 +108,7 @@ def find_runs(directory: str | Path) -> list[RunEntry]:
     entries = []
     for folder, subfolders, _files in os.walk(root):
         path = Path(folder)
-        if is_run_folder(path):
+        if holds_run(path):
             subfolders.clear()
             entry = read_entry(path)
             if entry is not None:

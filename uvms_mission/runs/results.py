@@ -27,6 +27,7 @@ from uvms_mission.runs.folders import (
     StagedRun,
     name_listing,
     newest_timed_run,
+    read_manifest,
     read_marker,
     stage_run,
 )
@@ -278,7 +279,10 @@ def write_run_directory(
 
 
 def holds_run(folder: Path) -> bool:
-    """Whether ``folder`` holds a run's results (``results.csv`` and ``summary.json``)."""
+    """Whether ``folder`` holds a run: ``results.csv`` and ``summary.json``, listed in its manifest if it has one."""
+    listed = read_manifest(folder)
+    if listed is not None and not {SUMMARY_FILE, RESULTS_FILE} <= listed:
+        return False
     return (folder / RESULTS_FILE).is_file() and (folder / SUMMARY_FILE).is_file()
 
 

@@ -85,6 +85,19 @@ def test_a_key_follows_the_field_names_of_a_named_tuple_constant(monkeypatch):
     assert after != before
 
 
+def test_a_key_follows_the_defaults_of_a_kernel_and_of_its_callees(monkeypatch):
+    from uvms_mission.tasks import altitude, forms
+
+    before = jit.content_key(forms.value_of), jit.content_key(altitude.measure)
+    with monkeypatch.context() as patch:
+        jit._keys.clear()
+        # An omitted argument's default is compiled in: another default is another kernel.
+        patch.setattr(forms.value_of.py_func, "__defaults__", (0, 0))
+        after = jit.content_key(forms.value_of), jit.content_key(altitude.measure)
+    jit._keys.clear()
+    assert after[0] != before[0] and after[1] != before[1]
+
+
 def test_keys_are_the_same_in_every_process():
     code = (
         "from uvms_mission.base import jit; from uvms_mission.simulation import step; "

@@ -209,6 +209,9 @@ def _content_key(function: Any, visiting: set[int]) -> str:
     if function.__closure__:
         for cell in function.__closure__:
             _value_digest(cell.cell_contents, digest, visiting)
+    if function.__defaults__:  # an omitted argument's default is compiled in as a constant
+        digest.update(b"defaults")
+        _value_digest(function.__defaults__, digest, visiting)
     digest.update(sys.version.encode())
     key = digest.hexdigest()[:20]
     _keys[id(function)] = key

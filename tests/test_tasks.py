@@ -90,6 +90,22 @@ def test_constructor_checks_each_parameter(name):
 # ------------------------------------------------------------------------------- type-specific
 
 
+def test_check_packing_finds_an_end_slot_that_is_not_after_the_fields(monkeypatch):
+    from uvms_mission.testing import checks
+
+    real_slots = checks.slots
+
+    def one_too_far(parameters):
+        layout = real_slots(parameters)
+        return layout._replace(end=(layout.end[0] + 1, *layout.end[1:]))
+
+    checks.check_packing(task_class("minimum_altitude"), ROBOT)  # it packs the top of its buffer at end
+    monkeypatch.setattr(checks, "slots", one_too_far)
+    with pytest.raises(AssertionError, match=r"minimum_altitude: SLOTS.end \(1, 0, 0, 1, 0, 0\) is entry 1"):
+        checks.check_packing(task_class("minimum_altitude"), ROBOT)
+
+
+
 @pytest.mark.parametrize("dofs", ["rotation", "translation"])
 def test_alignment_partial_dofs_keep_their_block(dofs):
     Alignment = task_class("alignment")

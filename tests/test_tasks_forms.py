@@ -21,11 +21,13 @@ from uvms_mission.tasks.forms import (
     TaskArgumentError,
     Unpacked,
     check_values,
+    choice_of,
     floats_of,
     form_of,
     integers_of,
     packed_size,
     slots,
+    value_of,
 )
 from uvms_mission.tasks.parameters import GoalRef, NonNegative, PointRef, Positive, Vector3, Vector6, parameter
 from uvms_mission.tasks.parameters import JointNumbers as JointNumbersType
@@ -115,6 +117,53 @@ def test_a_value_its_form_refuses_is_named(values, message):
     with pytest.raises(TaskArgumentError, match=message) as refused:
         check_values(Mixed, values)
     assert refused.value.field in (*values, "")
+
+
+@dataclass(frozen=True)
+class Trailing:
+    """One-entry fields after per-joint and per-row ones (where only the full start reads them)."""
+
+    limits: list[float] = parameter("per joint", form=FloatList("joint"))
+    height: float = parameter("[m]", 1.5)
+    joints: JointNumbersType = parameter("1-based", factory=lambda: [1, 3])
+    mode: Literal["slow", "fast"] = parameter("which", "fast")
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_value_of_and_choice_of_read_a_slot_after_sized_fields_with_joints_and_rows(compiled):
+    layout = slots(Trailing)
+    assert (
+        layout.height == (0, 1, 0, 1, 0, 0) and layout.mode == (0, 0, 1, 1, 0, 0) and layout.end == (1, 1, 0, 1, 0, 0)
+    )
+    joints, rows = 3, 2
+    packed = np.array([0.1, 0.2, 0.3, 1.5, 7.0])  # limits, height, then a derived value at end
+    integers = np.array([0, 2, 1], dtype=np.int64)  # joints 1, 3 (0-based), then "fast"
+    if compiled:
+        jit.activate()
+    read_value = value_of if compiled else value_of.py_func
+    read_choice = choice_of if compiled else choice_of.py_func
+    assert read_value(packed, layout.height, joints, rows) == 1.5
+    assert read_value(packed, layout.end, joints, rows) == 7.0
+    assert read_choice(integers, layout.mode, joints, rows) == 1
+    # Without the joints and rows, such a slot is refused (it was read at its fixed part: the wrong entry).
+    for read, array, slot in ((read_value, packed, layout.height), (read_value, packed, layout.end),
+                              (read_choice, integers, layout.mode)):  # fmt: skip
+        with pytest.raises(
+            ValueError, match=r"starts after a per-joint or per-row field.*value_of\(parameters, slot, joints, rows\)"
+        ):
+            read(array, slot)
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_a_slot_at_a_fixed_place_reads_the_same_with_or_without_joints_and_rows(compiled):
+    layout = slots(Mixed)
+    packed = np.array([0.25, 9.0, 9.0])
+    if compiled:
+        jit.activate()
+    read_value = value_of if compiled else value_of.py_func
+    read_choice = choice_of if compiled else choice_of.py_func
+    assert read_value(packed, layout.gain_like) == read_value(packed, layout.gain_like, 5, 2) == 0.25
+    assert read_choice(np.array([4, 2, 0], dtype=np.int64), (0, 0, 0, 1, 0, 0)) == 4
 
 
 def test_the_bounds_of_an_annotation_are_checked():

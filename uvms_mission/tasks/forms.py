@@ -436,13 +436,45 @@ def integers_of(integers: IntArray, slot: tuple[int, int, int, int, int, int], j
     return integers[start:stop]
 
 
-@kernel(inline=True)
-def value_of(parameters: FloatArray, slot: tuple[int, int, int, int, int, int]) -> float:
-    """A one-entry field at a fixed place (a :class:`Scalar` before any sized field), by its slot."""
-    return parameters[slot[0]]
+_MOVING_SLOT = (
+    "this slot starts after a per-joint or per-row field: read it with the arm's joint count and the "
+    "task's rows, value_of(parameters, slot, joints, rows) or choice_of(integers, slot, joints, rows)"
+)
 
 
 @kernel(inline=True)
-def choice_of(integers: IntArray, slot: tuple[int, int, int, int, int, int]) -> int:
-    """A :class:`Choice` or :class:`Flag` at a fixed place, by its slot: the choice's index, or 0/1."""
-    return integers[slot[0]]
+def value_of(
+    parameters: FloatArray,
+    slot: tuple[int, int, int, int, int, int],
+    joints: int | None = None,
+    rows: int | None = None,
+) -> float:
+    """A one-entry field (a :class:`Scalar`) or the first value after the fields (``SLOTS.end``), by its slot.
+
+    With ``joints`` and ``rows`` it reads any slot; without them, only one at a fixed place (before
+    any per-joint or per-row field): another raises ``ValueError``, which names the fix. The slot is
+    a module constant of the kernel, so the check and the offsets cost nothing at run time.
+    """
+    if joints is None or rows is None:
+        if slot[1] != 0 or slot[2] != 0:
+            raise ValueError(_MOVING_SLOT)
+        return parameters[slot[0]]
+    return parameters[slot[0] + slot[1] * joints + slot[2] * rows]
+
+
+@kernel(inline=True)
+def choice_of(
+    integers: IntArray,
+    slot: tuple[int, int, int, int, int, int],
+    joints: int | None = None,
+    rows: int | None = None,
+) -> int:
+    """A :class:`Choice` or :class:`Flag`, by its slot: the choice's index, or 0/1.
+
+    ``joints`` and ``rows`` as for :func:`value_of`.
+    """
+    if joints is None or rows is None:
+        if slot[1] != 0 or slot[2] != 0:
+            raise ValueError(_MOVING_SLOT)
+        return integers[slot[0]]
+    return integers[slot[0] + slot[1] * joints + slot[2] * rows]

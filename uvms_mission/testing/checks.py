@@ -13,8 +13,9 @@ random states of the course's ``robust`` robot over a flat floor, and raises ``A
 naming the first that fails:
 
 - the declaration is complete and the mission schema has a model for it;
-- each parameter is written once: the packed numbers, the slots a kernel reads them by and the
-  construction all derive from the ``Parameters`` fields;
+- each parameter is written once: the packed numbers, the slots a kernel reads them by (and
+  ``end``, where the values a type derives follow them) and the construction all derive from the
+  ``Parameters`` fields;
 - ``J ydot`` is the rate of the control variable (central finite differences along random
   motions, in the frame the declaration names), or, for velocity tasks, a fixed map of full row
   rank;
@@ -40,7 +41,16 @@ from uvms_mission.models.environment import Environment, PlaneSeafloor
 from uvms_mission.models.integrators import integrate_exp
 from uvms_mission.models.kinematics import NEEDS_OF_ATTRIBUTE, Kinematics, State
 from uvms_mission.models.robot import Robot
-from uvms_mission.tasks.forms import NOTHING, packed_size, parameter_fields, slots
+from uvms_mission.tasks.forms import (
+    NOTHING,
+    choice_of,
+    floats_of,
+    integers_of,
+    packed_size,
+    parameter_fields,
+    slots,
+    value_of,
+)
 from uvms_mission.tasks.registry import check_declaration
 from uvms_mission.tasks.task import Task, TaskArgumentError
 
@@ -173,7 +183,8 @@ def check_packing(cls: type[Task], robot: Robot) -> None:
     """Each parameter is written once: packing, the kernel's slots and construction derive from it.
 
     The packed numbers are the fields' packed forms in declaration order (derived values may
-    follow the floats); each field's slot (what a kernel reads by name) addresses its own; a
+    follow the floats); each field's slot (what a kernel reads by name, through the accessors a
+    kernel calls) addresses its own, and ``end`` the entry right after the fields' floats; a
     task constructed from the example's parameters packs the same numbers.
     """
     task = cls.example(robot)
@@ -184,19 +195,32 @@ def check_packing(cls: type[Task], robot: Robot) -> None:
     for field in parameter_fields(cls.Parameters):
         if field.name not in layout._fields:
             continue
-        start, per_joint, per_row, size, size_joint, size_row = getattr(layout, field.name)
-        first = start + per_joint * joints + per_row * rows
-        packed = integers if field.form.floats == NOTHING else floats
-        expected = field.form.pack(getattr(task.parameters, field.name))
-        stop = first + size + size_joint * joints + size_row * rows
+        slot = getattr(layout, field.name)
+        reads_integers = field.form.floats == NOTHING
+        packed = integers if reads_integers else floats
+        expected = np.asarray(field.form.pack(getattr(task.parameters, field.name)))
+        read = (integers_of if reads_integers else floats_of).py_func(packed, slot, joints, rows)
         np.testing.assert_array_equal(
-            packed[first:stop], expected, err_msg=f"{cls.name}: the slot of {field.name} does not address its values"
+            read, expected, err_msg=f"{cls.name}: the slot of {field.name} does not address its values"
         )
+        if tuple(slot[3:]) == (1, 0, 0):  # one entry: what value_of / choice_of read
+            one = (choice_of if reads_integers else value_of).py_func
+            assert one(packed, slot, joints, rows) == expected[0], f"{cls.name}: reading {field.name} by its slot"
+            if slot[1] == slot[2] == 0:
+                assert one(packed, slot) == expected[0], f"{cls.name}: reading {field.name} at its fixed place"
     expected_floats, expected_integers = packed_size(cls.Parameters)
     assert integers.size == expected_integers.fixed + expected_integers.per_joint * joints + (
         expected_integers.per_row * rows
     ), f"{cls.name}.pack() gives {integers.size} integers, its fields {expected_integers}"
-    assert floats.size >= expected_floats.fixed + expected_floats.per_joint * joints + expected_floats.per_row * rows
+    fields_floats = expected_floats.fixed + expected_floats.per_joint * joints + expected_floats.per_row * rows
+    assert floats.size >= fields_floats, f"{cls.name}.pack() gives {floats.size} floats, its fields {fields_floats}"
+    end = layout.end
+    end_first = end[0] + end[1] * joints + end[2] * rows
+    assert end_first == fields_floats and tuple(end[3:]) == (1, 0, 0), (
+        f"{cls.name}: SLOTS.end {tuple(end)} is entry {end_first}, the fields' floats end at {fields_floats}"
+    )
+    if floats.size > fields_floats:  # what pack() derives after the fields, where a kernel reads it
+        assert value_of.py_func(floats, end, joints, rows) == floats[fields_floats]
     again_floats, again_integers = type(task)(**arguments_of(task)).pack()
     np.testing.assert_array_equal(again_floats, floats, err_msg=f"{cls.name}: rebuilt from its parameters")
     np.testing.assert_array_equal(again_integers, integers, err_msg=f"{cls.name}: rebuilt from its parameters")

@@ -90,6 +90,46 @@ def test_constructor_checks_each_parameter(name):
 # ------------------------------------------------------------------------------- type-specific
 
 
+@pytest.mark.parametrize(
+    ("arguments", "field", "message"),
+    [
+        ({"joints": [1], "shape": ["x"]}, "shape", r"shape must be numbers, got \['x'\]"),
+        ({"joints": ["a"], "shape": [0]}, "joints", r"joints must be whole joint numbers, got \['a'\]"),
+        ({"joints": [1.7, 2.2], "shape": [0, 0]}, "joints", r"joints must be whole joint numbers, got \[1.7, 2.2\]"),
+        ({"joints": [1], "shape": [0], "gain": "fast"}, "gain", "gain must be a finite number, got 'fast'"),
+        ({"joints": [1], "shape": [0], "max_speed": np.nan}, "max_speed", "max_speed must be a finite number"),
+    ],
+)
+def test_a_task_built_from_python_names_the_field_of_a_bad_value(arguments, field, message):
+    with pytest.raises(TaskArgumentError, match=message) as refused:
+        task_class("preferred_shape")(**arguments)
+    assert refused.value.field == field
+
+
+def test_a_task_takes_numbers_of_numpy_types():
+    altitude = task_class("altitude")
+    assert altitude(target=np.int64(3)).target == 3.0 and altitude(target=np.float32(2.5), gain=np.int64(1)).gain == 1.0
+    shape = task_class("preferred_shape")(joints=np.array([2, 4]), shape=[np.float32(0.5), 0])
+    assert shape.joints.tolist() == [2, 4] and shape.shape.tolist() == [0.5, 0.0]
+
+
+@pytest.mark.parametrize(
+    ("arguments", "field"),
+    [
+        ({"kind": "two_sided", "lower": [0.0, 1.0], "upper": [1.0, 2.0, 3.0]}, "minimum"),
+        ({"kind": "upper", "upper": "high"}, "maximum"),
+        ({"kind": "lower", "lower": ["low"]}, "minimum"),
+        ({"kind": ["upper"]}, "kind"),
+        ({"buffer": "wide"}, "buffer"),
+        ({"buffer": -1.0}, "buffer"),
+    ],
+)
+def test_an_activation_names_the_field_of_a_bad_value(arguments, field):
+    with pytest.raises(TaskArgumentError, match=field) as refused:
+        Activation(**arguments)
+    assert refused.value.field == field
+
+
 def test_check_packing_finds_an_end_slot_that_is_not_after_the_fields(monkeypatch):
     from uvms_mission.testing import checks
 
@@ -104,6 +144,13 @@ def test_check_packing_finds_an_end_slot_that_is_not_after_the_fields(monkeypatc
     with pytest.raises(AssertionError, match=r"minimum_altitude: SLOTS.end \(1, 0, 0, 1, 0, 0\) is entry 1"):
         checks.check_packing(task_class("minimum_altitude"), ROBOT)
 
+
+def test_joint_limits_name_a_bad_buffer():
+    limits = task_class("joint_limits")
+    for buffer, message in (("wide", "buffer must be numbers"), ([0.1, -0.1] * 3 + [0.1], "non-negative")):
+        with pytest.raises(TaskArgumentError, match=message) as refused:
+            limits(joint_min=ROBOT.joint_min, joint_max=ROBOT.joint_max, buffer=buffer)
+        assert refused.value.field == "buffer"
 
 
 @pytest.mark.parametrize("dofs", ["rotation", "translation"])

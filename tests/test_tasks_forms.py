@@ -1,6 +1,7 @@
 """Task parameters written once: forms inferred from annotations, checks, packing and the kernels' slots."""
 
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Literal
 
 import numpy as np
@@ -111,12 +112,53 @@ def test_the_slot_accessors_read_what_the_fields_packed(compiled):
         ({"target": "dock"}, r"a site point name .* needs a mission's site"),
         ({"shape": []}, "shape must be a non-empty list"),
         ({"colour": 1}, "unknown parameter 'colour'; valid choices: gain_like, joints, limits, mode, note, shape"),
+        ({"shape": ["x"]}, r"shape must be numbers, got \['x'\]"),
+        ({"shape": [[0.1, 0.2], [0.3]]}, "shape must be numbers"),  # ragged
+        ({"shape": [True, False]}, "shape must be numbers"),
+        ({"shape": [1j]}, "shape must be numbers"),
+        ({"joints": ["a"]}, r"joints must be whole joint numbers, got \['a'\]"),
+        ({"joints": [1.7, 2.2]}, r"joints must be whole joint numbers, got \[1.7, 2.2\]"),
+        ({"joints": [2, float("nan")]}, "joints must be whole joint numbers"),
+        ({"joints": None}, "joints must be given, got None"),
+        ({"gain_like": True}, "gain_like must be a finite number, got True"),
+        ({"gain_like": "1.0"}, "gain_like must be a finite number"),
+        ({"gain_like": 10**400}, "gain_like must be a finite number"),
+        ({"target": ["a", "b", "c"]}, "target must be numbers"),
+        ({"mode": ["fast"]}, r"unknown mode \['fast'\]; valid choices: slow, fast"),
+        ({"mode": np.array([1, 2])}, "unknown mode"),
     ],
 )
 def test_a_value_its_form_refuses_is_named(values, message):
     with pytest.raises(TaskArgumentError, match=message) as refused:
         check_values(Mixed, values)
     assert refused.value.field in (*values, "")
+
+
+@pytest.mark.parametrize(
+    "number", [3, np.int64(3), np.int32(3), np.uint8(3), np.float32(3.0), np.float64(3.0), Fraction(3)]
+)
+def test_any_real_number_is_a_number(number):
+    values = check_values(Mixed, {"gain_like": number, "joints": [np.int64(2), 4.0], "shape": (number, 0.5)})
+    assert values.gain_like == 3.0 and type(values.gain_like) is float
+    assert values.joints.tolist() == [2, 4] and values.joints.dtype == np.int64
+    assert values.shape.tolist() == [3.0, 0.5] and values.shape.dtype == np.float64
+
+
+def test_a_kept_list_is_a_copy_of_the_one_given():
+    given = np.array([0.5, -0.5])
+    values = check_values(Mixed, {"shape": given})
+    given[0] = 9.0
+    assert values.shape.tolist() == [0.5, -0.5]
+
+
+def test_a_frame_given_by_name_needs_a_site_and_a_bad_one_is_named():
+    form = Frame()
+    with pytest.raises(TaskArgumentError, match=r"goal: a site frame name \('dock'\) needs a mission's site") as named:
+        form.check("dock", "goal")
+    assert named.value.field == "goal"
+    with pytest.raises(TaskArgumentError, match="goal must be numbers") as refused:
+        form.check([["a"] * 4] * 4, "goal")
+    assert refused.value.field == "goal"
 
 
 @dataclass(frozen=True)

@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
+import types
 import typing
 from collections import namedtuple
 from typing import Any, Literal, NamedTuple, Protocol
@@ -61,13 +63,54 @@ class Resolver(Protocol):
         ...
 
 
+def is_real(value: Any) -> bool:
+    """Whether ``value`` is one real number: any ``numbers.Real`` (numpy's scalars too) but a bool."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
+def finite_number(value: Any, name: str) -> float:
+    """``value`` as a float: one finite real number (numpy's scalars too; not a bool).
+
+    Raises:
+        TaskArgumentError: anything else; it names ``name``.
+    """
+    try:
+        number = float(value) if is_real(value) else math.nan
+    except OverflowError:  # a Python integer beyond float64
+        number = math.inf
+    if not math.isfinite(number):
+        raise TaskArgumentError(f"{name} must be a finite number, got {value!r}", name)
+    return number
+
+
+def float_array(value: Any, name: str, what: str = "numbers") -> FloatArray:
+    """``value`` as a new float64 array, every entry a real number (not a bool, a string or a complex).
+
+    Raises:
+        TaskArgumentError: an entry that is not a real number, or ragged nesting; it names ``name``
+            (``what`` the entries must be: "numbers").
+    """
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError):  # ragged nesting
+        array = None
+    if array is None or not (
+        array.dtype.kind in "iuf" or (array.dtype.kind == "O" and all(is_real(entry) for entry in array.flat))
+    ):
+        raise TaskArgumentError(f"{name} must be {what}, got {value!r}", name)
+    try:
+        return array.astype(np.float64)
+    except OverflowError:  # a Python integer beyond float64
+        raise TaskArgumentError(f"{name} must be finite, got {value!r}", name) from None
+
+
 def vector(value: ArrayLike, size: int, name: str) -> FloatArray:
     """``value`` as a finite float64 vector of ``size`` entries.
 
     Raises:
-        TaskArgumentError: another shape, or a non-finite entry.
+        TaskArgumentError: an entry that is not a number, another shape, or a non-finite entry.
     """
-    array = np.array(value, dtype=np.float64)
+    array = float_array(value, name)
     if array.shape != (size,):
         raise TaskArgumentError(f"{name} must have {size} entries, got shape {array.shape}", name)
     if not np.all(np.isfinite(array)):
@@ -79,9 +122,10 @@ def transform_matrix(value: ArrayLike, name: str) -> FloatArray:
     """``value`` as a finite 4x4 rigid transform.
 
     Raises:
-        TaskArgumentError: another shape, a non-finite entry or a rotation block that is not one.
+        TaskArgumentError: an entry that is not a number, another shape, a non-finite entry or a
+            rotation block that is not one.
     """
-    array = np.array(value, dtype=np.float64)
+    array = float_array(value, name)
     if array.shape != (4, 4) or not np.all(np.isfinite(array)):
         raise TaskArgumentError(f"{name} must be a finite 4x4 transform, got shape {array.shape}", name)
     rotation = array[:3, :3]
@@ -139,9 +183,7 @@ class Scalar(Form):
 
     @override
     def check(self, value: Any, name: str) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise TaskArgumentError(f"{name} must be a finite number, got {value!r}", name)
-        return float(value)
+        return finite_number(value, name)
 
     @override
     def pack(self, value: float) -> FloatArray:
@@ -173,7 +215,7 @@ class FloatList(Form):
 
     @override
     def check(self, value: Any, name: str) -> FloatArray:
-        array = np.array(value, dtype=np.float64)
+        array = float_array(value, name)
         if array.ndim != 1 or array.size == 0 or not np.all(np.isfinite(array)):
             raise TaskArgumentError(f"{name} must be a non-empty list of finite numbers, got {np.shape(value)}", name)
         return array
@@ -212,6 +254,10 @@ class Frame(Form):
 
     @override
     def check(self, value: Any, name: str) -> FloatArray:
+        if isinstance(value, str):
+            raise TaskArgumentError(
+                f"{name}: a site frame name ({value!r}) needs a mission's site; give a 4x4 transform", name
+            )
         return transform_matrix(value, name)
 
     @override
@@ -233,7 +279,7 @@ class Choice(Form):
 
     @override
     def check(self, value: Any, name: str) -> str:
-        if value not in self.choices:
+        if not isinstance(value, str) or value not in self.choices:
             raise TaskArgumentError(f"unknown {name} {value!r}; valid choices: {', '.join(self.choices)}", name)
         return str(value)
 
@@ -265,9 +311,14 @@ class JointNumbers(Form):
 
     @override
     def check(self, value: Any, name: str) -> IntArray:
-        numbers = np.array(value, dtype=np.int64)
-        if numbers.ndim != 1 or numbers.size == 0 or np.any(numbers < 1):
-            raise TaskArgumentError(f"{name} must be 1-based joint numbers, got {np.asarray(value).tolist()}", name)
+        given = float_array(value, name, "whole joint numbers")
+        if given.ndim != 1 or given.size == 0:
+            raise TaskArgumentError(f"{name} must be a non-empty list of joint numbers, got {value!r}", name)
+        if not np.all(np.isfinite(given) & (given == np.floor(given))):
+            raise TaskArgumentError(f"{name} must be whole joint numbers, got {given.tolist()}", name)
+        numbers = given.astype(np.int64)
+        if np.any(numbers < 1):
+            raise TaskArgumentError(f"{name} must be 1-based joint numbers, got {numbers.tolist()}", name)
         if len(set(numbers.tolist())) != numbers.size:
             raise TaskArgumentError(f"a joint appears twice in {name}", name)
         return numbers
@@ -288,7 +339,7 @@ def _bounds_check(value: Any, name: str, metadata: tuple[Any, ...]) -> None:
     """The ``Ge``/``Gt``/``Le``/``Lt`` bounds of an annotation, on a number or every entry."""
     if not metadata:
         return
-    entries = np.atleast_1d(np.asarray(value, dtype=np.float64))
+    entries = np.atleast_1d(float_array(value, name))
     for bound in metadata:
         if isinstance(bound, Ge) and np.any(entries < float(bound.ge)):  # type: ignore[arg-type]
             raise TaskArgumentError(f"{name} must be at least {bound.ge}, got {value!r}", name)
@@ -328,12 +379,28 @@ def form_of(annotation: Any) -> Form | None:
     return None
 
 
+def admits_none(annotation: Any) -> bool:
+    """Whether an annotation admits ``None`` (``X | None``, ``Optional[X]``, ``Any``)."""
+    if annotation is None or annotation is type(None) or annotation is Any:
+        return True
+    origin = typing.get_origin(annotation)
+    if origin is typing.Annotated:
+        return admits_none(typing.get_args(annotation)[0])
+    if origin is typing.Union or origin is types.UnionType:
+        return any(admits_none(member) for member in typing.get_args(annotation))
+    return False
+
+
 class ParameterField(NamedTuple):
-    """One field of a ``Parameters`` dataclass with its form and the bounds of its annotation."""
+    """One field of a ``Parameters`` dataclass with its form and the bounds of its annotation.
+
+    ``optional``: its annotation admits ``None`` (the value then stands for "not given").
+    """
 
     name: str
     form: Form
     bounds: tuple[Any, ...]
+    optional: bool = True
 
 
 def parameter_fields(parameters_class: type) -> tuple[ParameterField, ...]:
@@ -356,7 +423,7 @@ def parameter_fields(parameters_class: type) -> tuple[ParameterField, ...]:
                 "give parameter(..., form=...)"
             )
         bounds = typing.get_args(annotation)[1:] if typing.get_origin(annotation) is typing.Annotated else ()
-        result.append(ParameterField(field.name, form, tuple(bounds)))
+        result.append(ParameterField(field.name, form, tuple(bounds), admits_none(annotation)))
     _FIELDS[parameters_class] = tuple(result)
     return _FIELDS[parameters_class]
 
@@ -382,6 +449,8 @@ def check_values(parameters_class: type, values: dict[str, Any]) -> Any:
     checked = {}
     for field in parameter_fields(parameters_class):
         value = getattr(given, field.name)
+        if value is None and not field.optional:
+            raise TaskArgumentError(f"{field.name} must be given, got None", field.name)
         if value is not None:
             value = field.form.check(value, field.name)
             _bounds_check(value, field.name, field.bounds)

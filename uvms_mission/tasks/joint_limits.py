@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.tasks.forms import FloatList, Unpacked, floats_of, slots
+from uvms_mission.tasks.forms import FloatList, Unpacked, float_array, floats_of, slots
 from uvms_mission.tasks.parameters import NonNegative, parameter
 from uvms_mission.tasks.task import (
     Activation,
@@ -104,7 +104,7 @@ class JointLimits(Task):
             )
         if not np.all(low < high):
             raise TaskArgumentError("every joint_min must be below its joint_max", "joint_min")
-        buffer = np.asarray(self.buffer, dtype=np.float64)
+        buffer = float_array(self.buffer, "buffer")
         if buffer.ndim != 0 and buffer.shape != low.shape:
             raise TaskArgumentError(
                 f"buffer must be one value or one per joint ({low.size}), got {buffer.shape}", "buffer"

@@ -63,7 +63,7 @@ from annotated_types import Ge, Gt
 
 from uvms_mission.base.jit import kernel
 from uvms_mission.math.icat import bell_decreasing, bell_increasing
-from uvms_mission.tasks.forms import NOTHING, check_values, parameter_fields
+from uvms_mission.tasks.forms import NOTHING, check_values, finite_number, float_array, parameter_fields
 from uvms_mission.tasks.forms import FloatArray as FloatArray
 from uvms_mission.tasks.forms import IntArray as IntArray
 from uvms_mission.tasks.forms import TaskArgumentError as TaskArgumentError
@@ -135,17 +135,28 @@ class Activation:
     buffer: float | FloatArray = 0.0
 
     def __post_init__(self) -> None:
-        if self.kind not in KIND_CODES:
-            raise TaskArgumentError(f"unknown activation kind {self.kind!r}; valid choices: {', '.join(KIND_CODES)}")
+        if not isinstance(self.kind, str) or self.kind not in KIND_CODES:
+            choices = ", ".join(KIND_CODES)
+            raise TaskArgumentError(f"unknown activation kind {self.kind!r}; valid choices: {choices}", "kind")
         if self.kind in ("upper", "two_sided") and self.upper is None:
-            raise TaskArgumentError(f"kind {self.kind} needs 'maximum'")
+            raise TaskArgumentError(f"kind {self.kind} needs 'maximum'", "maximum")
         if self.kind in ("lower", "two_sided") and self.lower is None:
-            raise TaskArgumentError(f"kind {self.kind} needs 'minimum'")
-        buffer = np.asarray(self.buffer, dtype=np.float64)
+            raise TaskArgumentError(f"kind {self.kind} needs 'minimum'", "minimum")
+        # The bounds by the names a mission gives them (minimum, maximum).
+        lower = None if self.lower is None else float_array(self.lower, "minimum")
+        upper = None if self.upper is None else float_array(self.upper, "maximum")
+        buffer = float_array(self.buffer, "buffer")
         if not np.all(np.isfinite(buffer)) or np.any(buffer < 0):
-            raise TaskArgumentError(f"buffer must be finite and non-negative, got {self.buffer}")
-        if self.kind == "two_sided" and not np.all(np.asarray(self.lower) < np.asarray(self.upper)):
-            raise TaskArgumentError("minimum must be below maximum")
+            raise TaskArgumentError(f"buffer must be finite and non-negative, got {self.buffer!r}", "buffer")
+        if self.kind == "two_sided":
+            try:
+                ordered = bool(np.all(lower < upper))  # type: ignore[operator]
+            except ValueError:  # shapes that do not broadcast
+                raise TaskArgumentError(
+                    "minimum and maximum must be one value or one per row each", "minimum"
+                ) from None
+            if not ordered:
+                raise TaskArgumentError("minimum must be below maximum", "minimum")
 
     @property
     def code(self) -> int:
@@ -328,10 +339,10 @@ class Task(abc.ABC):
     ) -> None:
         declared = self.default_common()
         gain = (declared.gain if "gain" in self.common_fields else 0.0) if gain is None else gain
-        if not (math.isfinite(gain) and gain >= 0):
-            raise TaskArgumentError(f"gain must be finite and non-negative, got {gain}")
-        if max_speed is not None and not (math.isfinite(max_speed) and max_speed > 0):
-            raise TaskArgumentError(f"max_speed must be positive and finite, got {max_speed}")
+        if finite_number(gain, "gain") < 0:
+            raise TaskArgumentError(f"gain must be finite and non-negative, got {gain!r}", "gain")
+        if max_speed is not None and finite_number(max_speed, "max_speed") <= 0:
+            raise TaskArgumentError(f"max_speed must be positive and finite, got {max_speed!r}", "max_speed")
         self.gain = float(gain)
         self.max_speed = None if max_speed is None else float(max_speed)
         self.parameters = check_values(self.Parameters, values)

@@ -24,6 +24,7 @@ from uvms_mission.tasks.task import (
     FloatArray,
     IntArray,
     Task,
+    TaskArgumentError,
     vector,
 )
 from uvms_mission.tasks.vehicle_null_velocity import vehicle_rows
@@ -40,7 +41,11 @@ class VelocityOrMeasured(Form):
 
     @override
     def check(self, value: Any, name: str) -> FloatArray | str:
-        return "measured" if isinstance(value, str) and value == "measured" else vector(value, 6, name)
+        if isinstance(value, str):
+            if value != "measured":
+                raise TaskArgumentError(f"{name} must be 6 numbers or 'measured', got {value!r}", name)
+            return value
+        return vector(value, 6, name)
 
     @override
     def pack(self, value: FloatArray | str) -> FloatArray:

@@ -22,7 +22,10 @@ naming the first that fails:
 - the reference drives the error down at the rate of the gain (``d|e|/dt = -gain |e|`` along
   ``ydot = J^+ xdot_ref``), or, for a type that gives the reference itself, that velocity is what
   the next step measures;
-- a negative gain is refused;
+- a negative gain is refused, and so is a gain that is not a number;
+- each parameter read as numbers refuses a value that is not one (a string, a list of strings,
+  ``None`` where its annotation does not admit it, a fraction for whole numbers) with a
+  ``TaskArgumentError`` naming it, and takes a number of numpy's types as the same number;
 - the measurement reads only the parts of the snapshot the step computes for the type: run on a
   snapshot whose other parts hold NaN, it gives the same rows;
 - a type with a compiled measurement gives the same rows compiled and as plain Python.
@@ -32,6 +35,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
+import typing
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -161,15 +166,79 @@ def check_reference(cls: type[Task], robot: Robot) -> None:
 
 
 def check_gain_refused(cls: type[Task], robot: Robot) -> None:
-    """A negative gain is refused by the constructor (types with a gain)."""
+    """A negative gain, or one that is not a number, is refused by the constructor (types with a gain)."""
     task = cls.example(robot)
     if not task.uses_gain or "gain" not in cls.common_fields:
         return
+    for gain in (-1.0, NOT_A_NUMBER):
+        _refused(cls, {**arguments_of(task), "gain": gain}, "gain")
+
+
+NOT_A_NUMBER = "not a number"
+
+
+def _refused(cls: type[Task], arguments: dict[str, Any], name: str) -> None:
+    """Constructing with ``arguments`` raises a ``TaskArgumentError`` that names the parameter ``name``."""
+    given = arguments[name]
     try:
-        type(task)(**{**arguments_of(task), "gain": -1.0})
-    except TaskArgumentError:
+        cls(**arguments)
+    except TaskArgumentError as error:
+        assert error.field == name and name in str(error), (
+            f"{cls.name}({name}={given!r}) is refused without naming {name}: {error} (field {error.field!r})"
+        )
         return
-    raise AssertionError(f"{cls.name} accepts a negative gain")
+    except Exception as error:
+        raised = f"{type(error).__name__}: {error}"
+        raise AssertionError(
+            f"{cls.name}({name}={given!r}) raises {raised}, not a TaskArgumentError naming {name}"
+        ) from error
+    raise AssertionError(f"{cls.name} accepts {name}={given!r}")
+
+
+def _numbers_only(annotation: Any) -> bool:
+    """Whether an annotation admits numbers (and lists of them, or None) only."""
+    origin = typing.get_origin(annotation)
+    if origin is typing.Annotated:
+        return _numbers_only(typing.get_args(annotation)[0])
+    if origin is typing.Union or origin is types.UnionType:
+        members = [member for member in typing.get_args(annotation) if member is not type(None)]
+        return bool(members) and all(_numbers_only(member) for member in members)
+    if origin is list:
+        return _numbers_only(typing.get_args(annotation)[0])
+    return annotation is float or annotation is int
+
+
+def check_values_refused(cls: type[Task], robot: Robot) -> None:
+    """Each parameter read as numbers refuses what is not one, naming itself, and takes numpy's numbers.
+
+    A parameter that packs numbers or whose annotation admits only numbers, given a string, a list
+    of strings or (its annotation not admitting it) ``None``, and an integer parameter given
+    fractions, raise a ``TaskArgumentError`` whose ``field`` is the parameter and whose message
+    names it. A number given as numpy's ``float64`` (and a whole one as ``int64`` or ``int``) packs
+    the same as the example's.
+    """
+    task = cls.example(robot)
+    arguments = arguments_of(task)
+    hints = typing.get_type_hints(cls.Parameters, include_extras=True)
+    floats, integers = task.pack()
+    for field in parameter_fields(cls.Parameters):
+        packs = field.form.floats != NOTHING or field.form.integers != NOTHING
+        if not (packs or _numbers_only(hints[field.name])):
+            continue
+        value = arguments[field.name]
+        wrong: list[Any] = [NOT_A_NUMBER, [NOT_A_NUMBER]] + ([] if field.optional else [None])
+        if isinstance(value, np.ndarray) and value.dtype.kind in "iu" and value.size:
+            wrong.append(value + 0.5)
+        for bad in wrong:
+            _refused(cls, {**arguments, field.name: bad}, field.name)
+        if isinstance(value, float):
+            same = [np.float64(value)] + ([np.int64(value), int(value)] if value.is_integer() else [])
+            for number in same:
+                again_floats, again_integers = cls(**{**arguments, field.name: number}).pack()
+                np.testing.assert_array_equal(
+                    again_floats, floats, err_msg=f"{cls.name}: {field.name}={number!r} ({type(number).__name__})"
+                )
+                np.testing.assert_array_equal(again_integers, integers)
 
 
 def arguments_of(task: Task) -> dict[str, Any]:
@@ -273,6 +342,7 @@ CHECKS: tuple[Callable[[type[Task], Robot], None], ...] = (
     check_jacobian,
     check_reference,
     check_gain_refused,
+    check_values_refused,
     check_needs,
     check_compiled_matches_python,
 )

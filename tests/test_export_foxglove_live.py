@@ -140,12 +140,12 @@ def test_a_replay_serves_the_run_channels(run_dir):
         assert np.max(np.abs(wTt - robot.wTt(q, pose))) < 1e-9
 
 
-def test_a_live_run_serves_every_step(tmp_path):
-    mission = api.load(REPO / "missions" / "ex3.yaml", ["simulation.duration=4"])
-    plan = api.compile(mission)
+def _live_run(overrides: list[str], topics: list[str], pacer: Pacer | None = None):
+    """A live ex3 run served to a client subscribed to ``topics``: (result, link, client)."""
+    mission = api.load(REPO / "missions" / "ex3.yaml", overrides)
     with FoxgloveServer(port=0) as server:
-        link = FoxgloveLink.for_plan(server, plan, Pacer(4.0))
-        client = Client(server.url, ["/tf", "/phases", "/tool/pose", "/tasks/value", "/tasks/activation"])
+        link = FoxgloveLink.for_plan(server, api.compile(mission), pacer)
+        client = Client(server.url, topics)
         client.start()
         assert server.wait_for_client(30.0)
         result = api.run(mission, link=link)
@@ -153,6 +153,12 @@ def test_a_live_run_serves_every_step(tmp_path):
         client.publisher_done.set()
         client.join(DEADLINE)
     assert client.error is None
+    return result, link, client
+
+
+def test_a_live_run_serves_every_step():
+    topics = ["/tf", "/phases", "/tool/pose", "/tasks/value", "/tasks/activation"]
+    result, link, client = _live_run(["simulation.duration=4"], topics, Pacer(4.0))
     steps = result.summary["steps"]
     assert link.steps == len(client.received["/tf"]) >= steps
     by_time = dict(zip((t for t, _ in client.received["/tf"]), client.decoded("/tf"), strict=True))
@@ -164,23 +170,7 @@ def test_a_live_run_serves_every_step(tmp_path):
     tool_poses = dict(zip((t for t, _ in client.received["/tool/pose"]), client.decoded("/tool/pose"), strict=True))
     last = tool_poses[round(result.column("t")[-1] * 1e9)]
     assert np.allclose([last[name] for name in POSE_NAMES], tool[-1], rtol=0, atol=1e-9)
-    assert client.decoded("/phases")[0].message.split()[1] == plan.phases[0].name
-
-
-def _live_run(overrides: list[str], topics: list[str]):
-    """A live ex3 run served to a client subscribed to ``topics``: (result, link, client)."""
-    mission = api.load(REPO / "missions" / "ex3.yaml", overrides)
-    with FoxgloveServer(port=0) as server:
-        link = FoxgloveLink.for_plan(server, api.compile(mission))
-        client = Client(server.url, topics)
-        client.start()
-        assert server.wait_for_client(30.0)
-        result = api.run(mission, link=link)
-        link.close()
-        client.publisher_done.set()
-        client.join(DEADLINE)
-    assert client.error is None
-    return result, link, client
+    assert client.decoded("/phases")[0].message.split()[1] == result.phase_names[0]
 
 
 def test_a_live_run_serves_each_logged_row_on_the_files_channels():

@@ -424,6 +424,111 @@ def current_in_world_into(
         current_world[i] = wRv[i, 0] * body[0] + wRv[i, 1] * body[1] + wRv[i, 2] * body[2]
 
 
+def advance_in_run_signature() -> Any:
+    """The numba signature of :func:`advance_in_run` (the unit the step loop calls)."""
+    from numba import types
+
+    vector = types.float64[::1]
+    matrix = types.float64[:, ::1]
+    return types.int64(
+        vector,
+        types.int64[::1],
+        vector,
+        matrix,
+        types.float64,
+        matrix,
+        types.float64,
+        vector,
+        vector,
+        vector,
+        vector,
+        vector,
+        vector,
+        types.int64[::1],
+        vector,
+    )
+
+
+@kernel(inline=True)
+def _record_step(
+    thrusters: int, log: FloatArray, error_squares: FloatArray, counts: IntArray, peak: FloatArray
+) -> None:
+    """The summary's running figures of a step: squared velocity errors, steps saturated, peak thrust."""
+    for i in range(6):
+        error_squares[i] += log[6 + i] ** 2
+    saturated = False
+    for j in range(thrusters):
+        force = abs(log[12 + j])
+        if force > peak[0]:
+            peak[0] = force
+            peak[1] = j
+        if log[18 + thrusters + j] > 0.5:
+            saturated = True
+    counts[0] += 1
+    if saturated:
+        counts[1] += 1
+
+
+@kernel(signature=advance_in_run_signature)
+def advance_in_run(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    packed_disturbances: FloatArray,
+    t: float,
+    wRv: FloatArray,
+    dt: float,
+    pose: FloatArray,
+    q: FloatArray,
+    measured_velocity: FloatArray,
+    command: FloatArray,
+    log: FloatArray,
+    error_squares: FloatArray,
+    counts: IntArray,
+    peak: FloatArray,
+) -> int:
+    """A run's step of the dynamic plant: the current at ``t``, :func:`advance`, the run's state updated.
+
+    The step loop's whole plant step, behind one pointer (its code is compiled once, on its own,
+    and only for missions with the dynamic plant).
+
+    Args:
+        parameters: from :func:`pack_plant`.
+        integers: from :func:`pack_plant`.
+        plant_state: from :func:`pack_plant`, advanced in place.
+        packed_disturbances: the run's disturbances (:mod:`uvms_mission.models.disturbances`), as currents.
+        t: the step's time [s].
+        wRv: the vehicle's rotation in the product's world at ``t``.
+        dt: the simulation step [s].
+        pose: the pose (6) [m, rad], replaced by the new one.
+        q: the arm joints (n) [rad], replaced by the new ones.
+        measured_velocity: replaced by the actual body velocity in ``<v>`` (6) [m/s, rad/s].
+        command: ``[qdot (n), v (3), omega (3)]``, the reference (see :func:`advance`).
+        log: the log entries of :func:`plant_columns`.
+        error_squares: (6,) the sum over steps of the squared velocity errors, added to.
+        counts: (2,) steps advanced, steps with a saturated thruster, added to.
+        peak: (2,) the largest ``|thrust|`` [N] so far and its thruster's index.
+
+    Returns:
+        0, or a failure code (:func:`plant_failure`): then nothing of the run's state is changed
+        but ``plant_state`` and ``log``.
+    """
+    n = q.size
+    current = np.zeros(3)
+    current_in_world_into(packed_disturbances, t, wRv, current)
+    pose_next, q_next, velocity = np.empty(6), np.empty(n), np.empty(n + 6)
+    code = advance(parameters, integers, plant_state, pose, q, command, current, dt, pose_next, q_next, velocity, log)
+    if code != OK:
+        return code
+    for i in range(6):
+        pose[i] = pose_next[i]
+        measured_velocity[i] = velocity[n + i]
+    for i in range(n):
+        q[i] = q_next[i]
+    _record_step(integers[1], log, error_squares, counts, peak)
+    return OK
+
+
 def pack_plant(
     plant: DynamicPlant, joint_count: int, pose: ArrayLike | None = None
 ) -> tuple[FloatArray, IntArray, FloatArray]:

@@ -21,8 +21,9 @@ gathered here in one :class:`Parts` record of function pointers:
 ``second``
     TPIK 2 of parallel coordination (a stub otherwise);
 ``plant``
-    the dynamic plant's step (:func:`uvms_mission.dynamics.plant.advance`; a stub for the
-    kinematic plant, whose step is the integrator's).
+    the dynamic plant's step in a run (:func:`uvms_mission.dynamics.plant.advance_in_run`: the
+    current, the plant, the state and the summary's figures; a stub for the kinematic plant,
+    whose step is the integrator's).
 
 Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
 generates machine code for the whole copy again at every level of calls; through a pointer a
@@ -47,7 +48,7 @@ from numba import types
 from numba.experimental import structref
 
 from uvms_mission.base import jit
-from uvms_mission.dynamics.plant import advance, advance_signature
+from uvms_mission.dynamics.plant import advance_in_run, advance_in_run_signature
 from uvms_mission.math.icat import (
     chain,
     chain_signature,
@@ -95,7 +96,7 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(chain_signature()),
         types.FunctionType(level_signature()),
         types.FunctionType(second_chain_signature()),
-        types.FunctionType(advance_signature()),
+        types.FunctionType(advance_in_run_signature()),
     )
 
 
@@ -167,20 +168,23 @@ def _no_second_chain(
     return np.full(J.shape[1], np.nan)
 
 
-@jit.kernel(signature=advance_signature)
+@jit.kernel(signature=advance_in_run_signature)
 def _no_plant(
     parameters: FloatArray,
     integers: IntArray,
     plant_state: FloatArray,
+    packed_disturbances: FloatArray,
+    t: float,
+    wRv: FloatArray,
+    dt: float,
     pose: FloatArray,
     q: FloatArray,
+    measured_velocity: FloatArray,
     command: FloatArray,
-    current_world: FloatArray,
-    dt: float,
-    pose_out: FloatArray,
-    q_out: FloatArray,
-    velocity_out: FloatArray,
-    log_out: FloatArray,
+    log: FloatArray,
+    error_squares: FloatArray,
+    counts: IntArray,
+    peak: FloatArray,
 ) -> int:
     """The kinematic plant (the step integrates the command itself): never called."""
     return -1
@@ -210,7 +214,7 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "chain": chain,
         "level": icat_level,
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
-        "plant": advance if plan.plant is not None else _no_plant,
+        "plant": advance_in_run if plan.plant is not None else _no_plant,
     }
 
 

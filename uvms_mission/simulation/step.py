@@ -35,7 +35,6 @@ from typing import Any
 import numpy as np
 
 from uvms_mission.base.jit import kernel
-from uvms_mission.dynamics.plant import current_in_world_into
 from uvms_mission.math.geometry import rpy_from_rotation
 from uvms_mission.models.disturbances import total_disturbance
 from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames
@@ -356,52 +355,34 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
     _copy(state.disturbance, total_disturbance(layout.disturbances, t, snapshot.vRw))
 
 
-@kernel
+@kernel(inline=True)
 def _advance_plant(layout: Layout, state: RunState, parts: Any, t: float, wRv: np.ndarray) -> None:
     """Step 7 with the dynamic plant: the command is its reference, the disturbances its current.
 
     The plant's actual velocity is the next measured one; its log feeds the summary's figures
-    (every step, not only the logged ones).
+    (every step, not only the logged ones). All of it is the plant unit's
+    (:func:`uvms_mission.dynamics.plant.advance_in_run`): its code is not the step loop's.
     """
-    n = state.q.size
-    current = np.zeros(3)
-    current_in_world_into(layout.disturbances, t, wRv, current)
-    pose_next, q_next, velocity = np.empty(6), np.empty(n), np.empty(n + 6)
     code = parts.plant(
         layout.plant_parameters,
         layout.plant_integers,
         state.plant_state,
+        layout.disturbances,
+        t,
+        wRv,
+        layout.dt,
         state.pose,
         state.q,
+        state.measured_velocity,
         state.command,
-        current,
-        layout.dt,
-        pose_next,
-        q_next,
-        velocity,
         state.plant_log,
+        state.plant_error_squares,
+        state.plant_counts,
+        state.plant_peak,
     )
     if code != 0:
         _fail(state.error, state.step[0], PLANT_FAILED, code)
         return
-    _copy(state.pose, pose_next)
-    _copy(state.q, q_next)
-    for i in range(6):
-        state.measured_velocity[i] = velocity[n + i]
-    thrusters = layout.plant_integers[1]
-    saturated = False
-    for i in range(6):
-        state.plant_error_squares[i] += state.plant_log[6 + i] ** 2
-    for j in range(thrusters):
-        force = abs(state.plant_log[12 + j])
-        if force > state.plant_peak[0]:
-            state.plant_peak[0] = force
-            state.plant_peak[1] = j
-        if state.plant_log[18 + thrusters + j] > 0.5:
-            saturated = True
-    state.plant_counts[0] += 1
-    if saturated:
-        state.plant_counts[1] += 1
     state.step[0] += 1
 
 

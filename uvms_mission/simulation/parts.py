@@ -23,7 +23,9 @@ gathered here in one :class:`Parts` record of function pointers:
 ``plant``
     the dynamic plant's step in a run (:func:`uvms_mission.dynamics.plant.advance_in_run`: the
     current, the plant, the state and the summary's figures; a stub for the kinematic plant,
-    whose step is the integrator's).
+    whose step is the integrator's);
+``log_row``
+    the logged row (:func:`uvms_mission.simulation.step.log_row`; every run logs).
 
 Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
 generates machine code for the whole copy again at every level of calls; through a pointer a
@@ -62,6 +64,7 @@ from uvms_mission.models.integrators import integrator
 from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
 from uvms_mission.simulation.layout import compiled_types
 from uvms_mission.simulation.plan import MAX_TASK_TYPES, Plan
+from uvms_mission.simulation.step import log_row, log_row_signature
 from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
 
 
@@ -78,7 +81,7 @@ class Parts(structref.StructRefProxy):
     """A run's units as function pointers (see the module docstring); made by :func:`parts_for`."""
 
 
-_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second", "plant")
+_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second", "plant", "log_row")
 structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
 
@@ -97,6 +100,7 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(level_signature()),
         types.FunctionType(second_chain_signature()),
         types.FunctionType(advance_in_run_signature()),
+        types.FunctionType(log_row_signature()),
     )
 
 
@@ -105,8 +109,8 @@ PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
 
 
 @jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
-def _make_parts(measures, altitude, manipulability, integrate, chain, level, second, plant):  # type: ignore[no-untyped-def]
-    return Parts(measures, altitude, manipulability, integrate, chain, level, second, plant)
+def _make_parts(measures, altitude, manipulability, integrate, chain, level, second, plant, log_row):  # type: ignore[no-untyped-def]
+    return Parts(measures, altitude, manipulability, integrate, chain, level, second, plant, log_row)
 
 
 # ------------------------------------------------------------------------------ stubs
@@ -215,6 +219,7 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "level": icat_level,
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
         "plant": advance_in_run if plan.plant is not None else _no_plant,
+        "log_row": log_row,
     }
 
 

@@ -34,10 +34,11 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.base.jit import kernel
 from uvms_mission.math.geometry import rpy_from_rotation
 from uvms_mission.models.disturbances import total_disturbance
-from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames
+from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames, snapshot_type
 from uvms_mission.simulation.layout import Layout, RunState
 from uvms_mission.simulation.phases import condition_holds, phase_activations_into
 from uvms_mission.simulation.run_result import ColumnSource
@@ -202,26 +203,94 @@ def _largest(values: np.ndarray, start: int, stop: int) -> float:
     return largest
 
 
-@kernel
-def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, altitude: float) -> None:
-    """Write the logged row of this step (column sources: :mod:`uvms_mission.simulation.run_result`)."""
+def log_row_signature() -> Any:
+    """The numba signature of :func:`log_row` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    vector = types.float64[::1]
+    indices = types.int64[::1]
+    return types.int64(
+        indices,
+        indices,
+        indices,
+        indices,
+        types.int64,
+        snapshot_type(),
+        types.float64,
+        types.float64,
+        types.int64,
+        vector,
+        types.float64,
+        vector,
+        vector,
+        vector,
+        vector,
+        vector,
+    )
+
+
+@kernel(signature=log_row_signature)
+def log_row(
+    column_source: IntArray,
+    column_index: IntArray,
+    row_start: IntArray,
+    row_stop: IntArray,
+    top: int,
+    snapshot: Snapshot,
+    t: float,
+    altitude: float,
+    phase: int,
+    command: FloatArray,
+    scale: float,
+    disturbance: FloatArray,
+    activation: FloatArray,
+    values: FloatArray,
+    plant_log: FloatArray,
+    row: FloatArray,
+) -> int:
+    """Write the logged row of this step (column sources: :mod:`uvms_mission.simulation.run_result`).
+
+    A unit over the arrays it reads (the layout's columns and rows, the step's state), so that
+    its code is compiled once, on its own, not as part of the step loop's.
+
+    Args:
+        column_source: the layout's ``column_source``.
+        column_index: the layout's ``column_index``.
+        row_start: the layout's ``row_start``: task ``i``'s rows start there.
+        row_stop: the layout's ``row_stop``.
+        top: TPIK 2's top task (the layout's ``hierarchy_tasks``).
+        snapshot: this step's kinematics.
+        t: the step's time [s].
+        altitude: this step's altitude [m] (NaN: none).
+        phase: the running phase.
+        command: the step's command ``[qdot (n), v, omega]``.
+        scale: the step's velocity-limit factor.
+        disturbance: the step's disturbance (6).
+        activation: the rows' total activations.
+        values: every task's value.
+        plant_log: the dynamic plant's log of its last step.
+        row: the logged row, written.
+
+    Returns:
+        -1, or the first column whose value is infinite or NaN where NaN is not a value.
+    """
     n = snapshot.q.size
-    row = state.log[state.log_count[0]]
     rpy = rpy_from_rotation(snapshot.wTt)
-    for column in range(layout.column_source.size):
-        source, index = layout.column_source[column], layout.column_index[column]
+    failed = -1
+    for column in range(column_source.size):
+        source, index = column_source[column], column_index[column]
         if source == ColumnSource.TIME:
             value = t
         elif source == ColumnSource.PHASE:
-            value = float(state.phase[0])
+            value = float(phase)
         elif source == ColumnSource.POSE:
             value = snapshot.pose[index]
         elif source == ColumnSource.JOINT:
             value = snapshot.q[index]
         elif source == ColumnSource.JOINT_RATE:
-            value = state.command[index]
+            value = command[index]
         elif source == ColumnSource.VEHICLE_RATE:
-            value = state.command[n + index]
+            value = command[n + index]
         elif source == ColumnSource.ALTITUDE:
             value = altitude
         elif source == ColumnSource.TOOL_POSITION:
@@ -229,28 +298,54 @@ def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, alti
         elif source == ColumnSource.TOOL_RPY:
             value = rpy[index]
         elif source == ColumnSource.VELOCITY_SCALE:
-            value = state.scale[0]
+            value = scale
         elif source == ColumnSource.DISTURBANCE:
-            value = state.disturbance[index]
+            value = disturbance[index]
         elif source == ColumnSource.MEASURED:
             value = snapshot.measured_velocity[index]
         elif source == ColumnSource.ACTIVATION:
-            value = _largest(state.activation, layout.row_start[index], layout.row_stop[index])
+            value = _largest(activation, row_start[index], row_stop[index])
         elif source == ColumnSource.VALUE:
-            value = state.values[index]
+            value = values[index]
         elif source == ColumnSource.PLANT:
-            value = state.plant_log[index]
+            value = plant_log[index]
         elif source == ColumnSource.TPIK2_ACTIVATION:
-            top = layout.hierarchy_tasks
-            value = _largest(state.activation, layout.row_start[top], layout.row_stop[top])
+            value = _largest(activation, row_start[top], row_stop[top])
         else:
             value = math.nan
         row[column] = value
         # A missing altitude or task value (no reading) is NaN by design; nothing else may be.
-        if math.isinf(value) or (
+        bad = math.isinf(value) or (
             math.isnan(value) and source != ColumnSource.ALTITUDE and source != ColumnSource.VALUE
-        ):
-            _fail(state.error, state.step[0], LOG_NOT_FINITE, column)
+        )
+        if bad and failed < 0:
+            failed = column
+    return failed
+
+
+@kernel(inline=True)
+def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t: float, altitude: float) -> None:
+    """Step 6: the logged row, by the unit :func:`log_row`."""
+    failed = parts.log_row(
+        layout.column_source,
+        layout.column_index,
+        layout.row_start,
+        layout.row_stop,
+        layout.hierarchy_tasks,
+        snapshot,
+        t,
+        altitude,
+        state.phase[0],
+        state.command,
+        state.scale[0],
+        state.disturbance,
+        state.activation,
+        state.values,
+        state.plant_log,
+        state.log[state.log_count[0]],
+    )
+    if failed >= 0:
+        _fail(state.error, state.step[0], LOG_NOT_FINITE, failed)
     state.log_count[0] += 1
 
 
@@ -434,7 +529,7 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) ->
         if state.error[0] != OK:
             return
     if logged:
-        _log_row(layout, state, snapshot, t, altitude)
+        _log_row(layout, state, snapshot, parts, t, altitude)
     if finished:
         state.finished[0] = 1
     elif state.error[0] == OK:

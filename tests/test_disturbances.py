@@ -9,6 +9,7 @@ from uvms_mission.models.disturbances import (
     DISTURBANCE_SHAPES,
     Disturbance,
     DisturbanceShape,
+    disturbance_into,
     pack_disturbances,
     total_disturbance,
 )
@@ -98,3 +99,14 @@ def test_the_schema_offers_the_declared_shapes():
     assert field["enum"] == list(DISTURBANCE_SHAPES.names)
     for shape in DISTURBANCE_SHAPES:
         assert f"{shape.name}, {shape.summary}" in field["description"]
+
+
+def test_the_step_loops_unit_writes_the_total_disturbance(vRw):
+    packed = pack_disturbances(
+        [Disturbance(np.array([0.1, 0.0, 0.2, 0.0, 0.0, 0.0])), Disturbance(np.ones(6), 0.2, 0.1, "sinusoidal", False)]
+    )
+    for unit in (disturbance_into.py_func, disturbance_into.dispatcher()):
+        written = np.full(6, np.nan)
+        unit(packed, 1.7, vRw, written)
+        np.testing.assert_array_equal(written, total_disturbance.py_func(packed, 1.7, vRw))
+        assert np.all(written != 0.0)

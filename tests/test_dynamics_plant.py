@@ -11,12 +11,14 @@ from uvms_mission.dynamics.plant import (
     OK,
     PITCH_AT_SINGULARITY,
     advance,
+    advance_in_run,
     pack_plant,
     plant_columns,
     plant_failure,
 )
 from uvms_mission.dynamics.profile import ArmServo, DynamicPlant
 from uvms_mission.formats.vehicle_file import load_vehicle_profile
+from uvms_mission.models.disturbances import Disturbance, pack_disturbances
 
 JOINTS = 2
 
@@ -174,3 +176,56 @@ def test_the_current_comes_from_the_disturbances_in_the_world():
     current_in_world_into(packed, 0.5, wRv, current)
     expected = np.array([0.5 * np.sin(2 * np.pi * 0.5 * 0.5), 0, 0]) + wRv @ np.array([0, 0.2, 0])
     np.testing.assert_allclose(current, expected, atol=1e-15)
+
+
+def _run_step(runner, command, disturbances, wRv, figures):
+    """One ``advance_in_run`` call on the runner's plant, the run's state kept in ``figures``."""
+    return advance_in_run(
+        runner.parameters, runner.integers, runner.state, disturbances, 0.3, wRv, runner.dt,
+        figures["pose"], figures["q"], figures["measured"], command, runner.log,
+        figures["squares"], figures["counts"], figures["peak"],
+    )  # fmt: skip
+
+
+def test_a_run_step_is_the_plant_step_in_the_current_with_the_summary_figures():
+    plant = _plant(force_max=8.0)  # low enough that some steps saturate
+    k = len(plant.profile.thrusters)
+    world_current = np.array([0.2, -0.1, 0.0])
+    # wRv = I: the current the unit takes from the disturbances is the world current to the bit.
+    disturbances = pack_disturbances([Disturbance(np.r_[world_current, 0.0, 0.0, 0.0])])
+    surge = np.array([0.3, 2.0, 0.4, 0.0, 0.1, 0.0, 0.0, 0.2])
+    reference, in_run = Runner(plant), Runner(plant)
+    figures = {
+        "pose": reference.pose.copy(), "q": reference.q.copy(), "measured": np.zeros(6),
+        "squares": np.zeros(6), "counts": np.zeros(2, dtype=np.int64), "peak": np.zeros(2),
+    }  # fmt: skip
+    squares, saturated, peak, peak_thruster = np.zeros(6), 0, 0.0, 0
+    for step in range(1, 30):
+        command = surge if step > 10 else np.zeros(JOINTS + 6)  # saturated only once it surges
+        reference.run(reference.dt, command, world_current)
+        assert _run_step(in_run, command, disturbances, np.eye(3), figures) == OK
+        np.testing.assert_array_equal(figures["pose"], reference.pose)
+        np.testing.assert_array_equal(figures["q"], reference.q)
+        np.testing.assert_array_equal(figures["measured"], reference.velocity[JOINTS:])
+        squares += reference.log[6:12] ** 2
+        saturated += int(np.any(reference.log[18 + k :] > 0.5))
+        forces = np.abs(reference.log[12 : 12 + k])
+        if forces.max() > peak:
+            peak, peak_thruster = float(forces.max()), int(np.argmax(forces))
+        np.testing.assert_allclose(figures["squares"], squares, rtol=1e-14, atol=0.0)
+        assert list(figures["counts"]) == [step, saturated]
+        assert list(figures["peak"]) == [peak, peak_thruster]
+    assert 0 < saturated < 29  # both kinds of step were counted
+
+
+def test_a_failed_run_step_leaves_the_run_state_as_it_was():
+    runner = Runner(_plant())
+    figures = {
+        "pose": np.array([1.0, 2.0, -3.0, 0.0, 0.0, 0.5]), "q": np.array([0.1, -0.2]), "measured": np.ones(6),
+        "squares": np.full(6, 2.0), "counts": np.array([4, 1], dtype=np.int64), "peak": np.array([3.0, 2.0]),
+    }  # fmt: skip
+    before = {name: value.copy() for name, value in figures.items()}
+    code = _run_step(runner, np.full(JOINTS + 6, np.nan), pack_disturbances([]), np.eye(3), figures)
+    assert code == COMMAND_NOT_FINITE
+    for name, value in figures.items():
+        np.testing.assert_array_equal(value, before[name])

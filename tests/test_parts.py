@@ -2,6 +2,7 @@
 
 import sys
 import types
+from pathlib import Path
 
 import pytest
 
@@ -78,3 +79,19 @@ def test_one_core_compiles_everything_here(units):
     make, compiled_here, sent = units
     parts.compile_units(make(5), workers=1, started=lambda: None)
     assert sent == [] and len(compiled_here) == 5
+
+
+@pytest.mark.parametrize(
+    ("mission", "plant", "disturbance"),
+    [
+        ("ex3", "_no_plant", "_no_disturbance"),
+        ("ex6", "_no_plant", "disturbance_into"),
+        ("variants/ex6_dynamic", "advance_in_run", "disturbance_into"),
+    ],
+)
+def test_a_run_compiles_the_plant_and_the_disturbance_only_when_it_has_them(mission, plant, disturbance):
+    from uvms_mission.api import compile, load
+
+    units = parts.units_for(compile(load(Path(__file__).parent.parent / "missions" / f"{mission}.yaml")))
+    assert units["plant"].__name__ == plant and units["disturbance"].__name__ == disturbance
+    assert units["log_row"].__name__ == "log_row" and units["frames"].__name__ == "frames_part"  # every run

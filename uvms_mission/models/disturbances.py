@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -83,6 +84,22 @@ class Disturbance:
     def body_velocity(self, t: float, vRw: FloatArray) -> FloatArray:
         """The disturbance at time ``t`` [s], as a body velocity in ``<v>``."""
         return total_disturbance(pack_disturbances([self]), t, np.ascontiguousarray(vRw))
+
+
+def disturbance_signature() -> Any:
+    """The numba signature of :func:`disturbance_into` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    matrix = types.float64[:, ::1]
+    return types.none(matrix, types.float64, matrix, types.float64[::1])
+
+
+@kernel(signature=disturbance_signature)
+def disturbance_into(packed: FloatArray, t: float, vRw: FloatArray, disturbance: FloatArray) -> None:
+    """:func:`total_disturbance` into ``disturbance`` (6): the unit of a run with disturbances."""
+    total = total_disturbance(packed, t, vRw)
+    for i in range(6):
+        disturbance[i] = total[i]
 
 
 def pack_disturbances(disturbances: Sequence[Disturbance]) -> FloatArray:

@@ -125,11 +125,27 @@ def _multiply4_into(A: FloatArray, B: FloatArray, out: FloatArray) -> None:
     out[3, 0], out[3, 1], out[3, 2], out[3, 3] = 0.0, 0.0, 0.0, 1.0
 
 
-@kernel
-def snapshot_frames(
-    robot: RobotArrays, snapshot: Snapshot, q: FloatArray, pose: FloatArray, measured_velocity: FloatArray
+def _frames_signature() -> Any:
+    from numba import types
+
+    vector = types.float64[::1]
+    matrix = types.float64[:, ::1]
+    return types.none(vector, vector, vector, matrix, matrix, snapshot_type(), vector, vector, vector)
+
+
+@kernel(signature=_frames_signature)
+def frames_part(
+    dh_d: FloatArray,
+    dh_a: FloatArray,
+    dh_alpha: FloatArray,
+    vTb: FloatArray,
+    eTt: FloatArray,
+    snapshot: Snapshot,
+    q: FloatArray,
+    pose: FloatArray,
+    measured_velocity: FloatArray,
 ) -> None:
-    """Start a step: copy the state, compute the vehicle and arm frames and ``bJe``."""
+    """:func:`snapshot_frames` over the robot arrays it reads (a unit: the step loop calls it through a pointer)."""
     s = snapshot
     for i in range(q.size):
         s.q[i] = q[i]
@@ -146,11 +162,19 @@ def snapshot_frames(
             s.vRw[i, j] = s.wRv[j, i]
             s.wTv[i, j] = s.wRv[i, j]
         s.wTv[i, 3] = pose[i]
-    dh_arm_kinematics_into(s.q, robot.dh_d, robot.dh_a, robot.dh_alpha, s.bTe, s.bJe, s.dJdq, s.axes, s.origins, False)
-    _multiply4_into(robot.vTb, s.bTe, s.vTe)
-    _multiply4_into(s.vTe, robot.eTt, s.vTt)
+    dh_arm_kinematics_into(s.q, dh_d, dh_a, dh_alpha, s.bTe, s.bJe, s.dJdq, s.axes, s.origins, False)
+    _multiply4_into(vTb, s.bTe, s.vTe)
+    _multiply4_into(s.vTe, eTt, s.vTt)
     _multiply4_into(s.wTv, s.vTt, s.wTt)
     s.ready[FRAMES] = 1
+
+
+@kernel
+def snapshot_frames(
+    robot: RobotArrays, snapshot: Snapshot, q: FloatArray, pose: FloatArray, measured_velocity: FloatArray
+) -> None:
+    """Start a step: copy the state, compute the vehicle and arm frames and ``bJe``."""
+    frames_part(robot.dh_d, robot.dh_a, robot.dh_alpha, robot.vTb, robot.eTt, snapshot, q, pose, measured_velocity)
 
 
 def snapshot_type() -> Any:

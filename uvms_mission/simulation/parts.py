@@ -25,7 +25,13 @@ gathered here in one :class:`Parts` record of function pointers:
     current, the plant, the state and the summary's figures; a stub for the kinematic plant,
     whose step is the integrator's);
 ``log_row``
-    the logged row (:func:`uvms_mission.simulation.step.log_row`; every run logs).
+    the logged row (:func:`uvms_mission.simulation.step.log_row`; every run logs);
+``disturbance``
+    the step's disturbance (:func:`uvms_mission.models.disturbances.disturbance_into`; a stub
+    that gives none for a mission without disturbances);
+``frames``
+    the vehicle and arm frames that start a step's snapshot
+    (:func:`uvms_mission.models.kinematics.frames_part`).
 
 Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
 generates machine code for the whole copy again at every level of calls; through a pointer a
@@ -59,9 +65,10 @@ from uvms_mission.math.icat import (
     second_chain,
     second_chain_signature,
 )
+from uvms_mission.models.disturbances import disturbance_into, disturbance_signature
 from uvms_mission.models.environment import packed_ray_altitude
 from uvms_mission.models.integrators import integrator
-from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
+from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, frames_part, manipulability_part
 from uvms_mission.simulation.layout import compiled_types
 from uvms_mission.simulation.plan import MAX_TASK_TYPES, Plan
 from uvms_mission.simulation.step import log_row, log_row_signature
@@ -81,7 +88,19 @@ class Parts(structref.StructRefProxy):
     """A run's units as function pointers (see the module docstring); made by :func:`parts_for`."""
 
 
-_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second", "plant", "log_row")
+_FIELDS = (
+    "measures",
+    "altitude",
+    "manipulability",
+    "integrate",
+    "chain",
+    "level",
+    "second",
+    "plant",
+    "log_row",
+    "disturbance",
+    "frames",
+)
 structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
 
@@ -89,7 +108,8 @@ def _function_types() -> tuple[Any, ...]:
     altitude = jit.as_kernel(packed_ray_altitude).signature
     manipulability = jit.as_kernel(manipulability_part).signature
     integrate = integrator("euler_rpy").signature
-    assert altitude is not None and manipulability is not None and integrate is not None
+    frames = jit.as_kernel(frames_part).signature
+    assert altitude is not None and manipulability is not None and integrate is not None and frames is not None
     measures = types.UniTuple(types.FunctionType(measure_signature()), MAX_TASK_TYPES)
     return (
         measures,
@@ -101,6 +121,8 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(second_chain_signature()),
         types.FunctionType(advance_in_run_signature()),
         types.FunctionType(log_row_signature()),
+        types.FunctionType(disturbance_signature()),
+        types.FunctionType(frames()),
     )
 
 
@@ -109,8 +131,12 @@ PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
 
 
 @jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
-def _make_parts(measures, altitude, manipulability, integrate, chain, level, second, plant, log_row):  # type: ignore[no-untyped-def]
-    return Parts(measures, altitude, manipulability, integrate, chain, level, second, plant, log_row)
+def _make_parts(
+    measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames
+):  # type: ignore[no-untyped-def]
+    return Parts(
+        measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames
+    )
 
 
 # ------------------------------------------------------------------------------ stubs
@@ -194,6 +220,13 @@ def _no_plant(
     return -1
 
 
+@jit.kernel(signature=disturbance_signature)
+def _no_disturbance(packed: FloatArray, t: float, vRw: FloatArray, disturbance: FloatArray) -> None:
+    """A mission without disturbances: none (what :func:`disturbance_into` gives for no rows)."""
+    for i in range(6):
+        disturbance[i] = 0.0
+
+
 # ------------------------------------------------------------------------------ a plan's parts
 
 
@@ -220,6 +253,8 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
         "plant": advance_in_run if plan.plant is not None else _no_plant,
         "log_row": log_row,
+        "disturbance": disturbance_into if plan.disturbances else _no_disturbance,
+        "frames": frames_part,
     }
 
 

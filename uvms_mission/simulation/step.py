@@ -37,8 +37,7 @@ import numpy as np
 from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.base.jit import kernel
 from uvms_mission.math.geometry import rpy_from_rotation
-from uvms_mission.models.disturbances import total_disturbance
-from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames, snapshot_type
+from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_type
 from uvms_mission.simulation.layout import Layout, RunState
 from uvms_mission.simulation.phases import condition_holds, phase_activations_into
 from uvms_mission.simulation.run_result import ColumnSource
@@ -147,7 +146,18 @@ def begin_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) 
     """Steps 1-2 of the module docstring for the step ``state.step``."""
     step = state.step[0]
     t = step * layout.dt
-    snapshot_frames(layout.robot, snapshot, state.q, state.pose, state.measured_velocity)
+    robot = layout.robot
+    parts.frames(
+        robot.dh_d,
+        robot.dh_a,
+        robot.dh_alpha,
+        robot.vTb,
+        robot.eTt,
+        snapshot,
+        state.q,
+        state.pose,
+        state.measured_velocity,
+    )
     snapshot_complete(
         layout.robot,
         layout.seafloor,
@@ -447,7 +457,7 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
             state.command[i] = state.command[i] * scale
         state.limited_steps[0] += 1
     state.scale[0] = scale
-    _copy(state.disturbance, total_disturbance(layout.disturbances, t, snapshot.vRw))
+    parts.disturbance(layout.disturbances, t, snapshot.vRw, state.disturbance)
 
 
 @kernel(inline=True)

@@ -213,6 +213,49 @@ def _largest(values: np.ndarray, start: int, stop: int) -> float:
     return largest
 
 
+@kernel(inline=True)
+def _array_value(
+    snapshot: Snapshot,
+    rpy: FloatArray,
+    command: FloatArray,
+    disturbance: FloatArray,
+    values: FloatArray,
+    plant_log: FloatArray,
+    source: int,
+    index: int,
+) -> float:
+    """A logged value that is an entry of an array (``rpy``: the tool's roll-pitch-yaw); NaN for another source."""
+    if source == ColumnSource.POSE:
+        return snapshot.pose[index]
+    if source == ColumnSource.JOINT:
+        return snapshot.q[index]
+    if source == ColumnSource.JOINT_RATE:
+        return command[index]
+    if source == ColumnSource.VEHICLE_RATE:
+        return command[snapshot.q.size + index]
+    if source == ColumnSource.TOOL_POSITION:
+        return snapshot.wTt[index, 3]
+    if source == ColumnSource.TOOL_RPY:
+        return rpy[index]
+    if source == ColumnSource.DISTURBANCE:
+        return disturbance[index]
+    if source == ColumnSource.MEASURED:
+        return snapshot.measured_velocity[index]
+    if source == ColumnSource.VALUE:
+        return values[index]
+    if source == ColumnSource.PLANT:
+        return plant_log[index]
+    return math.nan
+
+
+@kernel(inline=True)
+def _loggable(value: float, source: int) -> bool:
+    """A missing altitude or task value (no reading) is NaN by design; nothing else may be, nothing infinite."""
+    return not (
+        math.isinf(value) or (math.isnan(value) and source != ColumnSource.ALTITUDE and source != ColumnSource.VALUE)
+    )
+
+
 def log_row_signature() -> Any:
     """The numba signature of :func:`log_row` (a unit: the step loop calls it through a pointer)."""
     from numba import types
@@ -258,15 +301,15 @@ def log_row(
     plant_log: FloatArray,
     row: FloatArray,
 ) -> int:
-    """Write the logged row of this step (column sources: :mod:`uvms_mission.simulation.run_result`).
+    """Write this step's logged row; -1, or the first column whose value is infinite, or NaN where NaN is no value.
 
-    A unit over the arrays it reads (the layout's columns and rows, the step's state), so that
-    its code is compiled once, on its own, not as part of the step loop's.
+    A unit over the arrays it reads (its code is compiled on its own, not as the step loop's);
+    the column sources are :mod:`uvms_mission.simulation.run_result`'s.
 
     Args:
         column_source: the layout's ``column_source``.
         column_index: the layout's ``column_index``.
-        row_start: the layout's ``row_start``: task ``i``'s rows start there.
+        row_start: the layout's ``row_start`` (task ``i``'s rows: ``row_start[i]:row_stop[i]``).
         row_stop: the layout's ``row_stop``.
         top: TPIK 2's top task (the layout's ``hierarchy_tasks``).
         snapshot: this step's kinematics.
@@ -280,11 +323,7 @@ def log_row(
         values: every task's value.
         plant_log: the dynamic plant's log of its last step.
         row: the logged row, written.
-
-    Returns:
-        -1, or the first column whose value is infinite or NaN where NaN is not a value.
     """
-    n = snapshot.q.size
     rpy = rpy_from_rotation(snapshot.wTt)
     failed = -1
     for column in range(column_source.size):
@@ -293,42 +332,15 @@ def log_row(
             value = t
         elif source == ColumnSource.PHASE:
             value = float(phase)
-        elif source == ColumnSource.POSE:
-            value = snapshot.pose[index]
-        elif source == ColumnSource.JOINT:
-            value = snapshot.q[index]
-        elif source == ColumnSource.JOINT_RATE:
-            value = command[index]
-        elif source == ColumnSource.VEHICLE_RATE:
-            value = command[n + index]
-        elif source == ColumnSource.ALTITUDE:
-            value = altitude
-        elif source == ColumnSource.TOOL_POSITION:
-            value = snapshot.wTt[index, 3]
-        elif source == ColumnSource.TOOL_RPY:
-            value = rpy[index]
-        elif source == ColumnSource.VELOCITY_SCALE:
-            value = scale
-        elif source == ColumnSource.DISTURBANCE:
-            value = disturbance[index]
-        elif source == ColumnSource.MEASURED:
-            value = snapshot.measured_velocity[index]
-        elif source == ColumnSource.ACTIVATION:
-            value = _largest(activation, row_start[index], row_stop[index])
-        elif source == ColumnSource.VALUE:
-            value = values[index]
-        elif source == ColumnSource.PLANT:
-            value = plant_log[index]
-        elif source == ColumnSource.TPIK2_ACTIVATION:
-            value = _largest(activation, row_start[top], row_stop[top])
+        elif source == ColumnSource.ALTITUDE or source == ColumnSource.VELOCITY_SCALE:
+            value = altitude if source == ColumnSource.ALTITUDE else scale
+        elif source == ColumnSource.ACTIVATION or source == ColumnSource.TPIK2_ACTIVATION:
+            task = index if source == ColumnSource.ACTIVATION else top
+            value = _largest(activation, row_start[task], row_stop[task])
         else:
-            value = math.nan
+            value = _array_value(snapshot, rpy, command, disturbance, values, plant_log, source, index)
         row[column] = value
-        # A missing altitude or task value (no reading) is NaN by design; nothing else may be.
-        bad = math.isinf(value) or (
-            math.isnan(value) and source != ColumnSource.ALTITUDE and source != ColumnSource.VALUE
-        )
-        if bad and failed < 0:
+        if failed < 0 and not _loggable(value, source):
             failed = column
     return failed
 

@@ -40,28 +40,32 @@ def units(monkeypatch):
         return made
 
     sent: list[list[tuple[str, str]]] = []
+    pace = {"started": 100}
 
-    def start_worker(names):
+    def start_worker(names, claims):
         sent.append(names)
-        for _, name in names:  # the worker's units land in the cache: loading them compiles nothing here
-            getattr(module, name).is_compiled = True
+        # A worker that has started (claimed) its first `started` units by the time this process
+        # looks: they land in the cache, and loading them compiles nothing here.
+        for owner in names[: pace["started"]]:
+            assert parts._claim(Path(claims), owner)
+            getattr(module, owner[1]).is_compiled = True
         return types.SimpleNamespace(wait=lambda: 0)
 
     monkeypatch.setattr(parts, "_start_worker", start_worker)
     monkeypatch.setattr(jit, "is_cached", lambda marked, signature=None: False)
     monkeypatch.setattr(jit, "cache_dir", lambda: "/a/cache")
-    return make, compiled_here, sent
+    return make, compiled_here, sent, pace
 
 
 @pytest.mark.parametrize("count", [1, 2])
 def test_one_or_two_units_compile_here_without_a_worker(units, count):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     parts.compile_units(make(count), workers=2, started=lambda: None)
     assert sent == [] and sorted(compiled_here) == [f"unit{i}" for i in range(count)]
 
 
 def test_more_units_share_the_work_with_a_worker(units):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     parts.compile_units(make(5), workers=2, started=lambda: None)
     # Heaviest first, every other one to the worker.
     assert sent == [[("fake_units", "unit1"), ("fake_units", "unit3")]]
@@ -69,14 +73,27 @@ def test_more_units_share_the_work_with_a_worker(units):
 
 
 def test_the_worker_takes_every_unit_while_this_process_compiles_the_step(units):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     stepped = []
     parts.compile_units(make(1), workers=2, started=lambda: None, compile_here=lambda: stepped.append(True))
     assert sent == [[("fake_units", "unit0")]] and compiled_here == [] and stepped == [True]
 
 
+def test_this_process_takes_the_lightest_units_the_worker_has_not_started(units):
+    make, compiled_here, sent, pace = units
+    pace["started"] = 1  # the step loop done, the worker is still at its first (heaviest) unit
+    parts.compile_units(make(4), workers=2, started=lambda: None, compile_here=lambda: None)
+    assert [name for _, name in sent[0]] == ["unit0", "unit1", "unit2", "unit3"]
+    assert compiled_here == ["unit3", "unit2", "unit1"]
+
+
+def test_a_unit_is_claimed_once(tmp_path):
+    assert parts._claim(tmp_path, ("a.module", "unit")) and not parts._claim(tmp_path, ("a.module", "unit"))
+    assert parts._claim(tmp_path, ("a.module", "other"))
+
+
 def test_one_core_compiles_everything_here(units):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     parts.compile_units(make(5), workers=1, started=lambda: None)
     assert sent == [] and len(compiled_here) == 5
 

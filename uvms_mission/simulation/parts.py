@@ -48,7 +48,9 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -281,13 +283,29 @@ def parts_for(units: dict[str, Any]) -> Parts:
 # ------------------------------------------------------------------------------ compiling in parallel
 
 
-def compile_in_this_process(names: Sequence[tuple[str, str]]) -> None:
-    """Compile kernels given by ``(module, name)`` here (a worker's job): they land in the disk cache."""
+def compile_in_this_process(names: Sequence[tuple[str, str]], claims: str | None = None) -> None:
+    """Compile kernels given by ``(module, name)`` here (a worker's job): they land in the disk cache.
+
+    With ``claims`` (a folder shared with the process that started this one), a kernel is compiled
+    only if this process claims it first (:func:`_claim`): the other may have taken it.
+    """
     import importlib
 
     jit.activate()
     for module_name, name in names:
-        getattr(importlib.import_module(module_name), name).dispatcher()
+        if claims is None or _claim(Path(claims), (module_name, name)):
+            getattr(importlib.import_module(module_name), name).dispatcher()
+
+
+def _claim(folder: Path, owner: tuple[str, str]) -> bool:
+    """Whether this process may compile the unit ``owner``: the first to create its file in ``folder`` may."""
+    try:
+        os.close(os.open(folder / ".".join(owner), os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
+    except FileExistsError:
+        return False
+    except OSError:  # no claim can be made: compile it (twice at worst, which is harmless)
+        return True
+    return True
 
 
 def _owner(marked: jit.Kernel) -> tuple[str, str] | None:
@@ -299,19 +317,19 @@ def _owner(marked: jit.Kernel) -> tuple[str, str] | None:
     return None
 
 
-def _start_worker(names: list[tuple[str, str]]) -> subprocess.Popen[bytes] | None:
-    """A fresh interpreter compiling ``names`` (None if it cannot be started).
+def _start_worker(names: list[tuple[str, str]], claims: str) -> subprocess.Popen[bytes] | None:
+    """A fresh interpreter compiling ``names`` in order, each it claims in ``claims`` (None if it cannot be started).
 
     A plain subprocess, not multiprocessing: that would import the caller's main script again.
     """
     code = (
         "import json, sys; from uvms_mission.simulation.parts import compile_in_this_process; "
-        "compile_in_this_process(json.loads(sys.argv[1]))"
+        "compile_in_this_process(json.loads(sys.argv[1]), sys.argv[2])"
     )
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join(path for path in sys.path if path))
     try:
         return subprocess.Popen(
-            [sys.executable, "-c", code, json.dumps(names)],
+            [sys.executable, "-c", code, json.dumps(names), claims],
             env=environment,
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
@@ -334,7 +352,8 @@ def compile_units(
 
     With ``workers`` > 1 a second process compiles units (heaviest first, the share that leaves
     this one the rest and ``compile_here``) and leaves them in the disk cache, from which this
-    process then loads them.
+    process then loads them. Done with its own share, this process takes the worker's from the
+    lightest end, each unit the worker has not started yet, until the two meet.
 
     Args:
         units: the kernels to have compiled.
@@ -347,22 +366,27 @@ def compile_units(
         return
     started()
     missing.sort(key=lambda marked: -len(marked.py_func.__code__.co_code))
-    # The step loop outweighs every unit together: the worker then takes all of them; else every
-    # other, once there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s,
-    # more than a small unit's compile): one or two units compile here.
+    # The step loop is the largest part: the worker then takes every unit; else every other, once
+    # there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s, more than
+    # a small unit's compile): one or two units compile here.
     shared = missing if compile_here else (missing[1::2] if len(missing) > SMALL_BATCH else [])
-    remote = [marked for marked in shared if _owner(marked) is not None]
-    worker = None
-    if workers > 1 and remote and jit.cache_dir() is not None:
-        worker = _start_worker([owner for owner in map(_owner, remote) if owner is not None])
-    if compile_here is not None:
-        compile_here()
-    for marked in missing:
-        if worker is None or marked not in remote:
-            marked.dispatcher()
-    if worker is not None:
-        # A worker that failed (no memory, killed) leaves its units to this process.
-        worker.wait()
+    owners = {marked: owner for marked in shared if (owner := _owner(marked)) is not None}
+    with tempfile.TemporaryDirectory(prefix="uvms-mission-claims-") as claims:
+        worker = None
+        if workers > 1 and owners and jit.cache_dir() is not None:
+            worker = _start_worker(list(owners.values()), claims)
+        if compile_here is not None:
+            compile_here()
+        for marked in missing:
+            if worker is None or marked not in owners:
+                marked.dispatcher()
+        if worker is not None:
+            for marked in reversed(list(owners)):
+                if not _claim(Path(claims), owners[marked]):
+                    break  # the worker has this one, and every heavier one
+                marked.dispatcher()
+            # A worker that failed (no memory, killed) leaves its units to this process.
+            worker.wait()
     for marked in missing:
         marked.dispatcher()
 

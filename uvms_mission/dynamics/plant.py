@@ -428,25 +428,11 @@ def advance_in_run_signature() -> Any:
     """The numba signature of :func:`advance_in_run` (the unit the step loop calls)."""
     from numba import types
 
-    vector = types.float64[::1]
-    matrix = types.float64[:, ::1]
-    return types.int64(
-        vector,
-        types.int64[::1],
-        vector,
-        matrix,
-        types.float64,
-        matrix,
-        types.float64,
-        vector,
-        vector,
-        vector,
-        vector,
-        vector,
-        vector,
-        types.int64[::1],
-        vector,
-    )
+    vector, matrix, integers = types.float64[::1], types.float64[:, ::1], types.int64[::1]
+    number = types.float64
+    # parameters, integers, plant_state, disturbances, t, wRv, dt, then the run's state and figures
+    run = (vector,) * 6 + (integers, vector)
+    return types.int64(vector, integers, vector, matrix, number, matrix, number, *run)
 
 
 @kernel(inline=True)

@@ -260,26 +260,10 @@ def log_row_signature() -> Any:
     """The numba signature of :func:`log_row` (a unit: the step loop calls it through a pointer)."""
     from numba import types
 
-    vector = types.float64[::1]
-    indices = types.int64[::1]
-    return types.int64(
-        indices,
-        indices,
-        indices,
-        indices,
-        types.int64,
-        snapshot_type(),
-        types.float64,
-        types.float64,
-        types.int64,
-        vector,
-        types.float64,
-        vector,
-        vector,
-        vector,
-        vector,
-        vector,
-    )
+    vector, indices, number = types.float64[::1], types.int64[::1], types.float64
+    # columns and task rows, top, snapshot, t, altitude, phase, command, scale, then five vectors
+    head = (indices,) * 4 + (types.int64, snapshot_type(), number, number, types.int64, vector, number)
+    return types.int64(*head, *(vector,) * 5)
 
 
 @kernel(signature=log_row_signature)

@@ -184,6 +184,7 @@ def _run_step(runner, command, disturbances, wRv, figures):
         runner.parameters, runner.integers, runner.state, disturbances, 0.3, wRv, runner.dt,
         figures["pose"], figures["q"], figures["measured"], command, runner.log,
         figures["squares"], figures["counts"], figures["peak"],
+        advance.dispatcher() if jit.is_active() else advance.py_func,
     )  # fmt: skip
 
 

@@ -111,4 +111,5 @@ def test_a_run_compiles_the_plant_and_the_disturbance_only_when_it_has_them(miss
 
     units = parts.units_for(compile(load(Path(__file__).parent.parent / "missions" / f"{mission}.yaml")))
     assert units["plant"].__name__ == plant and units["disturbance"].__name__ == disturbance
+    assert units["plant_step"].__name__ == ("advance" if plant == "advance_in_run" else "_no_plant_step")
     assert units["log_row"].__name__ == "log_row" and units["frames"].__name__ == "frames_part"  # every run

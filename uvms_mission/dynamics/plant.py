@@ -430,9 +430,10 @@ def advance_in_run_signature() -> Any:
 
     vector, matrix, integers = types.float64[::1], types.float64[:, ::1], types.int64[::1]
     number = types.float64
-    # parameters, integers, plant_state, disturbances, t, wRv, dt, then the run's state and figures
+    # parameters, integers, plant_state, disturbances, t, wRv, dt, the run's state and figures, advance
     run = (vector,) * 6 + (integers, vector)
-    return types.int64(vector, integers, vector, matrix, number, matrix, number, *run)
+    plant_step = types.FunctionType(advance_signature())
+    return types.int64(vector, integers, vector, matrix, number, matrix, number, *run, plant_step)
 
 
 @kernel(inline=True)
@@ -472,11 +473,11 @@ def advance_in_run(
     error_squares: FloatArray,
     counts: IntArray,
     peak: FloatArray,
+    plant_step: Any,
 ) -> int:
     """A run's step of the dynamic plant: the current at ``t``, :func:`advance`, the run's state updated.
 
-    The step loop's whole plant step, behind one pointer (its code is compiled once, on its own,
-    and only for missions with the dynamic plant).
+    The step loop's whole plant step, behind one pointer (compiled only for the dynamic plant).
 
     Args:
         parameters: from :func:`pack_plant`.
@@ -494,6 +495,7 @@ def advance_in_run(
         error_squares: (6,) the sum over steps of the squared velocity errors, added to.
         counts: (2,) steps advanced, steps with a saturated thruster, added to.
         peak: (2,) the largest ``|thrust|`` [N] so far and its thruster's index.
+        plant_step: :func:`advance`, as a pointer (its code is compiled once, as a unit of its own).
 
     Returns:
         0, or a failure code (:func:`plant_failure`): then nothing of the run's state is changed
@@ -503,7 +505,9 @@ def advance_in_run(
     current = np.zeros(3)
     current_in_world_into(packed_disturbances, t, wRv, current)
     pose_next, q_next, velocity = np.empty(6), np.empty(n), np.empty(n + 6)
-    code = advance(parameters, integers, plant_state, pose, q, command, current, dt, pose_next, q_next, velocity, log)
+    code = plant_step(
+        parameters, integers, plant_state, pose, q, command, current, dt, pose_next, q_next, velocity, log
+    )
     if code != OK:
         return code
     for i in range(6):

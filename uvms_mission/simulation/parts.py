@@ -31,7 +31,11 @@ gathered here in one :class:`Parts` record of function pointers:
     that gives none for a mission without disturbances);
 ``frames``
     the vehicle and arm frames that start a step's snapshot
-    (:func:`uvms_mission.models.kinematics.frames_part`).
+    (:func:`uvms_mission.models.kinematics.frames_part`);
+``plant_step``
+    the dynamic plant's step proper (:func:`uvms_mission.dynamics.plant.advance`), which the
+    step loop hands ``plant`` as a pointer: ``plant`` does not carry a copy of its code (a stub
+    for the kinematic plant).
 
 Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
 generates machine code for the whole copy again at every level of calls; through a pointer a
@@ -58,7 +62,7 @@ from numba import types
 from numba.experimental import structref
 
 from uvms_mission.base import jit
-from uvms_mission.dynamics.plant import advance_in_run, advance_in_run_signature
+from uvms_mission.dynamics.plant import advance, advance_in_run, advance_in_run_signature, advance_signature
 from uvms_mission.math.icat import (
     chain,
     chain_signature,
@@ -102,6 +106,7 @@ _FIELDS = (
     "log_row",
     "disturbance",
     "frames",
+    "plant_step",
 )
 structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
@@ -125,6 +130,7 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(log_row_signature()),
         types.FunctionType(disturbance_signature()),
         types.FunctionType(frames()),
+        types.FunctionType(advance_signature()),
     )
 
 
@@ -134,10 +140,21 @@ PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
 
 @jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
 def _make_parts(
-    measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames
+    measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames, plant_step
 ):  # type: ignore[no-untyped-def]
     return Parts(
-        measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames
+        measures,
+        altitude,
+        manipulability,
+        integrate,
+        chain,
+        level,
+        second,
+        plant,
+        log_row,
+        disturbance,
+        frames,
+        plant_step,
     )
 
 
@@ -217,8 +234,28 @@ def _no_plant(
     error_squares: FloatArray,
     counts: IntArray,
     peak: FloatArray,
+    plant_step: Any,
 ) -> int:
     """The kinematic plant (the step integrates the command itself): never called."""
+    return -1
+
+
+@jit.kernel(signature=advance_signature)
+def _no_plant_step(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    pose: FloatArray,
+    q: FloatArray,
+    command: FloatArray,
+    current_world: FloatArray,
+    dt: float,
+    pose_out: FloatArray,
+    q_out: FloatArray,
+    velocity_out: FloatArray,
+    log_out: FloatArray,
+) -> int:
+    """The kinematic plant: never called."""
     return -1
 
 
@@ -254,6 +291,7 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "level": icat_level,
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
         "plant": advance_in_run if plan.plant is not None else _no_plant,
+        "plant_step": advance if plan.plant is not None else _no_plant_step,
         "log_row": log_row,
         "disturbance": disturbance_into if plan.disturbances else _no_disturbance,
         "frames": frames_part,

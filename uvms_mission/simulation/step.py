@@ -480,6 +480,7 @@ def _advance_plant(layout: Layout, state: RunState, parts: Any, t: float, wRv: n
         state.plant_error_squares,
         state.plant_counts,
         state.plant_peak,
+        parts.plant_step,
     )
     if code != 0:
         _fail(state.error, state.step[0], PLANT_FAILED, code)

@@ -4,6 +4,7 @@ import signal
 import subprocess
 import sys
 import types
+from pathlib import Path
 
 import pytest
 
@@ -41,28 +42,32 @@ def units(monkeypatch):
         return made
 
     sent: list[list[tuple[str, str]]] = []
+    pace = {"started": 100}
 
-    def start_worker(names):
+    def start_worker(names, claims):
         sent.append(names)
-        for _, name in names:  # the worker's units land in the cache: loading them compiles nothing here
-            getattr(module, name).is_compiled = True
+        # A worker that has started (claimed) its first `started` units by the time this process
+        # looks: they land in the cache, and loading them compiles nothing here.
+        for owner in names[: pace["started"]]:
+            assert parts._claim(Path(claims), owner)
+            getattr(module, owner[1]).is_compiled = True
         return types.SimpleNamespace(wait=lambda timeout=None: 0, poll=lambda: 0)
 
     monkeypatch.setattr(parts, "_start_worker", start_worker)
     monkeypatch.setattr(jit, "is_cached", lambda marked, signature=None: False)
     monkeypatch.setattr(jit, "cache_dir", lambda: "/a/cache")
-    return make, compiled_here, sent
+    return make, compiled_here, sent, pace
 
 
 @pytest.mark.parametrize("count", [1, 2])
 def test_one_or_two_units_compile_here_without_a_worker(units, count):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     parts.compile_units(make(count), workers=2, started=lambda: None)
     assert sent == [] and sorted(compiled_here) == [f"unit{i}" for i in range(count)]
 
 
 def test_more_units_share_the_work_with_a_worker(units):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     parts.compile_units(make(5), workers=2, started=lambda: None)
     # Heaviest first, every other one to the worker.
     assert sent == [[("fake_units", "unit1"), ("fake_units", "unit3")]]
@@ -70,14 +75,27 @@ def test_more_units_share_the_work_with_a_worker(units):
 
 
 def test_the_worker_takes_every_unit_while_this_process_compiles_the_step(units):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     stepped = []
     parts.compile_units(make(1), workers=2, started=lambda: None, compile_here=lambda: stepped.append(True))
     assert sent == [[("fake_units", "unit0")]] and compiled_here == [] and stepped == [True]
 
 
+def test_this_process_takes_the_lightest_units_the_worker_has_not_started(units):
+    make, compiled_here, sent, pace = units
+    pace["started"] = 1  # the step loop done, the worker is still at its first (heaviest) unit
+    parts.compile_units(make(4), workers=2, started=lambda: None, compile_here=lambda: None)
+    assert [name for _, name in sent[0]] == ["unit0", "unit1", "unit2", "unit3"]
+    assert compiled_here == ["unit3", "unit2", "unit1"]
+
+
+def test_a_unit_is_claimed_once(tmp_path):
+    assert parts._claim(tmp_path, ("a.module", "unit")) and not parts._claim(tmp_path, ("a.module", "unit"))
+    assert parts._claim(tmp_path, ("a.module", "other"))
+
+
 def test_one_core_compiles_everything_here(units):
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     parts.compile_units(make(5), workers=1, started=lambda: None)
     assert sent == [] and len(compiled_here) == 5
 
@@ -85,10 +103,10 @@ def test_one_core_compiles_everything_here(units):
 def test_ctrl_c_while_the_worker_compiles_stops_it_and_compiles_nothing_more(units, monkeypatch):
     from uvms_mission.base.interrupts import HOLD
 
-    make, compiled_here, sent = units
+    make, compiled_here, sent, _ = units
     workers = []
 
-    def start_worker(names):  # a worker that would take a minute
+    def start_worker(names, claims):  # a worker that would take a minute
         sent.append(names)
         workers.append(subprocess.Popen([sys.executable, "-c", "import time; time.sleep(60)"], start_new_session=True))
         return workers[-1]
@@ -102,3 +120,20 @@ def test_ctrl_c_while_the_worker_compiles_stops_it_and_compiles_nothing_more(uni
         signal.signal(signal.SIGINT, previous)
     # The worker was stopped at once, not waited for; nothing more compiled here, serially.
     assert workers[0].returncode == -signal.SIGTERM and compiled_here == []
+
+
+@pytest.mark.parametrize(
+    ("mission", "plant", "disturbance"),
+    [
+        ("ex3", "_no_plant", "_no_disturbance"),
+        ("ex6", "_no_plant", "disturbance_into"),
+        ("variants/ex6_dynamic", "advance_in_run", "disturbance_into"),
+    ],
+)
+def test_a_run_compiles_the_plant_and_the_disturbance_only_when_it_has_them(mission, plant, disturbance):
+    from uvms_mission.api import compile, load
+
+    units = parts.units_for(compile(load(Path(__file__).parent.parent / "missions" / f"{mission}.yaml")))
+    assert units["plant"].__name__ == plant and units["disturbance"].__name__ == disturbance
+    assert units["plant_step"].__name__ == ("advance" if plant == "advance_in_run" else "_no_plant_step")
+    assert units["log_row"].__name__ == "log_row" and units["frames"].__name__ == "frames_part"  # every run

@@ -21,8 +21,21 @@ gathered here in one :class:`Parts` record of function pointers:
 ``second``
     TPIK 2 of parallel coordination (a stub otherwise);
 ``plant``
-    the dynamic plant's step (:func:`uvms_mission.dynamics.plant.advance`; a stub for the
-    kinematic plant, whose step is the integrator's).
+    the dynamic plant's step in a run (:func:`uvms_mission.dynamics.plant.advance_in_run`: the
+    current, the plant, the state and the summary's figures; a stub for the kinematic plant,
+    whose step is the integrator's);
+``log_row``
+    the logged row (:func:`uvms_mission.simulation.step.log_row`; every run logs);
+``disturbance``
+    the step's disturbance (:func:`uvms_mission.models.disturbances.disturbance_into`; a stub
+    that gives none for a mission without disturbances);
+``frames``
+    the vehicle and arm frames that start a step's snapshot
+    (:func:`uvms_mission.models.kinematics.frames_part`);
+``plant_step``
+    the dynamic plant's step proper (:func:`uvms_mission.dynamics.plant.advance`), which the
+    step loop hands ``plant`` as a pointer: ``plant`` does not carry a copy of its code (a stub
+    for the kinematic plant).
 
 Compiled code that calls a kernel directly carries its own copy of it, and numba optimises and
 generates machine code for the whole copy again at every level of calls; through a pointer a
@@ -41,7 +54,9 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,7 +65,7 @@ from numba.experimental import structref
 
 from uvms_mission.base import jit
 from uvms_mission.base.interrupts import HOLD
-from uvms_mission.dynamics.plant import advance, advance_signature
+from uvms_mission.dynamics.plant import advance, advance_in_run, advance_in_run_signature, advance_signature
 from uvms_mission.math.icat import (
     chain,
     chain_signature,
@@ -59,11 +74,13 @@ from uvms_mission.math.icat import (
     second_chain,
     second_chain_signature,
 )
+from uvms_mission.models.disturbances import disturbance_into, disturbance_signature
 from uvms_mission.models.environment import packed_ray_altitude
 from uvms_mission.models.integrators import integrator
-from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, manipulability_part
+from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, frames_part, manipulability_part
 from uvms_mission.simulation.layout import compiled_types
 from uvms_mission.simulation.plan import MAX_TASK_TYPES, Plan
+from uvms_mission.simulation.step import log_row, log_row_signature
 from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
 
 
@@ -80,7 +97,20 @@ class Parts(structref.StructRefProxy):
     """A run's units as function pointers (see the module docstring); made by :func:`parts_for`."""
 
 
-_FIELDS = ("measures", "altitude", "manipulability", "integrate", "chain", "level", "second", "plant")
+_FIELDS = (
+    "measures",
+    "altitude",
+    "manipulability",
+    "integrate",
+    "chain",
+    "level",
+    "second",
+    "plant",
+    "log_row",
+    "disturbance",
+    "frames",
+    "plant_step",
+)
 structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
 
@@ -88,7 +118,8 @@ def _function_types() -> tuple[Any, ...]:
     altitude = jit.as_kernel(packed_ray_altitude).signature
     manipulability = jit.as_kernel(manipulability_part).signature
     integrate = integrator("euler_rpy").signature
-    assert altitude is not None and manipulability is not None and integrate is not None
+    frames = jit.as_kernel(frames_part).signature
+    assert altitude is not None and manipulability is not None and integrate is not None and frames is not None
     measures = types.UniTuple(types.FunctionType(measure_signature()), MAX_TASK_TYPES)
     return (
         measures,
@@ -98,6 +129,10 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(chain_signature()),
         types.FunctionType(level_signature()),
         types.FunctionType(second_chain_signature()),
+        types.FunctionType(advance_in_run_signature()),
+        types.FunctionType(log_row_signature()),
+        types.FunctionType(disturbance_signature()),
+        types.FunctionType(frames()),
         types.FunctionType(advance_signature()),
     )
 
@@ -107,8 +142,23 @@ PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
 
 
 @jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
-def _make_parts(measures, altitude, manipulability, integrate, chain, level, second, plant):  # type: ignore[no-untyped-def]
-    return Parts(measures, altitude, manipulability, integrate, chain, level, second, plant)
+def _make_parts(
+    measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames, plant_step
+):  # type: ignore[no-untyped-def]
+    return Parts(
+        measures,
+        altitude,
+        manipulability,
+        integrate,
+        chain,
+        level,
+        second,
+        plant,
+        log_row,
+        disturbance,
+        frames,
+        plant_step,
+    )
 
 
 # ------------------------------------------------------------------------------ stubs
@@ -170,8 +220,31 @@ def _no_second_chain(
     return np.full(J.shape[1], np.nan)
 
 
-@jit.kernel(signature=advance_signature)
+@jit.kernel(signature=advance_in_run_signature)
 def _no_plant(
+    parameters: FloatArray,
+    integers: IntArray,
+    plant_state: FloatArray,
+    packed_disturbances: FloatArray,
+    t: float,
+    wRv: FloatArray,
+    dt: float,
+    pose: FloatArray,
+    q: FloatArray,
+    measured_velocity: FloatArray,
+    command: FloatArray,
+    log: FloatArray,
+    error_squares: FloatArray,
+    counts: IntArray,
+    peak: FloatArray,
+    plant_step: Any,
+) -> int:
+    """The kinematic plant (the step integrates the command itself): never called."""
+    return -1
+
+
+@jit.kernel(signature=advance_signature)
+def _no_plant_step(
     parameters: FloatArray,
     integers: IntArray,
     plant_state: FloatArray,
@@ -185,8 +258,15 @@ def _no_plant(
     velocity_out: FloatArray,
     log_out: FloatArray,
 ) -> int:
-    """The kinematic plant (the step integrates the command itself): never called."""
+    """The kinematic plant: never called."""
     return -1
+
+
+@jit.kernel(signature=disturbance_signature)
+def _no_disturbance(packed: FloatArray, t: float, vRw: FloatArray, disturbance: FloatArray) -> None:
+    """A mission without disturbances: none (what :func:`disturbance_into` gives for no rows)."""
+    for i in range(6):
+        disturbance[i] = 0.0
 
 
 # ------------------------------------------------------------------------------ a plan's parts
@@ -213,7 +293,11 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "chain": chain,
         "level": icat_level,
         "second": second_chain if plan.tpik2_top is not None else _no_second_chain,
-        "plant": advance if plan.plant is not None else _no_plant,
+        "plant": advance_in_run if plan.plant is not None else _no_plant,
+        "plant_step": advance if plan.plant is not None else _no_plant_step,
+        "log_row": log_row,
+        "disturbance": disturbance_into if plan.disturbances else _no_disturbance,
+        "frames": frames_part,
     }
 
 
@@ -246,13 +330,29 @@ def _parts_of(measure_units: tuple[jit.Kernel, ...], *others: jit.Kernel) -> Par
 # ------------------------------------------------------------------------------ compiling in parallel
 
 
-def compile_in_this_process(names: Sequence[tuple[str, str]]) -> None:
-    """Compile kernels given by ``(module, name)`` here (a worker's job): they land in the disk cache."""
+def compile_in_this_process(names: Sequence[tuple[str, str]], claims: str | None = None) -> None:
+    """Compile kernels given by ``(module, name)`` here (a worker's job): they land in the disk cache.
+
+    With ``claims`` (a folder shared with the process that started this one), a kernel is compiled
+    only if this process claims it first (:func:`_claim`): the other may have taken it.
+    """
     import importlib
 
     jit.activate()
     for module_name, name in names:
-        getattr(importlib.import_module(module_name), name).dispatcher()
+        if claims is None or _claim(Path(claims), (module_name, name)):
+            getattr(importlib.import_module(module_name), name).dispatcher()
+
+
+def _claim(folder: Path, owner: tuple[str, str]) -> bool:
+    """Whether this process may compile the unit ``owner``: the first to create its file in ``folder`` may."""
+    try:
+        os.close(os.open(folder / ".".join(owner), os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o600))
+    except FileExistsError:
+        return False
+    except OSError:  # no claim can be made: compile it (twice at worst, which is harmless)
+        return True
+    return True
 
 
 def _owner(marked: jit.Kernel) -> tuple[str, str] | None:
@@ -264,20 +364,20 @@ def _owner(marked: jit.Kernel) -> tuple[str, str] | None:
     return None
 
 
-def _start_worker(names: list[tuple[str, str]]) -> subprocess.Popen[bytes] | None:
-    """A fresh interpreter compiling ``names`` (None if it cannot be started).
+def _start_worker(names: list[tuple[str, str]], claims: str) -> subprocess.Popen[bytes] | None:
+    """A fresh interpreter compiling ``names`` in order, each it claims in ``claims`` (None if it cannot be started).
 
     A plain subprocess, not multiprocessing: that would import the caller's main script again.
     """
     code = (
         "import json, sys; from uvms_mission.simulation.parts import compile_in_this_process; "
-        "compile_in_this_process(json.loads(sys.argv[1]))"
+        "compile_in_this_process(json.loads(sys.argv[1]), sys.argv[2])"
     )
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join(path for path in sys.path if path))
     try:
         # A session of its own: the terminal's Ctrl-C reaches this process only, which decides.
         return subprocess.Popen(
-            [sys.executable, "-c", code, json.dumps(names)],
+            [sys.executable, "-c", code, json.dumps(names), claims],
             env=environment,
             stdin=subprocess.DEVNULL,
             stdout=subprocess.DEVNULL,
@@ -302,7 +402,8 @@ def compile_units(
 
     With ``workers`` > 1 a second process compiles units (heaviest first, the share that leaves
     this one the rest and ``compile_here``) and leaves them in the disk cache, from which this
-    process then loads them.
+    process then loads them. Done with its own share, this process takes the worker's from the
+    lightest end, each unit the worker has not started yet, until the two meet.
 
     Args:
         units: the kernels to have compiled.
@@ -315,23 +416,23 @@ def compile_units(
         return
     started()
     missing.sort(key=lambda marked: -len(marked.py_func.__code__.co_code))
-    # The step loop outweighs every unit together: the worker then takes all of them; else every
-    # other, once there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s,
-    # more than a small unit's compile): one or two units compile here.
+    # The step loop is the largest part: the worker then takes every unit; else every other, once
+    # there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s, more than
+    # a small unit's compile): one or two units compile here.
     shared = missing if compile_here else (missing[1::2] if len(missing) > SMALL_BATCH else [])
-    remote = [marked for marked in shared if _owner(marked) is not None]
-    worker = None
-    if workers > 1 and remote and jit.cache_dir() is not None:
-        worker = _start_worker([owner for owner in map(_owner, remote) if owner is not None])
-    try:
-        with HOLD.companion(worker) if worker is not None else contextlib.nullcontext():
-            _compile_alongside(
-                worker, [marked for marked in missing if worker is None or marked not in remote], compile_here
-            )
-    finally:
-        if worker is not None and worker.poll() is None:  # stopped early: an interrupt, an error
-            worker.terminate()
-            worker.wait()
+    owners = {marked: owner for marked in shared if (owner := _owner(marked)) is not None}
+    with tempfile.TemporaryDirectory(prefix="uvms-mission-claims-") as claims:
+        worker = None
+        if workers > 1 and owners and jit.cache_dir() is not None:
+            worker = _start_worker(list(owners.values()), claims)
+        here = [marked for marked in missing if worker is None or marked not in owners]
+        try:
+            with HOLD.companion(worker) if worker is not None else contextlib.nullcontext():
+                _compile_alongside(worker, here, compile_here, owners, Path(claims))
+        finally:
+            if worker is not None and worker.poll() is None:  # stopped early: an interrupt, an error
+                worker.terminate()
+                worker.wait()
     if HOLD.pending:  # Ctrl-C: the caller's held section ends now, and acts on it
         return
     # A worker that failed (no memory, killed) leaves its units to this process.
@@ -340,16 +441,30 @@ def compile_units(
 
 
 def _compile_alongside(
-    worker: subprocess.Popen[bytes] | None, here: list[jit.Kernel], compile_here: Callable[[], None] | None
+    worker: subprocess.Popen[bytes] | None,
+    here: list[jit.Kernel],
+    compile_here: Callable[[], None] | None,
+    owners: dict[jit.Kernel, tuple[str, str]],
+    claims: Path,
 ) -> None:
-    """This process's share while the worker compiles its own; stops early once Ctrl-C is held."""
+    """This process's share while the worker compiles its own, then the worker's from its lightest end.
+
+    Each of the worker's units is compiled by the process that claims it first, so the two meet
+    half-way; once Ctrl-C is held this stops at the next unit, and stops waiting for the worker.
+    """
     if compile_here is not None:
         compile_here()
     for marked in here:
         if HOLD.pending:
             return
         marked.dispatcher()
-    while worker is not None and not HOLD.pending:
+    if worker is None:
+        return
+    for marked in reversed(list(owners)):
+        if HOLD.pending or not _claim(claims, owners[marked]):
+            break  # the worker has this one, and every heavier one
+        marked.dispatcher()
+    while not HOLD.pending:
         try:
             worker.wait(timeout=WAIT_STEP)
             return

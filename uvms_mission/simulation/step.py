@@ -34,11 +34,10 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.base.jit import kernel
-from uvms_mission.dynamics.plant import current_in_world_into
 from uvms_mission.math.geometry import rpy_from_rotation
-from uvms_mission.models.disturbances import total_disturbance
-from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_frames
+from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_type
 from uvms_mission.simulation.layout import Layout, RunState
 from uvms_mission.simulation.phases import condition_holds, phase_activations_into
 from uvms_mission.simulation.run_result import ColumnSource
@@ -147,7 +146,18 @@ def begin_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) 
     """Steps 1-2 of the module docstring for the step ``state.step``."""
     step = state.step[0]
     t = step * layout.dt
-    snapshot_frames(layout.robot, snapshot, state.q, state.pose, state.measured_velocity)
+    robot = layout.robot
+    parts.frames(
+        robot.dh_d,
+        robot.dh_a,
+        robot.dh_alpha,
+        robot.vTb,
+        robot.eTt,
+        snapshot,
+        state.q,
+        state.pose,
+        state.measured_velocity,
+    )
     snapshot_complete(
         layout.robot,
         layout.seafloor,
@@ -203,55 +213,145 @@ def _largest(values: np.ndarray, start: int, stop: int) -> float:
     return largest
 
 
-@kernel
-def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, t: float, altitude: float) -> None:
-    """Write the logged row of this step (column sources: :mod:`uvms_mission.simulation.run_result`)."""
-    n = snapshot.q.size
-    row = state.log[state.log_count[0]]
+@kernel(inline=True)
+def _array_value(
+    snapshot: Snapshot,
+    rpy: FloatArray,
+    command: FloatArray,
+    disturbance: FloatArray,
+    values: FloatArray,
+    plant_log: FloatArray,
+    source: int,
+    index: int,
+) -> float:
+    """A logged value that is an entry of an array (``rpy``: the tool's roll-pitch-yaw); NaN for another source."""
+    if source == ColumnSource.POSE:
+        return snapshot.pose[index]
+    if source == ColumnSource.JOINT:
+        return snapshot.q[index]
+    if source == ColumnSource.JOINT_RATE:
+        return command[index]
+    if source == ColumnSource.VEHICLE_RATE:
+        return command[snapshot.q.size + index]
+    if source == ColumnSource.TOOL_POSITION:
+        return snapshot.wTt[index, 3]
+    if source == ColumnSource.TOOL_RPY:
+        return rpy[index]
+    if source == ColumnSource.DISTURBANCE:
+        return disturbance[index]
+    if source == ColumnSource.MEASURED:
+        return snapshot.measured_velocity[index]
+    if source == ColumnSource.VALUE:
+        return values[index]
+    if source == ColumnSource.PLANT:
+        return plant_log[index]
+    return math.nan
+
+
+@kernel(inline=True)
+def _loggable(value: float, source: int) -> bool:
+    """A missing altitude or task value (no reading) is NaN by design; nothing else may be, nothing infinite."""
+    return not (
+        math.isinf(value) or (math.isnan(value) and source != ColumnSource.ALTITUDE and source != ColumnSource.VALUE)
+    )
+
+
+def log_row_signature() -> Any:
+    """The numba signature of :func:`log_row` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    vector, indices, number = types.float64[::1], types.int64[::1], types.float64
+    # columns and task rows, top, snapshot, t, altitude, phase, command, scale, then five vectors
+    head = (indices,) * 4 + (types.int64, snapshot_type(), number, number, types.int64, vector, number)
+    return types.int64(*head, *(vector,) * 5)
+
+
+@kernel(signature=log_row_signature)
+def log_row(
+    column_source: IntArray,
+    column_index: IntArray,
+    row_start: IntArray,
+    row_stop: IntArray,
+    top: int,
+    snapshot: Snapshot,
+    t: float,
+    altitude: float,
+    phase: int,
+    command: FloatArray,
+    scale: float,
+    disturbance: FloatArray,
+    activation: FloatArray,
+    values: FloatArray,
+    plant_log: FloatArray,
+    row: FloatArray,
+) -> int:
+    """Write this step's logged row; -1, or the first column whose value is infinite, or NaN where NaN is no value.
+
+    A unit over the arrays it reads (its code is compiled on its own, not as the step loop's);
+    the column sources are :mod:`uvms_mission.simulation.run_result`'s.
+
+    Args:
+        column_source: the layout's ``column_source``.
+        column_index: the layout's ``column_index``.
+        row_start: the layout's ``row_start`` (task ``i``'s rows: ``row_start[i]:row_stop[i]``).
+        row_stop: the layout's ``row_stop``.
+        top: TPIK 2's top task (the layout's ``hierarchy_tasks``).
+        snapshot: this step's kinematics.
+        t: the step's time [s].
+        altitude: this step's altitude [m] (NaN: none).
+        phase: the running phase.
+        command: the step's command ``[qdot (n), v, omega]``.
+        scale: the step's velocity-limit factor.
+        disturbance: the step's disturbance (6).
+        activation: the rows' total activations.
+        values: every task's value.
+        plant_log: the dynamic plant's log of its last step.
+        row: the logged row, written.
+    """
     rpy = rpy_from_rotation(snapshot.wTt)
-    for column in range(layout.column_source.size):
-        source, index = layout.column_source[column], layout.column_index[column]
+    failed = -1
+    for column in range(column_source.size):
+        source, index = column_source[column], column_index[column]
         if source == ColumnSource.TIME:
             value = t
         elif source == ColumnSource.PHASE:
-            value = float(state.phase[0])
-        elif source == ColumnSource.POSE:
-            value = snapshot.pose[index]
-        elif source == ColumnSource.JOINT:
-            value = snapshot.q[index]
-        elif source == ColumnSource.JOINT_RATE:
-            value = state.command[index]
-        elif source == ColumnSource.VEHICLE_RATE:
-            value = state.command[n + index]
-        elif source == ColumnSource.ALTITUDE:
-            value = altitude
-        elif source == ColumnSource.TOOL_POSITION:
-            value = snapshot.wTt[index, 3]
-        elif source == ColumnSource.TOOL_RPY:
-            value = rpy[index]
-        elif source == ColumnSource.VELOCITY_SCALE:
-            value = state.scale[0]
-        elif source == ColumnSource.DISTURBANCE:
-            value = state.disturbance[index]
-        elif source == ColumnSource.MEASURED:
-            value = snapshot.measured_velocity[index]
-        elif source == ColumnSource.ACTIVATION:
-            value = _largest(state.activation, layout.row_start[index], layout.row_stop[index])
-        elif source == ColumnSource.VALUE:
-            value = state.values[index]
-        elif source == ColumnSource.PLANT:
-            value = state.plant_log[index]
-        elif source == ColumnSource.TPIK2_ACTIVATION:
-            top = layout.hierarchy_tasks
-            value = _largest(state.activation, layout.row_start[top], layout.row_stop[top])
+            value = float(phase)
+        elif source == ColumnSource.ALTITUDE or source == ColumnSource.VELOCITY_SCALE:
+            value = altitude if source == ColumnSource.ALTITUDE else scale
+        elif source == ColumnSource.ACTIVATION or source == ColumnSource.TPIK2_ACTIVATION:
+            task = index if source == ColumnSource.ACTIVATION else top
+            value = _largest(activation, row_start[task], row_stop[task])
         else:
-            value = math.nan
+            value = _array_value(snapshot, rpy, command, disturbance, values, plant_log, source, index)
         row[column] = value
-        # A missing altitude or task value (no reading) is NaN by design; nothing else may be.
-        if math.isinf(value) or (
-            math.isnan(value) and source != ColumnSource.ALTITUDE and source != ColumnSource.VALUE
-        ):
-            _fail(state.error, state.step[0], LOG_NOT_FINITE, column)
+        if failed < 0 and not _loggable(value, source):
+            failed = column
+    return failed
+
+
+@kernel(inline=True)
+def _log_row(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t: float, altitude: float) -> None:
+    """Step 6: the logged row, by the unit :func:`log_row`."""
+    failed = parts.log_row(
+        layout.column_source,
+        layout.column_index,
+        layout.row_start,
+        layout.row_stop,
+        layout.hierarchy_tasks,
+        snapshot,
+        t,
+        altitude,
+        state.phase[0],
+        state.command,
+        state.scale[0],
+        state.disturbance,
+        state.activation,
+        state.values,
+        state.plant_log,
+        state.log[state.log_count[0]],
+    )
+    if failed >= 0:
+        _fail(state.error, state.step[0], LOG_NOT_FINITE, failed)
     state.log_count[0] += 1
 
 
@@ -353,55 +453,38 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
             state.command[i] = state.command[i] * scale
         state.limited_steps[0] += 1
     state.scale[0] = scale
-    _copy(state.disturbance, total_disturbance(layout.disturbances, t, snapshot.vRw))
+    parts.disturbance(layout.disturbances, t, snapshot.vRw, state.disturbance)
 
 
-@kernel
+@kernel(inline=True)
 def _advance_plant(layout: Layout, state: RunState, parts: Any, t: float, wRv: np.ndarray) -> None:
     """Step 7 with the dynamic plant: the command is its reference, the disturbances its current.
 
     The plant's actual velocity is the next measured one; its log feeds the summary's figures
-    (every step, not only the logged ones).
+    (every step, not only the logged ones). All of it is the plant unit's
+    (:func:`uvms_mission.dynamics.plant.advance_in_run`): its code is not the step loop's.
     """
-    n = state.q.size
-    current = np.zeros(3)
-    current_in_world_into(layout.disturbances, t, wRv, current)
-    pose_next, q_next, velocity = np.empty(6), np.empty(n), np.empty(n + 6)
     code = parts.plant(
         layout.plant_parameters,
         layout.plant_integers,
         state.plant_state,
+        layout.disturbances,
+        t,
+        wRv,
+        layout.dt,
         state.pose,
         state.q,
+        state.measured_velocity,
         state.command,
-        current,
-        layout.dt,
-        pose_next,
-        q_next,
-        velocity,
         state.plant_log,
+        state.plant_error_squares,
+        state.plant_counts,
+        state.plant_peak,
+        parts.plant_step,
     )
     if code != 0:
         _fail(state.error, state.step[0], PLANT_FAILED, code)
         return
-    _copy(state.pose, pose_next)
-    _copy(state.q, q_next)
-    for i in range(6):
-        state.measured_velocity[i] = velocity[n + i]
-    thrusters = layout.plant_integers[1]
-    saturated = False
-    for i in range(6):
-        state.plant_error_squares[i] += state.plant_log[6 + i] ** 2
-    for j in range(thrusters):
-        force = abs(state.plant_log[12 + j])
-        if force > state.plant_peak[0]:
-            state.plant_peak[0] = force
-            state.plant_peak[1] = j
-        if state.plant_log[18 + thrusters + j] > 0.5:
-            saturated = True
-    state.plant_counts[0] += 1
-    if saturated:
-        state.plant_counts[1] += 1
     state.step[0] += 1
 
 
@@ -453,7 +536,7 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) ->
         if state.error[0] != OK:
             return
     if logged:
-        _log_row(layout, state, snapshot, t, altitude)
+        _log_row(layout, state, snapshot, parts, t, altitude)
     if finished:
         state.finished[0] = 1
     elif state.error[0] == OK:

@@ -421,14 +421,12 @@ def compile_units(
     # a small unit's compile): one or two units compile here.
     shared = missing if compile_here else (missing[1::2] if len(missing) > SMALL_BATCH else [])
     owners = {marked: owner for marked in shared if (owner := _owner(marked)) is not None}
-    with tempfile.TemporaryDirectory(prefix="uvms-mission-claims-") as claims:
-        worker = None
-        if workers > 1 and owners and jit.cache_dir() is not None:
-            worker = _start_worker(list(owners.values()), claims)
+    with _claims_folder(workers > 1 and bool(owners) and jit.cache_dir() is not None) as claims:
+        worker = _start_worker(list(owners.values()), claims) if claims is not None else None
         here = [marked for marked in missing if worker is None or marked not in owners]
         try:
             with HOLD.companion(worker) if worker is not None else contextlib.nullcontext():
-                _compile_alongside(worker, here, compile_here, owners, Path(claims))
+                _compile_alongside(worker, here, compile_here, owners, Path(claims or "."))
         finally:
             if worker is not None and worker.poll() is None:  # stopped early: an interrupt, an error
                 worker.terminate()
@@ -438,6 +436,16 @@ def compile_units(
     # A worker that failed (no memory, killed) leaves its units to this process.
     for marked in missing:
         marked.dispatcher()
+
+
+def _claims_folder(wanted: bool) -> contextlib.AbstractContextManager[str | None]:
+    """A private temporary folder where the two compiling processes claim units (None: no worker)."""
+    if not wanted:
+        return contextlib.nullcontext(None)
+    try:
+        return tempfile.TemporaryDirectory(prefix="uvms-mission-claims-")
+    except OSError:  # no temporary folder to share: this process compiles alone
+        return contextlib.nullcontext(None)
 
 
 def _compile_alongside(

@@ -512,6 +512,16 @@ _MOVING_SLOT = (
 
 
 @kernel(inline=True)
+def _entry(slot: tuple[int, int, int, int, int, int], joints: int | None, rows: int | None) -> int:
+    """Where a one-entry slot is: only a fixed place without ``joints`` and ``rows``, any with them."""
+    if joints is None or rows is None:
+        if slot[1] != 0 or slot[2] != 0:
+            raise ValueError(_MOVING_SLOT)
+        return slot[0]
+    return _start_and_stop(slot, joints, rows)[0]
+
+
+@kernel(inline=True)
 def value_of(
     parameters: FloatArray,
     slot: tuple[int, int, int, int, int, int],
@@ -524,11 +534,7 @@ def value_of(
     any per-joint or per-row field): another raises ``ValueError``, which names the fix. The slot is
     a module constant of the kernel, so the check and the offsets cost nothing at run time.
     """
-    if joints is None or rows is None:
-        if slot[1] != 0 or slot[2] != 0:
-            raise ValueError(_MOVING_SLOT)
-        return parameters[slot[0]]
-    return parameters[slot[0] + slot[1] * joints + slot[2] * rows]
+    return parameters[_entry(slot, joints, rows)]
 
 
 @kernel(inline=True)
@@ -542,8 +548,4 @@ def choice_of(
 
     ``joints`` and ``rows`` as for :func:`value_of`.
     """
-    if joints is None or rows is None:
-        if slot[1] != 0 or slot[2] != 0:
-            raise ValueError(_MOVING_SLOT)
-        return integers[slot[0]]
-    return integers[slot[0] + slot[1] * joints + slot[2] * rows]
+    return integers[_entry(slot, joints, rows)]

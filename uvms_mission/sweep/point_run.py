@@ -160,6 +160,11 @@ def reused_run(recipe: PointRecipe, plan: Plan, digest: str, run_dir: Path) -> P
     """
     if _recorded_hash(run_dir) != digest:
         return None
+    return _reused(recipe, plan, digest, run_dir)
+
+
+def _reused(recipe: PointRecipe, plan: Plan, digest: str, run_dir: Path) -> PointOutcome | None:
+    """:func:`reused_run` once the folder's recorded hash is known to be the point's."""
     try:
         metrics = point_metrics(recipe.metric_names, plan, run_dir)
     except (OSError, ValueError, UvmsMissionError):
@@ -186,7 +191,7 @@ def reused_here(recipe: PointRecipe, point: Point, run_dir: Path) -> PointOutcom
         plan = compile_mission(mission)
     except UvmsMissionError:
         return None
-    return reused_run(recipe, plan, digest, run_dir)
+    return _reused(recipe, plan, digest, run_dir)
 
 
 def run_point(job: PointJob) -> PointOutcome:

@@ -9,7 +9,6 @@ before provenance existed, the time ``summary.json`` was last modified.
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass
 from datetime import UTC, datetime
@@ -18,7 +17,7 @@ from typing import Any
 
 from uvms_mission.errors import InputError, Problem
 from uvms_mission.runs.provenance import PROVENANCE_KEY, iso_utc, parse_iso_utc
-from uvms_mission.runs.results import SUMMARY_FILE, holds_run
+from uvms_mission.runs.results import SUMMARY_FILE, holds_run, read_json_object
 
 FROM_PROVENANCE = "provenance"
 FROM_MODIFIED = "modified"
@@ -80,11 +79,9 @@ def read_entry(path: Path) -> RunEntry | None:
     """The entry of one run folder; None when its summary does not parse."""
     summary_path = path / SUMMARY_FILE
     try:
-        summary = json.loads(summary_path.read_text(encoding="utf-8"))
+        summary = read_json_object(summary_path)
         modified = datetime.fromtimestamp(summary_path.stat().st_mtime, UTC).replace(microsecond=0)
-    except (OSError, ValueError):
-        return None
-    if not isinstance(summary, dict):
+    except (OSError, InputError):
         return None
     try:
         started = parse_iso_utc(str(summary[PROVENANCE_KEY]["started_at"]))

@@ -70,7 +70,7 @@ def _bind_parts(
     units = parts.units_for(plan)
     entries = [step.run_steps, *([step.begin_step, step.end_step] if stepwise else [])]
     compile_step = None
-    # Typing the layout is a sweep point's biggest cost after its run: only when something may be missing.
+    # Typing the layout costs milliseconds per run (a sweep point's): only when something may be missing.
     if not all(entry.is_compiled for entry in entries):
         # Argument types only (no return type): the key a later call from Python looks the cache up by.
         core = (typeof(layout), typeof(state), typeof(snapshot), parts.PARTS_TYPE)

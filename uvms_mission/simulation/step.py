@@ -83,14 +83,6 @@ def _copy(target: np.ndarray, source: np.ndarray) -> None:
 
 
 @kernel(inline=True)
-def _copy2(target: np.ndarray, source: np.ndarray) -> None:
-    """``target[:, :] = source`` for matrices of the same shape."""
-    for i in range(target.shape[0]):
-        for j in range(target.shape[1]):
-            target[i, j] = source[i, j]
-
-
-@kernel(inline=True)
 def _fill(target: np.ndarray, value: float) -> None:
     """``target[:] = value``."""
     for i in range(target.size):

@@ -52,6 +52,22 @@ def did_you_mean(name: object, choices: Iterable[str]) -> str:
     return f"did you mean {close[0]!r}? " if close else ""
 
 
+def unknown_message(
+    what: str, name: object, choices: Iterable[str], where: str = "", none: str = "(none defined)"
+) -> str:
+    """``unknown task 'alignmnt'; did you mean 'alignment'? valid choices: ...`` (no guess when none is close).
+
+    Args:
+        what: what the name is of (``task``, ``frame``).
+        name: the name given.
+        choices: the valid names (listed sorted).
+        where: said after the name (`` in site rock_field``).
+        none: what stands for the choices when there are none.
+    """
+    listed = sorted(choices)
+    return f"unknown {what} {name!r}{where}; {did_you_mean(name, listed)}valid choices: {', '.join(listed) or none}"
+
+
 class UnknownNameError(UvmsMissionError, KeyError):
     """A name (robot, site, task type, integrator...) is not known; the message lists the valid ones."""
 
@@ -59,8 +75,7 @@ class UnknownNameError(UvmsMissionError, KeyError):
         self.kind = kind
         self.name = name
         self.choices = sorted(choices)
-        guess = did_you_mean(name, self.choices)
-        super().__init__(f"unknown {kind} {name!r}; {guess}valid choices: {', '.join(self.choices)}")
+        super().__init__(unknown_message(kind, name, self.choices))
 
     def __str__(self) -> str:
         return str(self.args[0])

@@ -17,7 +17,7 @@ import numpy as np
 
 from uvms_mission.base.arrays import FloatArray
 from uvms_mission.base.jit import kernel
-from uvms_mission.errors import did_you_mean
+from uvms_mission.errors import unknown_message
 
 _NO_GRID = np.zeros((1, 1))
 
@@ -299,7 +299,5 @@ def resolve_point(
         return np.asarray(points[ref], dtype=np.float64)
     if frames is not None and ref in frames:
         return np.asarray(frames[ref], dtype=np.float64)[:3, 3].copy()
-    names = sorted({*points, *(frames or {})})
     where = f" in site {site}" if site else ""
-    guess = did_you_mean(ref, names)
-    raise ValueError(f"unknown point {ref!r}{where}; {guess}valid choices: {', '.join(names) or '(none)'}")
+    raise ValueError(unknown_message("point", ref, {*points, *(frames or {})}, where, none="(none)"))

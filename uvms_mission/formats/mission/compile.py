@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
-from uvms_mission.errors import InputError, Problem, UvmsMissionError, did_you_mean
+from uvms_mission.errors import InputError, Problem, UvmsMissionError, unknown_message
 from uvms_mission.formats.mission import schema
 from uvms_mission.formats.mission.loader import LoadedMission
 from uvms_mission.formats.mission.task_specs import TaskSpec
@@ -63,11 +63,8 @@ class _Context:
         if isinstance(goal, str):
             if goal in self.environment.frames:
                 return self.environment.frames[goal]
-            frames = ", ".join(sorted(self.environment.frames)) or "(none)"
-            guess = did_you_mean(goal, self.environment.frames)
-            self.problem(
-                path, f"unknown frame {goal!r} in site {self.environment.name}; {guess}valid choices: {frames}"
-            )
+            where = f" in site {self.environment.name}"
+            self.problem(path, unknown_message("frame", goal, self.environment.frames, where, none="(none)"))
             return np.eye(4)
         roll, pitch, yaw = (float(angle) for angle in goal.rpy)
         return transform(rotation_from_rpy(roll, pitch, yaw), self.point(goal.position, (*path, "position")))

@@ -19,7 +19,7 @@ from typing import Any, Union, get_args, get_origin
 
 import pydantic
 
-from uvms_mission.errors import InputError, Problem, did_you_mean, shorten
+from uvms_mission.errors import InputError, Problem, did_you_mean, shorten, unknown_message
 from uvms_mission.formats.mission.limits import DEFAULT_MAX_STEPS, MAX_LOGGED_ROWS
 from uvms_mission.formats.mission.schema import (
     AllOf,
@@ -200,17 +200,6 @@ def _condition_task_refs(condition: Condition | None, path: FieldPath) -> Iterab
     elif isinstance(condition, AnyOf):
         for index, item in enumerate(condition.any):
             yield from _condition_task_refs(item, (*path, "any", index))
-
-
-def _choices(names: Iterable[str]) -> str:
-    listed = sorted(names)
-    return ", ".join(listed) if listed else "(none defined)"
-
-
-def unknown_message(what: str, name: object, choices: Iterable[str]) -> str:
-    """``unknown task 'alignmnt'; did you mean 'alignment'? valid choices: ...`` (no guess when none is close)."""
-    listed = list(choices)
-    return f"unknown {what} {name!r}; {did_you_mean(name, listed)}valid choices: {_choices(listed)}"
 
 
 def reference_problems(spec: MissionSpec) -> list[tuple[FieldPath, str]]:

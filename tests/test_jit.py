@@ -1,15 +1,20 @@
 """Kernels: plain Python until activation, compiled after; content keys; the private cache folder."""
 
+from __future__ import annotations
+
 import importlib
 import os
 import subprocess
 import sys
 import textwrap
 from pathlib import Path
+from typing import NamedTuple
 
+import numpy as np
 import pytest
 
 from uvms_mission.base import jit
+from uvms_mission.base.arrays import FloatArray, IntMatrix
 
 from .processes import unprivileged
 
@@ -199,3 +204,30 @@ def test_a_corrupt_cache_entry_is_compiled_again(tmp_path):
     again = subprocess.run([sys.executable, "-c", USE_A_KERNEL], env=environment, capture_output=True, text=True)
     assert again.returncode == 0, again.stderr
     assert again.stdout.split()[0] == "1.0"
+
+
+class _Record(NamedTuple):
+    values: FloatArray
+    grid: IntMatrix
+    count: int
+
+
+class _Wrong(NamedTuple):
+    values: list[float]
+
+
+def test_a_record_type_follows_the_hints_of_its_fields():
+    from numba import typeof, types
+
+    example = _Record(np.zeros(3), np.zeros((2, 2), dtype=np.int64), 4)
+    assert jit.record_type(_Record) == typeof(example)
+    assert jit.record_type(_Record).types == (types.float64[::1], types.int64[:, ::1], types.int64)
+    with pytest.raises(TypeError, match=r"_Wrong.values: no numba type for the hint 'list\[float\]'"):
+        jit.record_type(_Wrong)
+
+
+def test_code_size_counts_a_kernel_and_each_kernel_it_calls_once(tmp_path, monkeypatch):
+    module = load(tmp_path, monkeypatch, "sized_kernels", 2.0)
+    inner, outer = (len(function.py_func.__code__.co_code) for function in (module.inner, module.outer))
+    assert jit.code_size(module.inner) == inner
+    assert jit.code_size(module.outer) == outer + inner

@@ -1,5 +1,6 @@
 """Which units compile where: a worker process only when it pays for its own start."""
 
+import json
 import signal
 import subprocess
 import sys
@@ -19,7 +20,8 @@ class Unit:
         self.__module__ = "fake_units"
         self.name = name
         self.is_compiled = False
-        self.py_func = types.SimpleNamespace(__code__=types.SimpleNamespace(co_code=b"x" * size))
+        code = types.SimpleNamespace(co_code=b"x" * size, co_names=(), co_consts=())
+        self.py_func = types.SimpleNamespace(__code__=code)
         self._compiled_here = compiled_here
 
     def dispatcher(self):
@@ -81,12 +83,13 @@ def test_the_worker_takes_every_unit_while_this_process_compiles_the_step(units)
     assert sent == [[("fake_units", "unit0")]] and compiled_here == [] and stepped == [True]
 
 
-def test_this_process_takes_the_lightest_units_the_worker_has_not_started(units):
+def test_this_process_takes_the_units_the_worker_has_not_started_heaviest_first(units):
     make, compiled_here, sent, pace = units
     pace["started"] = 1  # the step loop done, the worker is still at its first (heaviest) unit
     parts.compile_units(make(4), workers=2, started=lambda: None, compile_here=lambda: None)
     assert [name for _, name in sent[0]] == ["unit0", "unit1", "unit2", "unit3"]
-    assert compiled_here == ["unit3", "unit2", "unit1"]
+    # In the worker's order: the process that finishes last is then on a light unit.
+    assert compiled_here == ["unit1", "unit2", "unit3"]
 
 
 def test_a_unit_is_claimed_once(tmp_path):
@@ -137,3 +140,25 @@ def test_a_run_compiles_the_plant_and_the_disturbance_only_when_it_has_them(miss
     assert units["plant"].__name__ == plant and units["disturbance"].__name__ == disturbance
     assert units["plant_step"].__name__ == ("advance" if plant == "advance_in_run" else "_no_plant_step")
     assert units["log_row"].__name__ == "log_row" and units["frames"].__name__ == "frames_part"  # every run
+
+
+def test_a_fresh_process_finds_every_unit_of_every_mission_with_its_signature():
+    # The worker imports each unit by name: a task's measurement only gets its signature when its
+    # type is registered, and without one the worker would compile nothing, silently.
+    from uvms_mission.api import compile, load
+
+    from .trajectories import shipped_missions
+
+    owners = set()
+    for path in shipped_missions().values():
+        for marked in parts.unit_list(parts.units_for(compile(load(path)))):
+            owner = parts._owner(marked)
+            assert owner is not None, marked
+            owners.add(owner)
+    code = (
+        "import json, sys; from uvms_mission.simulation.parts import worker_kernels; "
+        "print(json.dumps([k.signature is not None for k in worker_kernels(json.loads(sys.argv[1]))]))"
+    )
+    names = sorted(owners)
+    found = subprocess.run([sys.executable, "-c", code, json.dumps(names)], capture_output=True, text=True, check=True)
+    assert dict(zip(names, json.loads(found.stdout), strict=True)) == dict.fromkeys(names, True)

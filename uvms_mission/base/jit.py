@@ -43,7 +43,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 _PACKAGE = __name__.partition(".")[0]
 # Bumped when the way keys are made changes: old entries are then never matched.
-_KEY_VERSION = b"uvms-kernel-key-2"
+_KEY_VERSION = b"uvms-kernel-key-3"
 
 
 class Kernel:
@@ -53,14 +53,21 @@ class Kernel:
         py_func: the Python function.
         signature: a callable returning the numba signature of a unit (None: compiled per call types).
         inline: compiled callers take the body in whole instead of calling it.
+        from_python: the compiled form can be called from Python (else only compiled code calls it,
+            and from Python it runs as plain Python).
     """
 
     def __init__(
-        self, function: Callable[..., Any], signature: Callable[[], Any] | None = None, inline: bool = False
+        self,
+        function: Callable[..., Any],
+        signature: Callable[[], Any] | None = None,
+        inline: bool = False,
+        from_python: bool = True,
     ) -> None:
         self.py_func = function
         self.signature = signature
         self.inline = inline
+        self.from_python = from_python
         self._dispatcher: Any = None
         # What numba's inliner reads of a dispatcher, so that it inlines a marked helper in whole.
         self.targetoptions = {"inline": "always"} if inline else {}
@@ -85,7 +92,7 @@ class Kernel:
 
     def __call__(self, *args: Any) -> Any:
         """Run the kernel: compiled once the core is active, else as plain Python."""
-        if _state["active"]:
+        if _state["active"] and self.from_python:
             return self.dispatcher()(*args)
         return self.py_func(*args)
 
@@ -94,7 +101,13 @@ class Kernel:
         return f"<kernel {self.__module__}.{self.__qualname__} ({state})>"
 
 
-def kernel(function: F | None = None, *, signature: Callable[[], Any] | None = None, inline: bool = False) -> Any:
+def kernel(
+    function: F | None = None,
+    *,
+    signature: Callable[[], Any] | None = None,
+    inline: bool = False,
+    from_python: bool = True,
+) -> Any:
     """Mark a function as a kernel (see the module docstring); returns the marked function.
 
     Args:
@@ -102,10 +115,13 @@ def kernel(function: F | None = None, *, signature: Callable[[], Any] | None = N
         signature: for a unit, a callable returning its numba signature (called once numba is loaded).
         inline: for a small helper of a hot loop: compiled callers take it in whole (no call, no
             reference counting of the arrays it is given).
+        from_python: False for a unit that only compiled code calls: it gets no wrapper that
+            converts Python objects (a second or so of compiling for a unit that takes the
+            layout's ~40 arrays); called from Python, it runs as plain Python.
     """
 
     def mark(target: F) -> F:
-        return Kernel(target, signature, inline)  # type: ignore[return-value]
+        return Kernel(target, signature, inline, from_python)  # type: ignore[return-value]
 
     return mark if function is None else mark(function)
 
@@ -150,10 +166,9 @@ def _code_digest(code: python_types.CodeType, digest: Any) -> None:
 
 
 def _names(code: python_types.CodeType) -> set[str]:
-    names = set(code.co_names)
-    for constant in code.co_consts:
-        if isinstance(constant, python_types.CodeType):
-            names |= _names(constant)
+    names = set(getattr(code, "co_names", ()))
+    for constant in _nested_code(code):
+        names |= set(constant.co_names)
     return names
 
 
@@ -224,6 +239,42 @@ def content_key(function: Callable[..., Any]) -> str:
     return _content_key(target, set())
 
 
+def code_size(function: Any) -> int:
+    """Bytes of bytecode in a kernel's compiled form: its own and that of every kernel it calls by name, once each.
+
+    A measure of what compiling it costs (its callees are compiled into it, not called through
+    pointers), to compile the heaviest units first.
+    """
+    seen: set[int] = set()
+
+    def size(target: Any) -> int:
+        if id(target) in seen:
+            return 0
+        seen.add(id(target))
+        code = target.__code__
+        names = _names(code)
+        total = len(code.co_code) + sum(len(constant.co_code) for constant in _nested_code(code))
+        namespace = getattr(target, "__globals__", {})
+        for name in names:
+            value = namespace.get(name)
+            if isinstance(value, python_types.ModuleType) and value.__name__.partition(".")[0] == _PACKAGE:
+                members = [getattr(value, attribute, None) for attribute in names]  # ``module.kernel``
+            else:
+                members = [value]
+            total += sum(size(member.py_func) for member in members if isinstance(member, Kernel))
+        return total
+
+    return size(function.py_func if isinstance(function, Kernel) else function)
+
+
+def _nested_code(code: python_types.CodeType) -> list[python_types.CodeType]:
+    found = []
+    for constant in getattr(code, "co_consts", ()):
+        if isinstance(constant, python_types.CodeType):
+            found += [constant, *_nested_code(constant)]
+    return found
+
+
 # ------------------------------------------------------------------------------ the cache folder
 
 # Set by activate(): the folder this process chose, inherited by the processes it starts (sweep
@@ -287,6 +338,9 @@ def _make_dispatcher(marked: Kernel) -> Any:
     import numba
 
     options: dict[str, Any] = {"inline": "always"} if marked.inline else {}
+    # The C wrapper is what a function pointer points to: only units are handed over as pointers.
+    options["no_cfunc_wrapper"] = marked.signature is None
+    options["no_cpython_wrapper"] = not marked.from_python
     signature = marked.signature() if marked.signature is not None else None
     if signature is None:
         dispatcher = numba.njit(**options)(marked.py_func)
@@ -393,6 +447,47 @@ def activate() -> None:
         return numba.types.Dispatcher(value.dispatcher())
 
     _state["active"] = True
+
+
+_HINTED_ARRAYS = {  # hint -> (element type, dimensions) of a C-contiguous array
+    "FloatArray": ("float64", 1),
+    "IntArray": ("int64", 1),
+    "BoolArray": ("boolean", 1),
+    "FloatMatrix": ("float64", 2),
+    "IntMatrix": ("int64", 2),
+}
+_HINTED_NUMBERS = {"float": "float64", "int": "int64", "bool": "boolean"}
+
+
+def record_type(record: type) -> Any:
+    """The numba type of a ``NamedTuple`` class's instances, from its hints (no instance needed).
+
+    Hints are the names of :mod:`uvms_mission.base.arrays` (C-contiguous arrays: vectors, or
+    matrices for ``FloatMatrix`` and ``IntMatrix``), ``float``, ``int``, ``bool``, or another such
+    class of the record's module (its record type). This is the type ``numba.typeof`` gives an
+    instance whose arrays are C-contiguous and writable and whose numbers are Python's: units that
+    take a record can then be compiled for one signature before any instance exists.
+
+    Raises:
+        TypeError: a field's hint is none of these.
+    """
+    from numba import types
+
+    module = vars(sys.modules[record.__module__])
+    fields = []
+    for name, hint in record.__annotations__.items():
+        # A NamedTuple keeps postponed hints as forward references (their text).
+        hint_name = str(getattr(hint, "__forward_arg__", hint))
+        if hint_name in _HINTED_ARRAYS:
+            element, dimensions = _HINTED_ARRAYS[hint_name]
+            fields.append(types.Array(getattr(types, element), dimensions, "C"))
+        elif hint_name in _HINTED_NUMBERS:
+            fields.append(getattr(types, _HINTED_NUMBERS[hint_name]))
+        elif isinstance(module.get(hint_name), type) and hasattr(module[hint_name], "_fields"):
+            fields.append(record_type(module[hint_name]))
+        else:
+            raise TypeError(f"{record.__qualname__}.{name}: no numba type for the hint {hint_name!r}")
+    return types.BaseTuple.from_types(fields, record)
 
 
 def is_cached(marked: Kernel, signature: Any = None) -> bool:

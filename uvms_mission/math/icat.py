@@ -293,7 +293,9 @@ def chain(
             kept = 0
             for row in range(start, stop):
                 if a_all[row] != 0.0:
-                    J[kept] = J_all[row]
+                    # Entry by entry: a row assignment brings numba's broadcasting code (seconds of compiling).
+                    for column in range(n):
+                        J[kept, column] = J_all[row, column]
                     a[kept], xdot[kept] = a_all[row], xdot_all[row]
                     kept += 1
         Q, rho, _, _ = level(a, J, Q, rho, xdot, lambdas[index], thresholds[index], weights[index], used)

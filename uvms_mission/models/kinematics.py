@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uvms_mission.base import jit
-from uvms_mission.base.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray, FloatMatrix
 from uvms_mission.base.jit import kernel
 from uvms_mission.math.geometry import rotation_from_rpy_into
 from uvms_mission.models.environment import Environment, packed_ray_altitude
@@ -60,7 +60,7 @@ class SeafloorArrays(NamedTuple):
 
     kind: int
     parameters: FloatArray
-    grid: FloatArray
+    grid: FloatMatrix
 
 
 class Snapshot(NamedTuple):

@@ -22,7 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from uvms_mission.base import jit
-from uvms_mission.base.arrays import FloatArray
+from uvms_mission.base.arrays import FloatArray, FloatMatrix
 from uvms_mission.base.jit import kernel
 from uvms_mission.math import icat
 from uvms_mission.math.geometry import rotation_from_rpy, transform
@@ -199,9 +199,9 @@ class RobotArrays(NamedTuple):
     dh_alpha: FloatArray  # (n,) [rad]
     joint_min: FloatArray  # (n,) [rad]
     joint_max: FloatArray  # (n,) [rad]
-    vTb: FloatArray  # (4, 4)
-    vRb: FloatArray  # (3, 3), contiguous
-    eTt: FloatArray  # (4, 4)
+    vTb: FloatMatrix  # (4, 4)
+    vRb: FloatMatrix  # (3, 3), contiguous
+    eTt: FloatMatrix  # (4, 4)
     altitude_range: float  # [m]; NaN without an altitude sensor
     joint_speed_limit: FloatArray  # (n,) [rad/s]; inf where none
     linear_speed_limit: float  # [m/s]; inf for none

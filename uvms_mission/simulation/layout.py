@@ -14,13 +14,14 @@ task's level first and then the same levels, on the same rows (evaluated once fo
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
 
-from uvms_mission.base.arrays import FloatArray, IntArray
+from uvms_mission.base import jit
+from uvms_mission.base.arrays import BoolArray, FloatArray, FloatMatrix, IntArray, IntMatrix
 from uvms_mission.math.icat import DEFAULT_LAMBDA, DEFAULT_THRESHOLD, DEFAULT_WEIGHT
 from uvms_mission.models.disturbances import pack_disturbances
 from uvms_mission.models.kinematics import NEEDS_ALTITUDE, SeafloorArrays, pack_seafloor
@@ -44,9 +45,9 @@ class TopLevel(NamedTuple):
     """TPIK 2's top level (parallel coordination): the same every step, so computed once, at the first."""
 
     ready: IntArray  # 1 once computed
-    Q: FloatArray  # (n + 6, n + 6) the projector after it
-    QP2: FloatArray  # (n + 6, 6)
-    W: FloatArray  # (6, 6)
+    Q: FloatMatrix  # (n + 6, n + 6) the projector after it
+    QP2: FloatMatrix  # (n + 6, 6)
+    W: FloatMatrix  # (6, 6)
 
 
 class Layout(NamedTuple):
@@ -64,7 +65,7 @@ class Layout(NamedTuple):
     kind: IntArray  # (T,) activation kind codes
     gain: FloatArray  # (T,)
     max_speed: FloatArray  # (T,) inf: no saturation
-    uses_gain: NDArray[np.bool_]  # (T,)
+    uses_gain: BoolArray  # (T,)
     needs: IntArray  # (T,) snapshot parts (NEEDS_* bits)
     upper_start: FloatArray  # (rows,) bounds of the activation rule, per row
     upper: FloatArray
@@ -76,14 +77,14 @@ class Layout(NamedTuple):
     chain: ChainLayout  # TPIK 1: the levels over rows[first_row:], offsets relative to first_row
     second_chain: ChainLayout  # TPIK 2 (parallel coordination): its top level, then the same levels, over all rows
     parallel: bool
-    members: FloatArray  # (phases, hierarchy tasks) 1 for the tasks of each phase's action
+    members: FloatMatrix  # (phases, hierarchy tasks) 1 for the tasks of each phase's action
     conditions: ConditionProgram
-    condition_reads: IntArray  # (phases, hierarchy tasks) 1 where the phase's condition reads a value
+    condition_reads: IntMatrix  # (phases, hierarchy tasks) 1 where the phase's condition reads a value
     transition_time: float  # [s]
     dt: float  # [s]
     steps: int  # the last step index (duration / dt)
     log_every: int
-    disturbances: FloatArray  # (count, 10), see uvms_mission.models.disturbances
+    disturbances: FloatMatrix  # (count, 10), see uvms_mission.models.disturbances
     column_source: IntArray  # (columns,) see uvms_mission.simulation.run_result
     column_index: IntArray
     always_needs: int  # snapshot parts every step needs (the altitude of a robot with a sensor)
@@ -107,7 +108,7 @@ class RunState(NamedTuple):
     target_activation: FloatArray  # (hierarchy tasks,)
     phase_activation: FloatArray  # (hierarchy tasks,) this step's
     entered_at: FloatArray  # (phases,) NaN: not entered
-    J: FloatArray  # (rows, n + 6) this step's stacked Jacobians
+    J: FloatMatrix  # (rows, n + 6) this step's stacked Jacobians
     out: FloatArray  # (rows,) errors (or references) as measured
     bounded: FloatArray  # (rows,) what the activation rule reads
     reference: FloatArray  # (rows,)
@@ -124,7 +125,7 @@ class RunState(NamedTuple):
     altitude_lost: IntArray
     min_margin: FloatArray  # [rad]
     limited_steps: IntArray
-    log: FloatArray  # (rows, columns) the logged table
+    log: FloatMatrix  # (rows, columns) the logged table
     log_count: IntArray
     reading_given: IntArray  # 1: use `reading` as this step's altitude (a live link)
     reading: FloatArray  # [m] NaN: no reading
@@ -136,6 +137,18 @@ class RunState(NamedTuple):
     plant_error_squares: FloatArray  # (6,) sum over steps of the squared velocity error
     plant_counts: IntArray  # (2,) steps advanced, steps with a saturated thruster
     plant_peak: FloatArray  # (2,) largest |thrust| [N] and its thruster's index
+
+
+@functools.cache
+def layout_type() -> Any:
+    """The numba type of every :class:`Layout` that :func:`lay_out` makes, whatever the plan."""
+    return jit.record_type(Layout)
+
+
+@functools.cache
+def run_state_type() -> Any:
+    """The numba type of every :class:`RunState` that :func:`new_run_state` makes."""
+    return jit.record_type(RunState)
 
 
 def _stacked(tasks: list[Task], starts: list[int], slots: list[type[Task]]) -> dict[str, np.ndarray]:

@@ -32,6 +32,14 @@ gathered here in one :class:`Parts` record of function pointers:
 ``frames``
     the vehicle and arm frames that start a step's snapshot
     (:func:`uvms_mission.models.kinematics.frames_part`);
+``measure``
+    the tasks' measurements of a step, the snapshot's parts they need and the activation rule
+    (:func:`uvms_mission.simulation.step.measure_tasks`, given ``measures``, ``manipulability``
+    and ``altitude``);
+``command``
+    the chain(s), the velocity limits and the disturbance of a step
+    (:func:`uvms_mission.simulation.step.command`, given ``chain``, ``level``, ``second`` and
+    ``disturbance``);
 ``plant_step``
     the dynamic plant's step proper (:func:`uvms_mission.dynamics.plant.advance`), which the
     step loop hands ``plant`` as a pointer: ``plant`` does not carry a copy of its code (a stub
@@ -80,7 +88,15 @@ from uvms_mission.models.integrators import integrator
 from uvms_mission.models.kinematics import NEEDS_MANIPULABILITY, Snapshot, frames_part, manipulability_part
 from uvms_mission.simulation.layout import compiled_types
 from uvms_mission.simulation.plan import MAX_TASK_TYPES, Plan
-from uvms_mission.simulation.step import log_row, log_row_signature
+from uvms_mission.simulation.step import (
+    command,
+    command_signature,
+    log_row,
+    log_row_signature,
+    measure_tasks,
+    measure_tasks_signature,
+    measures_type,
+)
 from uvms_mission.tasks.task import FloatArray, IntArray, measure_signature
 
 
@@ -110,6 +126,8 @@ _FIELDS = (
     "disturbance",
     "frames",
     "plant_step",
+    "measure",
+    "command",
 )
 structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
@@ -120,9 +138,8 @@ def _function_types() -> tuple[Any, ...]:
     integrate = integrator("euler_rpy").signature
     frames = jit.as_kernel(frames_part).signature
     assert altitude is not None and manipulability is not None and integrate is not None and frames is not None
-    measures = types.UniTuple(types.FunctionType(measure_signature()), MAX_TASK_TYPES)
     return (
-        measures,
+        measures_type(),
         types.FunctionType(altitude()),
         types.FunctionType(manipulability()),
         types.FunctionType(integrate()),
@@ -134,6 +151,8 @@ def _function_types() -> tuple[Any, ...]:
         types.FunctionType(disturbance_signature()),
         types.FunctionType(frames()),
         types.FunctionType(advance_signature()),
+        types.FunctionType(measure_tasks_signature()),
+        types.FunctionType(command_signature()),
     )
 
 
@@ -143,7 +162,20 @@ PARTS_TYPE = PartsType(list(zip(_FIELDS, _FUNCTION_TYPES, strict=True)))
 
 @jit.kernel(signature=lambda: PARTS_TYPE(*_FUNCTION_TYPES))
 def _make_parts(
-    measures, altitude, manipulability, integrate, chain, level, second, plant, log_row, disturbance, frames, plant_step
+    measures,
+    altitude,
+    manipulability,
+    integrate,
+    chain,
+    level,
+    second,
+    plant,
+    log_row,
+    disturbance,
+    frames,
+    plant_step,
+    measure,
+    command,
 ):  # type: ignore[no-untyped-def]
     return Parts(
         measures,
@@ -158,6 +190,8 @@ def _make_parts(
         disturbance,
         frames,
         plant_step,
+        measure,
+        command,
     )
 
 
@@ -298,12 +332,14 @@ def units_for(plan: Plan) -> dict[str, Any]:
         "log_row": log_row,
         "disturbance": disturbance_into if plan.disturbances else _no_disturbance,
         "frames": frames_part,
+        "measure": measure_tasks,
+        "command": command,
     }
 
 
 def unit_list(units: dict[str, Any]) -> list[jit.Kernel]:
-    """Every kernel of :func:`units_for`'s result, each once."""
-    found: list[jit.Kernel] = []
+    """Every kernel of :func:`units_for`'s result, each once, and those that make the record of them."""
+    found: list[jit.Kernel] = [_make_parts, _no_measure]
     for value in units.values():
         for marked in value if isinstance(value, list) else [value]:
             if marked not in found:
@@ -336,12 +372,25 @@ def compile_in_this_process(names: Sequence[tuple[str, str]], claims: str | None
     With ``claims`` (a folder shared with the process that started this one), a kernel is compiled
     only if this process claims it first (:func:`_claim`): the other may have taken it.
     """
+    jit.activate()
+    for owner, marked in zip(names, worker_kernels(names), strict=True):
+        if claims is None or _claim(Path(claims), owner):
+            marked.dispatcher()
+
+
+def worker_kernels(names: Sequence[tuple[str, str]]) -> list[jit.Kernel]:
+    """The kernels ``(module, name)`` as a fresh process finds them, each with its signature.
+
+    A task type's measurement gets its signature when the type is registered, not when its
+    module is imported: the registry is loaded first (else the kernel would have none, and
+    asking for its compiled form would compile nothing).
+    """
     import importlib
 
-    jit.activate()
-    for module_name, name in names:
-        if claims is None or _claim(Path(claims), (module_name, name)):
-            getattr(importlib.import_module(module_name), name).dispatcher()
+    from uvms_mission.tasks.registry import registered
+
+    registered()
+    return [getattr(importlib.import_module(module_name), name) for module_name, name in names]
 
 
 def _claim(folder: Path, owner: tuple[str, str]) -> bool:
@@ -400,10 +449,11 @@ def compile_units(
 ) -> None:
     """Compile the units that are neither compiled nor in the disk cache, up to ``workers`` at once.
 
-    With ``workers`` > 1 a second process compiles units (heaviest first, the share that leaves
-    this one the rest and ``compile_here``) and leaves them in the disk cache, from which this
-    process then loads them. Done with its own share, this process takes the worker's from the
-    lightest end, each unit the worker has not started yet, until the two meet.
+    With ``workers`` > 1 a second process compiles units (heaviest first, by
+    :func:`~uvms_mission.base.jit.code_size`; the share that leaves this one the rest and
+    ``compile_here``) and leaves them in the disk cache, from which this process then loads them.
+    Done with its own share, this process takes the worker's units in the same order, each the
+    worker has not started yet: the last to finish is then on a light unit, not a heavy one.
 
     Args:
         units: the kernels to have compiled.
@@ -415,7 +465,7 @@ def compile_units(
     if not missing and compile_here is None:
         return
     started()
-    missing.sort(key=lambda marked: -len(marked.py_func.__code__.co_code))
+    missing.sort(key=lambda marked: -jit.code_size(marked.py_func))
     # The step loop is the largest part: the worker then takes every unit; else every other, once
     # there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s, more than
     # a small unit's compile): one or two units compile here.
@@ -455,10 +505,10 @@ def _compile_alongside(
     owners: dict[jit.Kernel, tuple[str, str]],
     claims: Path,
 ) -> None:
-    """This process's share while the worker compiles its own, then the worker's from its lightest end.
+    """This process's share while the worker compiles its own, then the worker's it has not started.
 
-    Each of the worker's units is compiled by the process that claims it first, so the two meet
-    half-way; once Ctrl-C is held this stops at the next unit, and stops waiting for the worker.
+    Each of the worker's units is compiled by the process that claims it first; both go heaviest
+    first. Once Ctrl-C is held this stops at the next unit, and stops waiting for the worker.
     """
     if compile_here is not None:
         compile_here()
@@ -468,10 +518,11 @@ def _compile_alongside(
         marked.dispatcher()
     if worker is None:
         return
-    for marked in reversed(list(owners)):
-        if HOLD.pending or not _claim(claims, owners[marked]):
-            break  # the worker has this one, and every heavier one
-        marked.dispatcher()
+    for marked, owner in owners.items():
+        if HOLD.pending:
+            break
+        if _claim(claims, owner):  # else the worker has it
+            marked.dispatcher()
     while not HOLD.pending:
         try:
             worker.wait(timeout=WAIT_STEP)

@@ -34,15 +34,20 @@ from typing import Any
 
 import numpy as np
 
+from uvms_mission.base import jit
 from uvms_mission.base.arrays import FloatArray, IntArray
 from uvms_mission.base.jit import kernel
 from uvms_mission.math.geometry import rpy_from_rotation
-from uvms_mission.models.kinematics import Snapshot, snapshot_complete, snapshot_type
-from uvms_mission.simulation.layout import Layout, RunState
+from uvms_mission.math.icat import chain_signature, level_signature, second_chain_signature
+from uvms_mission.models.disturbances import disturbance_signature
+from uvms_mission.models.environment import packed_ray_altitude
+from uvms_mission.models.kinematics import Snapshot, manipulability_part, snapshot_complete, snapshot_type
+from uvms_mission.simulation.layout import Layout, RunState, layout_type, run_state_type
 from uvms_mission.simulation.phases import condition_holds, phase_activations_into
+from uvms_mission.simulation.plan import MAX_TASK_TYPES
 from uvms_mission.simulation.run_result import ColumnSource
 from uvms_mission.tasks.joint_limits import joint_margin
-from uvms_mission.tasks.task import finish_rows
+from uvms_mission.tasks.task import finish_rows, measure_signature
 
 OK, TASK_NOT_FINITE, COMMAND_NOT_FINITE, STATE_NOT_FINITE, LOG_NOT_FINITE, PLANT_FAILED = 0, 1, 2, 3, 4, 5
 
@@ -98,8 +103,10 @@ def _fail(error: np.ndarray, step: int, code: int, index: int) -> None:
         error[2] = index
 
 
-@kernel
-def _measure(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, index: int) -> None:
+@kernel(inline=True)
+def _measure(
+    layout: Layout, state: RunState, snapshot: Snapshot, measures: Any, manipulability: Any, altitude: Any, index: int
+) -> None:
     """Measure a task with a compiled measurement (one of type code -1 is left to Python)."""
     code = layout.task_code[index]
     if code < 0 or state.measured[index]:
@@ -110,18 +117,9 @@ def _measure(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, in
             state.J[row, column] = 0.0
         state.out[row] = 0.0
         state.bounded[row] = 0.0
-    snapshot_complete(
-        layout.robot,
-        layout.seafloor,
-        snapshot,
-        layout.needs[index],
-        state.reading_given[0] != 0,
-        state.reading[0],
-        parts.manipulability,
-        parts.altitude,
-    )
+    _complete(layout, state, snapshot, manipulability, altitude, layout.needs[index])
     start, stop = layout.row_start[index], layout.row_stop[index]
-    value, active = parts.measures[code](
+    value, active = measures[code](
         snapshot,
         layout.parameters[layout.parameter_start[index] : layout.parameter_start[index + 1]],
         layout.integers[layout.integer_start[index] : layout.integer_start[index + 1]],
@@ -131,6 +129,89 @@ def _measure(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, in
     )
     state.values[index] = value
     finish_task(layout, state, index, active)
+
+
+@kernel(inline=True)
+def _complete(
+    layout: Layout, state: RunState, snapshot: Snapshot, manipulability: Any, altitude: Any, needs: int
+) -> None:
+    """The snapshot's parts in ``needs`` (the altitude: the live link's reading, if it gives one)."""
+    snapshot_complete(
+        layout.robot,
+        layout.seafloor,
+        snapshot,
+        needs,
+        state.reading_given[0] != 0,
+        state.reading[0],
+        manipulability,
+        altitude,
+    )
+
+
+def measures_type() -> Any:
+    """The numba type of the measurements' slots (:data:`~uvms_mission.simulation.plan.MAX_TASK_TYPES` pointers)."""
+    from numba import types
+
+    return types.UniTuple(types.FunctionType(measure_signature()), MAX_TASK_TYPES)
+
+
+def measure_tasks_signature() -> Any:
+    """The numba signature of :func:`measure_tasks` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    manipulability, altitude = (jit.as_kernel(part).signature for part in (manipulability_part, packed_ray_altitude))
+    assert manipulability is not None and altitude is not None
+    return types.none(
+        layout_type(),
+        run_state_type(),
+        snapshot_type(),
+        measures_type(),
+        types.FunctionType(manipulability()),
+        types.FunctionType(altitude()),
+        types.boolean,
+        types.boolean,
+    )
+
+
+@kernel(signature=measure_tasks_signature, from_python=False)
+def measure_tasks(
+    layout: Layout,
+    state: RunState,
+    snapshot: Snapshot,
+    measures: Any,
+    manipulability: Any,
+    altitude: Any,
+    logged: bool,
+    at_start: bool,
+) -> None:
+    """Measure the tasks something reads now, each not measured yet this step (compiled measurements only).
+
+    A unit over the layout and the state (its code is compiled on its own, not as the step loop's).
+
+    Args:
+        layout: the run's layout.
+        state: the run's state; the measured rows land in it.
+        snapshot: this step's kinematics (its frames computed; the parts tasks need are added).
+        measures: the compiled measurement of each slot (``layout.task_code``).
+        manipulability: the snapshot's manipulability part.
+        altitude: the altitude ray.
+        logged: the step is logged: every task is measured.
+        at_start: the start of the step (step 2 of the module docstring): first the parts every
+            step needs; the tasks the running phase's exit condition reads and TPIK 2's top task
+            are measured too. Else the end (steps 3-4): the tasks of the running or fading action.
+    """
+    if at_start:
+        _complete(layout, state, snapshot, manipulability, altitude, layout.always_needs)
+    phase, hierarchy = state.phase[0], layout.hierarchy_tasks
+    # One call site: the measurement's code is inlined once.
+    for index in range(hierarchy + 1 if at_start and layout.parallel else hierarchy):
+        if (
+            index == hierarchy
+            or logged
+            or state.phase_activation[index] != 0.0
+            or (at_start and layout.condition_reads[phase, index] != 0)
+        ):
+            _measure(layout, state, snapshot, measures, manipulability, altitude, index)
 
 
 @kernel(inline=True)
@@ -150,16 +231,6 @@ def begin_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) 
         state.pose,
         state.measured_velocity,
     )
-    snapshot_complete(
-        layout.robot,
-        layout.seafloor,
-        snapshot,
-        layout.always_needs,
-        state.reading_given[0] != 0,
-        state.reading[0],
-        parts.manipulability,
-        parts.altitude,
-    )
     for index in range(state.measured.size):
         state.measured[index] = 0
     phase_activations_into(
@@ -171,12 +242,7 @@ def begin_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) 
         t,
     )
     logged = step % layout.log_every == 0 or step == layout.steps
-    phase = state.phase[0]
-    for index in range(layout.hierarchy_tasks):
-        if logged or state.phase_activation[index] != 0.0 or layout.condition_reads[phase, index]:
-            _measure(layout, state, snapshot, parts, index)
-    if layout.parallel:
-        _measure(layout, state, snapshot, parts, layout.hierarchy_tasks)
+    parts.measure(layout, state, snapshot, parts.measures, parts.manipulability, parts.altitude, logged, True)
 
 
 @kernel(inline=True)
@@ -393,14 +459,78 @@ def _total_activations(layout: Layout, state: RunState) -> None:
             state.activation[row] = 0.0
 
 
-@kernel
-def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t: float) -> None:
-    """Steps 4-5: the chain(s), the velocity limits; and the disturbance of this step."""
+@kernel(inline=True)
+def _second_chain(layout: Layout, state: RunState, chain: Any, level: Any, second: Any) -> None:
+    """Parallel coordination: the arm's joint rates of the command are TPIK 2's."""
+    top = layout.hierarchy_tasks
+    arm = second(
+        state.J,
+        state.activation,
+        state.reference,
+        layout.row_start[top],
+        layout.row_stop[top],
+        layout.second_chain.level_starts,
+        layout.second_chain.lambdas,
+        layout.second_chain.thresholds,
+        layout.second_chain.weights,
+        state.top_level.ready,
+        state.top_level.Q,
+        state.top_level.QP2,
+        state.top_level.W,
+        level,
+        chain,
+    )
+    for i in range(layout.robot.dh_d.size):
+        state.command[i] = arm[i]
+
+
+def command_signature() -> Any:
+    """The numba signature of :func:`command` (a unit: the step loop calls it through a pointer)."""
+    from numba import types
+
+    return types.none(
+        layout_type(),
+        run_state_type(),
+        snapshot_type(),
+        types.FunctionType(chain_signature()),
+        types.FunctionType(level_signature()),
+        types.FunctionType(second_chain_signature()),
+        types.FunctionType(disturbance_signature()),
+        types.float64,
+    )
+
+
+@kernel(signature=command_signature, from_python=False)
+def command(
+    layout: Layout,
+    state: RunState,
+    snapshot: Snapshot,
+    chain: Any,
+    level: Any,
+    second: Any,
+    disturbance: Any,
+    t: float,
+) -> None:
+    """Steps 4-5 of the module docstring: the chain(s), the velocity limits; and the disturbance.
+
+    A unit over the layout and the state (its code is compiled on its own, not as the step loop's).
+
+    Args:
+        layout: the run's layout.
+        state: the run's state: this step's stacked rows and activations in, the command, its
+            velocity-limit factor and the disturbance out.
+        snapshot: this step's kinematics.
+        chain: the iCAT chain (:func:`~uvms_mission.math.icat.chain`).
+        level: one iCAT level, which the chain is given.
+        second: TPIK 2 (:func:`~uvms_mission.math.icat.second_chain`; never called without
+            parallel coordination).
+        disturbance: the step's disturbance (:func:`~uvms_mission.models.disturbances.disturbance_into`).
+        t: the step's time [s].
+    """
     robot = layout.robot
-    n = robot.dh_d.size
     first = layout.first_row
     size = state.command.size
-    command = parts.chain(
+    result = chain(
         state.J[first:],
         state.activation[first:],
         state.reference[first:],
@@ -411,30 +541,11 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
         np.eye(size),
         np.zeros(size),
         0,
-        parts.level,
+        level,
     )
-    _copy(state.command, command)
+    _copy(state.command, result)
     if layout.parallel:
-        top = layout.hierarchy_tasks
-        arm = parts.second(
-            state.J,
-            state.activation,
-            state.reference,
-            layout.row_start[top],
-            layout.row_stop[top],
-            layout.second_chain.level_starts,
-            layout.second_chain.lambdas,
-            layout.second_chain.thresholds,
-            layout.second_chain.weights,
-            state.top_level.ready,
-            state.top_level.Q,
-            state.top_level.QP2,
-            state.top_level.W,
-            parts.level,
-            parts.chain,
-        )
-        for i in range(n):
-            state.command[i] = arm[i]
+        _second_chain(layout, state, chain, level, second)
     for i in range(state.command.size):
         if not math.isfinite(state.command[i]):
             _fail(state.error, state.step[0], COMMAND_NOT_FINITE, -1)
@@ -445,7 +556,7 @@ def _command(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any, t:
             state.command[i] = state.command[i] * scale
         state.limited_steps[0] += 1
     state.scale[0] = scale
-    parts.disturbance(layout.disturbances, t, snapshot.vRw, state.disturbance)
+    disturbance(layout.disturbances, t, snapshot.vRw, state.disturbance)
 
 
 @kernel(inline=True)
@@ -514,9 +625,7 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) ->
     completed, switched = _switch_phase(layout, state, t, altitude)
     finished = completed or step == layout.steps
     logged = step % layout.log_every == 0 or finished or switched
-    for index in range(layout.hierarchy_tasks):
-        if logged or state.phase_activation[index] != 0.0:
-            _measure(layout, state, snapshot, parts, index)
+    parts.measure(layout, state, snapshot, parts.measures, parts.manipulability, parts.altitude, logged, False)
     _total_activations(layout, state)
     if state.error[0] != OK:
         return
@@ -524,7 +633,7 @@ def end_step(layout: Layout, state: RunState, snapshot: Snapshot, parts: Any) ->
     _fill(state.disturbance, 0.0)
     state.scale[0] = 1.0
     if not finished:
-        _command(layout, state, snapshot, parts, t)
+        parts.command(layout, state, snapshot, parts.chain, parts.level, parts.second, parts.disturbance, t)
         if state.error[0] != OK:
             return
     if logged:

@@ -120,10 +120,17 @@ def total_disturbance(packed: FloatArray, t: float, vRw: FloatArray) -> FloatArr
         scale = 1.0
         if packed[row, 8] != 0.0:
             scale = math.sin(2.0 * math.pi * packed[row, 6] * t + packed[row, 7])
-        velocity = packed[row, :6] * scale
+        velocity = np.empty(6)
+        for i in range(6):
+            velocity[i] = packed[row, i] * scale
         if packed[row, 9] != 0.0:
-            total[:3] += vRw @ np.ascontiguousarray(velocity[:3])
-            total[3:] += vRw @ np.ascontiguousarray(velocity[3:])
+            linear = vRw @ np.ascontiguousarray(velocity[:3])
+            angular = vRw @ np.ascontiguousarray(velocity[3:])
+            # Entry by entry: a slice's += brings numba's broadcasting code (seconds of compiling).
+            for i in range(3):
+                total[i] += linear[i]
+                total[3 + i] += angular[i]
         else:
-            total += velocity
+            for i in range(6):
+                total[i] += velocity[i]
     return total

@@ -73,8 +73,21 @@ def integrate_exp(p: FloatArray, nu: FloatArray, dt: float) -> FloatArray:
         The next pose.
     """
     wRv = rotation_from_rpy(p[3], p[4], p[5])
-    wRv_next = wRv @ rotation_from_vector(dt * np.ascontiguousarray(nu[3:]))
-    return np.concatenate((p[:3] + dt * (wRv @ np.ascontiguousarray(nu[:3])), rpy_from_rotation(wRv_next)))
+    rotation_vector = np.empty(3)
+    for i in range(3):
+        rotation_vector[i] = dt * nu[3 + i]
+    turn = rotation_from_vector(rotation_vector)
+    # Products written out: numba's matrix product brings the BLAS dispatch (seconds of compiling).
+    wRv_next = np.empty((3, 3))
+    pose_next = np.empty(6)
+    for i in range(3):
+        for j in range(3):
+            wRv_next[i, j] = wRv[i, 0] * turn[0, j] + wRv[i, 1] * turn[1, j] + wRv[i, 2] * turn[2, j]
+        pose_next[i] = p[i] + dt * (wRv[i, 0] * nu[0] + wRv[i, 1] * nu[1] + wRv[i, 2] * nu[2])
+    rpy = rpy_from_rotation(wRv_next)
+    for i in range(3):
+        pose_next[3 + i] = rpy[i]
+    return pose_next
 
 
 @dataclass(frozen=True)

@@ -69,11 +69,12 @@ def test_one_or_two_units_compile_here_without_a_worker(units, count):
 
 
 def test_more_units_share_the_work_with_a_worker(units):
-    make, compiled_here, sent, _ = units
+    make, compiled_here, sent, pace = units
+    pace["started"] = 2  # the worker has claimed the two heaviest by the time this process looks
     parts.compile_units(make(5), workers=2, started=lambda: None)
-    # Heaviest first, every other one to the worker.
-    assert sent == [[("fake_units", "unit1"), ("fake_units", "unit3")]]
-    assert compiled_here == ["unit0", "unit2", "unit4"]
+    # Both take every unit heaviest first, each the other has not claimed.
+    assert sent == [[("fake_units", f"unit{i}") for i in range(5)]]
+    assert compiled_here == ["unit2", "unit3", "unit4"]
 
 
 def test_the_worker_takes_every_unit_while_this_process_compiles_the_step(units):

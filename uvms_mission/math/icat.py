@@ -343,9 +343,11 @@ def second_chain(
             weights[0],
             0,
         )
-        top_Q[:, :] = Q_top
-        top_QP2[:, :] = QP2
-        top_W[:, :] = W
+        # Entry by entry: a slice assignment brings numba's broadcasting code (seconds of compiling).
+        for source, target in ((Q_top, top_Q), (QP2, top_QP2), (W, top_W)):
+            for i in range(target.shape[0]):
+                for j in range(target.shape[1]):
+                    target[i, j] = source[i, j]
         top_ready[0] = 1
     rho = top_QP2 @ (top_W @ reference[top_start:top_stop])
     return chain(

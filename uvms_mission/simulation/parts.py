@@ -449,11 +449,10 @@ def compile_units(
 ) -> None:
     """Compile the units that are neither compiled nor in the disk cache, up to ``workers`` at once.
 
-    With ``workers`` > 1 a second process compiles units (heaviest first, by
-    :func:`~uvms_mission.base.jit.code_size`; the share that leaves this one the rest and
-    ``compile_here``) and leaves them in the disk cache, from which this process then loads them.
-    Done with its own share, this process takes the worker's units in the same order, each the
-    worker has not started yet: the last to finish is then on a light unit, not a heavy one.
+    With ``workers`` > 1 a second process compiles units and leaves them in the disk cache, from
+    which this process then loads them. Both take the units heaviest first (by
+    :func:`~uvms_mission.base.jit.code_size`), each unit the other has not started yet, this one
+    once done with ``compile_here``: the last to finish is then on a light unit, not a heavy one.
 
     Args:
         units: the kernels to have compiled.
@@ -466,10 +465,10 @@ def compile_units(
         return
     started()
     missing.sort(key=lambda marked: -jit.code_size(marked.py_func))
-    # The step loop is the largest part: the worker then takes every unit; else every other, once
-    # there are enough to pay for the worker's own start (Python, numpy, numba: ~1.5 s, more than
-    # a small unit's compile): one or two units compile here.
-    shared = missing if compile_here else (missing[1::2] if len(missing) > SMALL_BATCH else [])
+    # Every unit is shared once there is the step loop to compile here or enough units to pay for
+    # the worker's own start (Python, numpy, numba: ~1.5 s, more than a small unit's compile);
+    # one or two units compile here. Shared units go to whichever process claims them first.
+    shared = missing if compile_here or len(missing) > SMALL_BATCH else []
     owners = {marked: owner for marked in shared if (owner := _owner(marked)) is not None}
     with _claims_folder(workers > 1 and bool(owners) and jit.cache_dir() is not None) as claims:
         worker = _start_worker(list(owners.values()), claims) if claims is not None else None

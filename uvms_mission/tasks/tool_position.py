@@ -64,7 +64,9 @@ def tool_error(wTv: FloatArray, vTt: FloatArray, wTg: FloatArray, angular: bool)
                 total += wTv[k, i] * wTg[k, j]
             vRg[i, j] = total
             vRt[i, j] = vTt[i, j]
-    error[:] = -versor_lemma(vRg, vRt)
+    rotation = versor_lemma(vRg, vRt)
+    for i in range(3):  # entry by entry: no broadcasting code to compile
+        error[i] = -rotation[i]
     return error
 
 

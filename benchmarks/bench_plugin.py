@@ -2,7 +2,7 @@
 
 The plug-in is written to a module of its own in a temporary folder, as an installed package's
 would be: ``minimum_altitude``'s declaration under the name ``plugin_minimum_altitude``, with its
-measurement a kernel of its own (the built-in's code, written again), and it is registered as the
+measurement a kernel of its own (the built-in's source, copied), and it is registered as the
 entry point of a plug-in is. ex3 runs with its ``min_altitude`` task as the built-in type and with
 that task's type replaced by the plug-in (the same row, the same numbers); repetitions alternate
 in one process, after a first run of each that loads the kernels. Steps per second over the
@@ -14,6 +14,7 @@ simulation's own wall time: median (min-max). The plug-in compiles once, into th
 from __future__ import annotations
 
 import argparse
+import inspect
 import statistics
 import sys
 import tempfile
@@ -22,33 +23,34 @@ from pathlib import Path
 
 REPO = Path(__file__).parent.parent
 
-PLUGIN = textwrap.dedent(
-    '''
-    """The built-in minimum_altitude, as a plug-in with a compiled measurement of its own."""
+PLUGIN_HEAD = textwrap.dedent(
+    """
+    \"\"\"The built-in minimum_altitude, as a plug-in with a compiled measurement of its own.\"\"\"
+
+    from __future__ import annotations
 
     import math
 
     from uvms_mission.tasks import kernel, value_of
     from uvms_mission.tasks.minimum_altitude import SLOTS, MinimumAltitude, vertical_rows
-
-
-    @kernel
-    def measure(snapshot, parameters, integers, J, out, bounded):
-        vertical_rows(snapshot.vRw, J)
-        h = snapshot.altitude[0]
-        if math.isnan(h):
-            return math.nan, False
-        out[0] = value_of(parameters, SLOTS.end) - h
-        bounded[0] = h
-        return h, True
-
-
+    """
+)
+PLUGIN_CLASS = textwrap.dedent(
+    """
     class PluginMinimumAltitude(MinimumAltitude):
         name = "plugin_minimum_altitude"
         summary = "minimum_altitude, as a plug-in"
         compiled = measure
-    '''
+    """
 )
+
+
+def plugin_source() -> str:
+    """The plug-in module: the built-in's measurement, its source copied (a kernel of its own)."""
+    from uvms_mission.tasks import minimum_altitude
+
+    measure = inspect.getsource(minimum_altitude.measure.py_func)
+    return PLUGIN_HEAD + "\n\n" + measure + "\n" + PLUGIN_CLASS
 
 
 def main() -> None:
@@ -56,7 +58,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=7)
     arguments = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench-plugin-") as folder:
-        (Path(folder) / "bench_plugin_task.py").write_text(PLUGIN)
+        (Path(folder) / "bench_plugin_task.py").write_text(plugin_source())
         sys.path.insert(0, folder)
         import bench_plugin_task
 

@@ -62,3 +62,26 @@ def test_points_resolve_by_coordinates_name_or_frame_origin():
         resolve_point("moon", points, frames, "s")
     with pytest.raises(ValueError, match="valid choices: rock"):
         resolve_point("goal", points)
+
+
+def test_the_heights_of_a_drawing_are_the_compiled_kernels_to_the_bit():
+    # A drawing's grid is evaluated in plain Python (no compile for it); the ray reads the kernel.
+    from uvms_mission.base import jit
+    from uvms_mission.models.environment import Slope, seafloor_height
+
+    rng = np.random.default_rng(7)
+    floors = [
+        PlaneSeafloor(-39.5),
+        HeightmapSeafloor(-3.0, 2.0, 0.7, 1.3, rng.normal(-40.0, 0.5, size=(6, 9))),
+        CompositeSeafloor(
+            -39.5,
+            (Slope((0.01, -0.02), (1.0, 2.0)),),
+            (Hill((3.0, -2.0), 1.5, (2.0, 3.0)), Hill((-4.0, 1.0), -0.7, (1.2, 0.8))),
+        ),
+    ]
+    xs, ys = rng.uniform(-12.0, 12.0, 17).tolist(), rng.uniform(-12.0, 12.0, 13).tolist()
+    jit.activate()
+    for floor in floors:
+        kind, parameters, grid = floor.pack()
+        compiled = [[float(seafloor_height(kind, parameters, grid, x, y)) for x in xs] for y in ys]
+        assert floor.heights_over(xs, ys) == compiled

@@ -131,11 +131,19 @@ def rotation_from_vector(rho: FloatArray) -> FloatArray:
     """
     theta = norm3(rho)
     K = skew(rho)
-    K2 = K @ K
     if theta < 1e-8:
         # Second-order series: exact to machine precision for such small angles.
-        return np.eye(3) + K + 0.5 * K2
-    return np.eye(3) + (math.sin(theta) / theta) * K + ((1.0 - math.cos(theta)) / theta**2) * K2
+        first, second = 1.0, 0.5
+    else:
+        first, second = math.sin(theta) / theta, (1.0 - math.cos(theta)) / theta**2
+    # I + first K + second K^2, entry by entry: numba's matrix product and array expressions
+    # cost seconds of compiling for nine sums.
+    R = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            K2 = K[i, 0] * K[0, j] + K[i, 1] * K[1, j] + K[i, 2] * K[2, j]
+            R[i, j] = (1.0 if i == j else 0.0) + first * K[i, j] + second * K2
+    return R
 
 
 @kernel

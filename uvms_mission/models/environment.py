@@ -46,7 +46,10 @@ class Seafloor(abc.ABC):
     def heights_over(self, xs: Sequence[float], ys: Sequence[float]) -> list[list[float]]:
         """Heights ``z`` [m] over the grid ``xs`` x ``ys``: row ``i`` is ``ys[i]``, column ``j`` is ``xs[j]``."""
         kind, parameters, grid = self.pack()
-        return [[float(seafloor_height(kind, parameters, grid, float(x), float(y))) for x in xs] for y in ys]
+        # Plain Python, the same arithmetic: a drawing's grid (~1,700 points) takes milliseconds,
+        # where compiling the kernel for a run whose ray never needed it took about a second.
+        height = seafloor_height.py_func
+        return [[float(height(kind, parameters, grid, float(x), float(y))) for x in xs] for y in ys]
 
 
 @dataclass(frozen=True)

@@ -126,6 +126,17 @@ def kernel(
     return mark if function is None else mark(function)
 
 
+def signature_of(unit: Any) -> Any:
+    """The numba signature of a unit (a kernel marked with ``signature``).
+
+    Raises:
+        TypeError: ``unit`` is not a kernel with a signature.
+    """
+    if not isinstance(unit, Kernel) or unit.signature is None:
+        raise TypeError(f"{unit!r} is not a unit (a kernel with a signature)")
+    return unit.signature()
+
+
 def as_kernel(function: Any, signature: Callable[[], Any] | None = None) -> Kernel:
     """``function`` as a kernel (a plain function is marked; a kernel without a signature gets one)."""
     if isinstance(function, Kernel):
@@ -341,15 +352,11 @@ def _make_dispatcher(marked: Kernel) -> Any:
     # The C wrapper is what a function pointer points to: only units are handed over as pointers.
     options["no_cfunc_wrapper"] = marked.signature is None
     options["no_cpython_wrapper"] = not marked.from_python
-    signature = marked.signature() if marked.signature is not None else None
-    if signature is None:
-        dispatcher = numba.njit(**options)(marked.py_func)
-        _attach_cache(dispatcher, marked)
-        return dispatcher
     dispatcher = numba.njit(**options)(marked.py_func)
     _attach_cache(dispatcher, marked)
-    dispatcher.compile(signature)
-    dispatcher.disable_compile()
+    if marked.signature is not None:
+        dispatcher.compile(marked.signature())
+        dispatcher.disable_compile()
     return dispatcher
 
 

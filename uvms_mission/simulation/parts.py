@@ -133,23 +133,18 @@ structref.define_proxy(Parts, PartsType, list(_FIELDS))
 
 
 def _function_types() -> tuple[Any, ...]:
-    altitude = jit.as_kernel(packed_ray_altitude).signature
-    manipulability = jit.as_kernel(manipulability_part).signature
-    integrate = integrator("euler_rpy").signature
-    frames = jit.as_kernel(frames_part).signature
-    assert altitude is not None and manipulability is not None and integrate is not None and frames is not None
     return (
         measures_type(),
-        types.FunctionType(altitude()),
-        types.FunctionType(manipulability()),
-        types.FunctionType(integrate()),
+        types.FunctionType(jit.signature_of(packed_ray_altitude)),
+        types.FunctionType(jit.signature_of(manipulability_part)),
+        types.FunctionType(jit.signature_of(integrator("euler_rpy"))),
         types.FunctionType(chain_signature()),
         types.FunctionType(level_signature()),
         types.FunctionType(second_chain_signature()),
         types.FunctionType(advance_in_run_signature()),
         types.FunctionType(log_row_signature()),
         types.FunctionType(disturbance_signature()),
-        types.FunctionType(frames()),
+        types.FunctionType(jit.signature_of(frames_part)),
         types.FunctionType(advance_signature()),
         types.FunctionType(measure_tasks_signature()),
         types.FunctionType(command_signature()),
@@ -206,13 +201,7 @@ def _no_measure(
     return np.nan, False
 
 
-def _altitude_signature() -> Any:
-    signature = jit.as_kernel(packed_ray_altitude).signature
-    assert signature is not None
-    return signature()
-
-
-@jit.kernel(signature=_altitude_signature)
+@jit.kernel(signature=lambda: jit.signature_of(packed_ray_altitude))
 def _no_altitude(
     kind: int, parameters: FloatArray, grid: FloatArray, origin: FloatArray, direction: FloatArray, max_range: float
 ) -> float:
@@ -220,13 +209,7 @@ def _no_altitude(
     return np.nan
 
 
-def _manipulability_signature() -> Any:
-    signature = jit.as_kernel(manipulability_part).signature
-    assert signature is not None
-    return signature()
-
-
-@jit.kernel(signature=_manipulability_signature)
+@jit.kernel(signature=lambda: jit.signature_of(manipulability_part))
 def _no_manipulability(snapshot: Snapshot) -> None:
     """No task of the mission needs the manipulability: never called."""
     snapshot.manipulability[0] = np.nan

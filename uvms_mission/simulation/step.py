@@ -159,15 +159,13 @@ def measure_tasks_signature() -> Any:
     """The numba signature of :func:`measure_tasks` (a unit: the step loop calls it through a pointer)."""
     from numba import types
 
-    manipulability, altitude = (jit.as_kernel(part).signature for part in (manipulability_part, packed_ray_altitude))
-    assert manipulability is not None and altitude is not None
     return types.none(
         layout_type(),
         run_state_type(),
         snapshot_type(),
         measures_type(),
-        types.FunctionType(manipulability()),
-        types.FunctionType(altitude()),
+        types.FunctionType(jit.signature_of(manipulability_part)),
+        types.FunctionType(jit.signature_of(packed_ray_altitude)),
         types.boolean,
         types.boolean,
     )

@@ -103,6 +103,62 @@ def test_a_key_follows_the_defaults_of_a_kernel_and_of_its_callees(monkeypatch):
     assert after[0] != before[0] and after[1] != before[1]
 
 
+def test_a_key_follows_the_optimization_level(monkeypatch):
+    from uvms_mission.tasks import altitude
+
+    def key_with(level: str | None) -> str:
+        with monkeypatch.context() as patch:
+            jit._keys.clear()
+            if level is None:
+                patch.delenv("NUMBA_OPT", raising=False)
+            else:
+                patch.setenv("NUMBA_OPT", level)
+            return jit.content_key(altitude.measure)
+
+    default = key_with(None)
+    jit._keys.clear()
+    # Code compiled at another level is another entry; the default level is ours, named or not.
+    assert key_with("3") != default
+    assert key_with(str(jit.OPTIMIZATION_LEVEL)) == default
+    assert key_with("fast") == default  # not a level numba takes: ours
+    jit._keys.clear()
+
+
+COMPILE_AND_REPORT_LEVELS = """
+import numpy as np
+from numba.core import config, event
+from uvms_mission.base import jit
+from uvms_mission.math.geometry import cross3
+levels = []
+class Listener(event.Listener):
+    def on_start(self, happened):
+        levels.append(int(config.OPT))
+    def on_end(self, happened):
+        pass
+jit.activate()
+before = config.OPT
+with event.install_listener("numba:compile", Listener()):
+    cross3(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
+print(sorted(set(levels)), config.OPT is before)
+"""
+
+
+@pytest.mark.parametrize(("given", "expected"), [(None, jit.OPTIMIZATION_LEVEL), ("2", 2)])
+def test_kernels_compile_at_our_level_and_leave_numbas_setting_alone(tmp_path, given, expected):
+    environment = {**os.environ, "XDG_CACHE_HOME": str(tmp_path), "UVMS_MISSION_KERNEL_CACHE": ""}
+    environment.pop("NUMBA_CACHE_DIR", None)
+    environment.pop("NUMBA_OPT", None)
+    if given is not None:
+        environment["NUMBA_OPT"] = given
+    done = subprocess.run(
+        [sys.executable, "-c", COMPILE_AND_REPORT_LEVELS], env=environment, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    # Every compile (the kernel's, of what it calls) at the level; numba's setting back as it was.
+    assert done.stdout.split("]")[0] + "]" == f"[{expected}]"
+    assert done.stdout.split()[-1] == "True"
+
+
 def test_keys_are_the_same_in_every_process():
     code = (
         "from uvms_mission.base import jit; from uvms_mission.simulation import step; "

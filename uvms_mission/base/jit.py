@@ -43,7 +43,10 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 _PACKAGE = __name__.partition(".")[0]
 # Bumped when the way keys are made changes: old entries are then never matched.
-_KEY_VERSION = b"uvms-kernel-key-3"
+_KEY_VERSION = b"uvms-kernel-key-4"
+# LLVM's optimisation level of our kernels, unless ``$NUMBA_OPT`` sets one: at 1 (numba's default is
+# 3) the shipped missions compile in about a sixth less time and step as fast (docs/compiling.md).
+OPTIMIZATION_LEVEL = 1
 
 
 class Kernel:
@@ -161,6 +164,13 @@ def cache_dir() -> Path | None:
     return _state["cache_dir"]
 
 
+def optimization_level() -> str:
+    """LLVM's optimisation level kernels compile at: ``$NUMBA_OPT`` if set, else :data:`OPTIMIZATION_LEVEL`."""
+    given = os.environ.get("NUMBA_OPT", "").strip()
+    # numba warns about any other value and uses its default; we use ours
+    return given if given in ("0", "1", "2", "3", "max") else str(OPTIMIZATION_LEVEL)
+
+
 # ------------------------------------------------------------------------------ content keys
 
 _keys: dict[int, str] = {}
@@ -239,6 +249,7 @@ def _content_key(function: Any, visiting: set[int]) -> str:
         digest.update(b"defaults")
         _value_digest(function.__defaults__, digest, visiting)
     digest.update(sys.version.encode())
+    digest.update(optimization_level().encode())  # the same code at another level is another entry
     key = digest.hexdigest()[:20]
     _keys[id(function)] = key
     return key
@@ -346,13 +357,14 @@ def _choose_cache_dir() -> tuple[Path | None, str | None]:
 
 
 def _make_dispatcher(marked: Kernel) -> Any:
-    import numba
-
-    options: dict[str, Any] = {"inline": "always"} if marked.inline else {}
+    options: dict[str, Any] = {"nopython": True, "boundscheck": None}
+    if marked.inline:
+        options["inline"] = "always"
     # The C wrapper is what a function pointer points to: only units are handed over as pointers.
     options["no_cfunc_wrapper"] = marked.signature is None
     options["no_cpython_wrapper"] = not marked.from_python
-    dispatcher = numba.njit(**options)(marked.py_func)
+    with _at_optimization_level():  # numba's code generator is made with the first dispatcher
+        dispatcher = _state["dispatcher_class"](py_func=marked.py_func, locals={}, targetoptions=options)
     _attach_cache(dispatcher, marked)
     if marked.signature is not None:
         dispatcher.compile(marked.signature())
@@ -365,6 +377,34 @@ def _attach_cache(dispatcher: Any, marked: Kernel) -> None:
     if directory is None or not os.path.isfile(marked.py_func.__code__.co_filename):
         return  # code built in memory (no source file) is compiled in memory
     dispatcher._cache = _state["cache_class"](marked.py_func)
+
+
+@contextlib.contextmanager
+def _at_optimization_level() -> Any:
+    """Set numba's optimisation level to ours while our code compiles (numba reads it per compile)."""
+    from numba.core import config
+
+    saved = config.OPT  # type: ignore[attr-defined]  # set from the environment at import
+    # numba's own type for the level (an int that also knows "max"), made from the value it holds.
+    config.OPT = type(saved)(optimization_level())  # type: ignore[attr-defined]
+    try:
+        yield
+    finally:
+        config.OPT = saved  # type: ignore[attr-defined]
+
+
+def _define_dispatcher_class() -> type:
+    """The CPU dispatcher of numba, subclassed (nothing of numba is modified) to compile at our level."""
+    from numba.core.registry import CPUDispatcher
+
+    class Dispatcher(CPUDispatcher):  # type: ignore[misc]
+        """Compiles a kernel, and every kernel it calls by name, at :func:`optimization_level`."""
+
+        def compile(self, sig: Any) -> Any:
+            with _at_optimization_level():
+                return super().compile(sig)
+
+    return Dispatcher
 
 
 def _define_cache_classes(directory: Path) -> type:
@@ -439,6 +479,7 @@ def activate() -> None:
     warnings.filterwarnings("ignore", category=NumbaExperimentalFeatureWarning)
     directory, note = _choose_cache_dir()
     _state["cache_dir"], _state["note"] = directory, note
+    _state["dispatcher_class"] = _define_dispatcher_class()
     if directory is not None:
         os.environ[_CHOSEN] = str(directory)
         _state["cache_class"] = _define_cache_classes(directory)

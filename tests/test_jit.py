@@ -75,6 +75,27 @@ def test_a_key_follows_the_code_the_constants_and_the_callees(tmp_path, monkeypa
     assert changed["unrelated"] == keys["unrelated"]
 
 
+def test_a_key_follows_how_a_kernel_compiles(tmp_path, monkeypatch):
+    # The same code inlined or called, with or without a C wrapper, is another compiled form: a
+    # cached caller of the other form must not be loaded.
+    keys = []
+    for variant, decorator in enumerate(("@kernel", "@kernel(inline=True)")):
+        folder = tmp_path / str(variant)
+        folder.mkdir()
+        source = LATE_MODULE.format(scale=2.0).replace("@kernel\ndef inner", decorator + "\ndef inner")
+        (folder / "flagged_kernels.py").write_text(source)
+        monkeypatch.syspath_prepend(str(folder))
+        monkeypatch.delitem(sys.modules, "flagged_kernels", raising=False)
+        module = importlib.import_module("flagged_kernels")
+        jit._keys.clear()
+        keys.append([jit.content_key(getattr(module, name)) for name in ("inner", "outer", "unrelated")])
+    assert keys[0][0] != keys[1][0] and keys[0][1] != keys[1][1]
+    assert keys[0][2] == keys[1][2]
+    jit.as_kernel(module.unrelated, signature=lambda: None)  # a unit now: compiled with a C wrapper
+    assert jit.content_key(module.unrelated) != keys[1][2]
+    jit._keys.clear()
+
+
 def test_a_key_follows_the_field_names_of_a_named_tuple_constant(monkeypatch):
     from collections import namedtuple
 

@@ -80,6 +80,7 @@ class Kernel:
         self.__module__ = function.__module__
         self.__doc__ = function.__doc__
         self.__wrapped__ = function
+        _marked[id(function)] = self
 
     def dispatcher(self) -> Any:
         """The compiled form (numba's dispatcher); activates the core, compiles a unit on first use."""
@@ -147,6 +148,7 @@ def as_kernel(function: Any, signature: Callable[[], Any] | None = None) -> Kern
             if function.is_compiled:
                 raise TypeError(f"{function!r} is already compiled without a signature")
             function.signature = signature
+            _keys.clear()  # a unit compiles with a C wrapper: another entry, for it and its callers
         return function
     return Kernel(function, signature)
 
@@ -174,6 +176,7 @@ def optimization_level() -> str:
 # ------------------------------------------------------------------------------ content keys
 
 _keys: dict[int, str] = {}
+_marked: dict[int, Kernel] = {}  # id of a kernel's Python function -> the kernel
 
 
 def _code_digest(code: python_types.CodeType, digest: Any) -> None:
@@ -235,6 +238,9 @@ def _content_key(function: Any, visiting: set[int]) -> str:
     visiting = visiting | {id(function)}
     digest = hashlib.sha256(_KEY_VERSION)
     digest.update(f"{function.__module__}.{function.__qualname__}".encode())
+    marked = _marked.get(id(function))
+    if marked is not None:  # how it compiles: inlined into callers, wrappers
+        digest.update(repr((marked.inline, marked.from_python, marked.signature is not None)).encode())
     code = function.__code__
     _code_digest(code, digest)
     namespace = function.__globals__

@@ -12,7 +12,9 @@ temporary git worktree and run with ``PYTHONPATH``.
 - ``first dynamic run``: ``uvms run missions/variants/ex6_dynamic.yaml`` (the dynamic plant,
   parallel coordination, a current) for 1 s with an empty cache (wall time to exit);
 - ``all kernels``: every shipped mission run once, in order, from an empty cache (the sum of the
-  ``startup_s`` in their summaries: what CI spends compiling);
+  ``startup_s`` in their summaries: what CI spends compiling); then each once more, warm, and
+  the difference of the sums: the compiling alone, without what every run's start-up costs
+  anyway (importing numba, loading the cached kernels);
 - ``edit elsewhere``: a copy of the package with a help text of the command line edited, after the
   original ran: the start-up of a run (``startup_s``).
 
@@ -30,6 +32,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 REPO = Path(__file__).parent.parent
@@ -95,14 +98,15 @@ def new_kind(root: Path) -> float:
         return _uvms(root, Path(cache), *arguments)[0] - warm
 
 
-def all_kernels(root: Path) -> float:
+def all_kernels(root: Path) -> dict[str, float]:
     missions = sorted(str(path.relative_to(root)) for path in (root / "missions").glob("*.yaml"))
-    total = 0.0
+    totals = {"all": 0.0, "warm": 0.0}
     with tempfile.TemporaryDirectory(prefix="bench-cold-cache-") as cache:
-        for mission in missions:
-            _, summary = _uvms(root, Path(cache), "run", mission, "--set", "simulation.duration=1")
-            total += float(summary.get("startup_s", 0.0))
-    return total
+        for name in totals:  # from the empty cache, then again with every kernel cached
+            for mission in missions:
+                _, summary = _uvms(root, Path(cache), "run", mission, "--set", "simulation.duration=1")
+                totals[name] += float(summary.get("startup_s", 0.0))
+    return {"all": totals["all"], "compiling": totals["all"] - totals["warm"]}
 
 
 def edit_elsewhere(root: Path) -> float:
@@ -116,7 +120,7 @@ def edit_elsewhere(root: Path) -> float:
         return float(_uvms(edited, Path(cache), "run", "missions/ex3.yaml")[1].get("startup_s", float("nan")))
 
 
-MEASURES = {
+MEASURES: dict[str, Callable[[Path], float | dict[str, float]]] = {
     "first": first_run,
     "dynamic": first_dynamic_run,
     "new": new_kind,
@@ -128,6 +132,7 @@ LABELS = {
     "dynamic": "first `uvms run missions/variants/ex6_dynamic.yaml` (1 s), empty cache, whole command [s]",
     "new": "a new seafloor, integrator and disturbance after ex3 ran, extra [s]",
     "all": "every shipped mission from an empty cache, kernel start-up summed [s]",
+    "compiling": "the same, less their warm start-up (the compiling alone) [s]",
     "edit": "start-up after an edit to a module without kernels [s]",
 }
 
@@ -151,21 +156,25 @@ def main() -> None:
     roots = {"this code": REPO}
     if arguments.baseline:
         roots[f"baseline {arguments.baseline}"] = _baseline(arguments.baseline)
-    results: dict[str, dict[str, list[float]]] = {name: {label: [] for label in roots} for name in MEASURES}
+    results: dict[str, dict[str, list[float]]] = {name: {label: [] for label in roots} for name in LABELS}
+    rows: list[str] = []
     try:
         for _ in range(arguments.repeat):
             for name in arguments.only.split(","):
                 for label, root in roots.items():  # alternate: both see the same machine
-                    results[name][label].append(MEASURES[name](root))
-                    print(f"{name} {label}: {results[name][label][-1]:.2f}", file=sys.stderr, flush=True)
+                    measured = MEASURES[name](root)
+                    for row, value in (measured if isinstance(measured, dict) else {name: measured}).items():
+                        results[row][label].append(value)
+                        rows += [] if row in rows else [row]
+                        print(f"{row} {label}: {value:.2f}", file=sys.stderr, flush=True)
     finally:
         for root in roots.values():
             if root != REPO:
                 subprocess.run(["git", "worktree", "remove", "--force", str(root)], cwd=REPO, check=False)
     print("| what | " + " | ".join(roots) + " |")
     print("|---|" + "---:|" * len(roots))
-    for name in arguments.only.split(","):
-        print(f"| {LABELS[name]} | " + " | ".join(_cell(results[name][label]) for label in roots) + " |")
+    for row in rows:
+        print(f"| {LABELS[row]} | " + " | ".join(_cell(results[row][label]) for label in roots) + " |")
 
 
 if __name__ == "__main__":

@@ -13,7 +13,9 @@ the process used, which a busy machine inflates less.
   checkout); its ``__pycache__`` folders are removed before every run. Installed dependencies
   keep their bytecode in both.
 
-The first row, ``python -c "import numpy, yaml, pydantic"``, is the floor the dependencies set.
+The first row, ``python -c "import numpy, yaml, pydantic"``, is the floor the dependencies set;
+the second adds what any typer command that validates with pydantic costs before its own code
+runs: importing typer, one pydantic model built and used, the command parsed (``FLOOR_CLI``).
 
     python benchmarks/bench_startup.py [--baseline REV] [--repeat 9] [--no-cold]
 """
@@ -35,8 +37,22 @@ REPO = Path(__file__).parent.parent
 MIN_REPEAT = 7
 
 FLOOR = "python -c 'import numpy, yaml, pydantic'"
+FLOOR_CLI = """
+import sys, numpy, yaml, pydantic, typer
+class Model(pydantic.BaseModel):
+    path: str
+app = typer.Typer()
+@app.command()
+def validate(path: str) -> None:
+    print("ok", Model(path=path).path)
+@app.command()
+def other() -> None:
+    pass
+app()
+"""
 COMMANDS = {
     FLOOR: ["-c", "import numpy, yaml, pydantic"],
+    "the floor with typer and one pydantic model (a two-command typer app)": ["-c", FLOOR_CLI, "validate", "x"],
     "uvms validate missions/ex3.yaml": ["-m", "uvms_mission", "validate", "missions/ex3.yaml"],
     "uvms validate missions/sweeps/ex3_alignment_gain.yaml": [
         "-m",

@@ -126,6 +126,43 @@ def test_ctrl_c_while_the_worker_compiles_stops_it_and_compiles_nothing_more(uni
     assert workers[0].returncode == -signal.SIGTERM and compiled_here == []
 
 
+def test_a_worker_that_fails_is_said_in_one_note_and_its_units_compile_here(units, monkeypatch, capsys):
+    make, compiled_here, sent, _ = units
+
+    def start_worker(names, claims):  # dies before it compiles anything, as a broken install would
+        sent.append(names)
+        with open(Path(claims) / parts.WORKER_LOG, "wb") as log:
+            worker = subprocess.Popen(
+                [sys.executable, "-c", "import sys; sys.exit('ImportError: a module the worker needs')"],
+                stderr=log,
+                start_new_session=True,
+            )
+        worker.wait()
+        return worker
+
+    monkeypatch.setattr(parts, "_start_worker", start_worker)
+    parts.compile_units(make(4), workers=2, started=lambda: None, compile_here=lambda: None)
+    assert sorted(compiled_here) == ["unit0", "unit1", "unit2", "unit3"]
+    assert capsys.readouterr().err.splitlines() == [
+        "note: the compile worker stopped with exit code 1 (ImportError: a module the worker needs); "
+        "this process compiled its units"
+    ]
+
+
+def test_a_worker_that_succeeds_says_nothing(units, capsys):
+    make = units[0]
+    parts.compile_units(make(4), workers=2, started=lambda: None, compile_here=lambda: None)
+    assert capsys.readouterr().err == ""
+
+
+def test_the_worker_writes_its_errors_where_the_note_reads_them(tmp_path):
+    worker = parts._start_worker([("no_module_of_this_name", "unit")], str(tmp_path))
+    assert worker is not None and worker.wait(timeout=300) != 0
+    note = parts._worker_failure(worker.returncode, tmp_path)
+    assert note.startswith("note: the compile worker stopped with exit code 1 (")
+    assert "No module named 'no_module_of_this_name'" in note
+
+
 @pytest.mark.parametrize(
     ("mission", "plant", "disturbance"),
     [

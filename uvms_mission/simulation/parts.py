@@ -407,20 +407,32 @@ def _start_worker(names: list[tuple[str, str]], claims: str) -> subprocess.Popen
     )
     environment = dict(os.environ, PYTHONPATH=os.pathsep.join(path for path in sys.path if path))
     try:
-        # A session of its own: the terminal's Ctrl-C reaches this process only, which decides.
-        return subprocess.Popen(
-            [sys.executable, "-c", code, json.dumps(names), claims],
-            env=environment,
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-            start_new_session=True,
-        )
+        with open(Path(claims) / WORKER_LOG, "wb") as log:
+            # A session of its own: the terminal's Ctrl-C reaches this process only, which decides.
+            return subprocess.Popen(
+                [sys.executable, "-c", code, json.dumps(names), claims],
+                env=environment,
+                stdin=subprocess.DEVNULL,
+                stdout=subprocess.DEVNULL,
+                stderr=log,
+                start_new_session=True,
+            )
     except OSError:
         return None
 
 
+def _worker_failure(code: int, claims: Path) -> str:
+    """The ``note:`` line on a worker that failed: its exit code and the last line it wrote."""
+    try:
+        lines = (claims / WORKER_LOG).read_text(errors="replace").strip().splitlines()
+    except OSError:
+        lines = []
+    said = f" ({lines[-1].strip()[:200]})" if lines else ""
+    return f"note: the compile worker stopped with exit code {code}{said}; this process compiled its units"
+
+
 SMALL_BATCH = 2  # missing units this process compiles alone when it has nothing else to compile
+WORKER_LOG = "worker.log"  # in the claims folder: what the worker wrote to stderr
 WAIT_STEP = 0.1  # [s] between looks at a held Ctrl-C while waiting for the worker
 
 
@@ -460,9 +472,12 @@ def compile_units(
             with HOLD.companion(worker) if worker is not None else contextlib.nullcontext():
                 _compile_alongside(worker, here, compile_here, owners, Path(claims or "."))
         finally:
-            if worker is not None and worker.poll() is None:  # stopped early: an interrupt, an error
+            code = None if worker is None else worker.poll()
+            if worker is not None and code is None:  # stopped early: an interrupt, an error
                 worker.terminate()
                 worker.wait()
+            elif code:  # its units compile here below; say why, once
+                print(_worker_failure(code, Path(claims or ".")), file=sys.stderr)
     if HOLD.pending:  # Ctrl-C: the caller's held section ends now, and acts on it
         return
     # A worker that failed (no memory, killed) leaves its units to this process.

@@ -28,10 +28,22 @@ metrics: [completed, end_time, entered.stop, final.position, mean.x.position, wa
 """
 
 
+def _as_from_a_terminal() -> None:
+    # A test run started in the background of a shell ignores SIGINT, and a process that starts
+    # ignoring it stays deaf to it (by design: nohup, sweep workers): these commands must hear it.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def start(command: list[str], cwd: Path) -> subprocess.Popen:
     # A session of its own: its process group holds the command and every worker it starts.
     return subprocess.Popen(
-        command, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True
+        command,
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=_as_from_a_terminal,
     )
 
 

@@ -165,7 +165,8 @@ def main() -> None:
                     measured = MEASURES[name](root)
                     for row, value in (measured if isinstance(measured, dict) else {name: measured}).items():
                         results[row][label].append(value)
-                        rows += [] if row in rows else [row]
+                        if row not in rows:
+                            rows.append(row)
                         print(f"{row} {label}: {value:.2f}", file=sys.stderr, flush=True)
     finally:
         for root in roots.values():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib
+import json
 import os
 import subprocess
 import sys
@@ -146,6 +147,7 @@ def test_a_key_follows_the_optimization_level(monkeypatch):
 
 
 COMPILE_AND_REPORT_LEVELS = """
+import json
 import numpy as np
 from numba.core import config, event
 from uvms_mission.base import jit
@@ -160,7 +162,7 @@ jit.activate()
 before = config.OPT
 with event.install_listener("numba:compile", Listener()):
     cross3(np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]))
-print(sorted(set(levels)), config.OPT is before)
+print(json.dumps({"levels": sorted(set(levels)), "restored": config.OPT is before}))
 """
 
 
@@ -176,8 +178,7 @@ def test_kernels_compile_at_our_level_and_leave_numbas_setting_alone(tmp_path, g
     )
     assert done.returncode == 0, done.stderr
     # Every compile (the kernel's, of what it calls) at the level; numba's setting back as it was.
-    assert done.stdout.split("]")[0] + "]" == f"[{expected}]"
-    assert done.stdout.split()[-1] == "True"
+    assert json.loads(done.stdout) == {"levels": [expected], "restored": True}
 
 
 def test_keys_are_the_same_in_every_process():
